@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.20)
+project(surfeltex VERSION 0.1.0 LANGUAGES CXX C
+        DESCRIPTION "Texture mapping of closed point-based (surfel) models via level sets")
+
+set(SURFELTEX_TOPLEVEL OFF)
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(SURFELTEX_TOPLEVEL ON)
+endif()
+
+# Components. libsfl is always built; everything else can be switched off so a
+# part of the tree builds on its own (e.g. a machine without Qt).
+option(SURFELTEX_BUILD_LEVELSET "Build the level-set / parameterization library" ON)
+option(SURFELTEX_BUILD_TOOLS    "Build the command-line tools (sfl2text, surfeltex)" ON)
+option(SURFELTEX_BUILD_PLUGIN   "Build the Qt5 viewer and its plugins" ON)
+option(SURFELTEX_BUILD_TESTS    "Build the test suite" ${SURFELTEX_TOPLEVEL})
+option(SURFELTEX_BUILD_BENCH    "Build the benchmarks" ${SURFELTEX_TOPLEVEL})
+option(SURFELTEX_BUILD_FUZZ     "Build libFuzzer targets (clang only)" OFF)
+option(SURFELTEX_SANITIZE       "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(SURFELTEX_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(SurfeltexWarnings)
+include(SurfeltexSanitizers)
+
+# Where tests and tools find the shared data (../shared beside the project root).
+set(SURFELTEX_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder with the shared golden SFL files, models and textures")
+set(SURFELTEX_DATA_DIR "${PROJECT_SOURCE_DIR}/data")
+
+add_subdirectory(libsfl)
+if(SURFELTEX_BUILD_LEVELSET AND EXISTS ${PROJECT_SOURCE_DIR}/levelset/CMakeLists.txt)
+  add_subdirectory(levelset)
+endif()
+if(SURFELTEX_BUILD_TOOLS AND EXISTS ${PROJECT_SOURCE_DIR}/tools/CMakeLists.txt)
+  add_subdirectory(tools)
+endif()
+if(SURFELTEX_BUILD_PLUGIN AND EXISTS ${PROJECT_SOURCE_DIR}/plugin/CMakeLists.txt)
+  add_subdirectory(plugin)
+endif()
+if(SURFELTEX_BUILD_TESTS OR SURFELTEX_BUILD_BENCH OR SURFELTEX_BUILD_FUZZ)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,10 @@
+# surfeltex_warnings: INTERFACE target carrying the project's warning flags.
+# Link it PRIVATE into every project target; it never leaks to consumers.
+add_library(surfeltex_warnings INTERFACE)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(surfeltex_warnings INTERFACE
+    $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic>)
+  if(SURFELTEX_WARNINGS_AS_ERRORS)
+    target_compile_options(surfeltex_warnings INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-Werror>)
+  endif()
+endif()

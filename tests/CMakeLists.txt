@@ -1,0 +1,17 @@
+# Tests mirror the source tree: tests/libsfl, tests/levelset, tests/tools, tests/plugin.
+# Benchmarks live in tests/bench, fuzz targets in tests/fuzz.
+if(SURFELTEX_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  foreach(part libsfl levelset tools plugin)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+      add_subdirectory(${part})
+    endif()
+  endforeach()
+endif()
+if(SURFELTEX_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+if(SURFELTEX_BUILD_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
+endif()
