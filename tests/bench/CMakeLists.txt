@@ -1,0 +1,41 @@
+# Google Benchmark programs, one per file, named after the library they measure:
+#   sfl_*_bench.cpp       -> links sfl::sfl
+#   levelset_*_bench.cpp  -> links levelset::levelset (and OpenVDB when found, HAVE_OPENVDB=1)
+#   mapping_*_bench.cpp   -> links levelset::mapping
+# Run them by hand (they are not tests): build/tests/bench/<name> [--benchmark_...].
+find_package(benchmark REQUIRED)
+
+function(surfeltex_add_bench source)
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE benchmark::benchmark ${ARGN} surfeltex_warnings)
+  target_compile_definitions(${name} PRIVATE
+    SURFELTEX_SHARED_DATA_DIR="${SURFELTEX_SHARED_DATA_DIR}" SURFELTEX_DATA_DIR="${SURFELTEX_DATA_DIR}")
+endfunction()
+
+file(GLOB sfl_benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sfl_*_bench.cpp)
+foreach(source ${sfl_benches})
+  surfeltex_add_bench(${source} sfl::sfl)
+endforeach()
+
+if(TARGET levelset::levelset)
+  # OpenVDB is optional and only ever linked here, for the comparison figures.
+  list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+  find_package(OpenVDB QUIET)
+  file(GLOB levelset_benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/levelset_*_bench.cpp)
+  foreach(source ${levelset_benches})
+    surfeltex_add_bench(${source} levelset::levelset)
+    get_filename_component(name ${source} NAME_WE)
+    if(OpenVDB_FOUND)
+      target_link_libraries(${name} PRIVATE OpenVDB::openvdb)
+      target_compile_definitions(${name} PRIVATE HAVE_OPENVDB=1)
+    endif()
+  endforeach()
+endif()
+
+if(TARGET levelset::mapping)
+  file(GLOB mapping_benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mapping_*_bench.cpp)
+  foreach(source ${mapping_benches})
+    surfeltex_add_bench(${source} levelset::mapping)
+  endforeach()
+endif()
