@@ -21,7 +21,7 @@ target_compile_definitions(levelset PUBLIC GLM_FORCE_XYZW_ONLY)
 
 file(GLOB levelset_mapping_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/mapping/*.cpp)
 if(levelset_mapping_sources)
-  find_package(OpenImageIO REQUIRED)
+  include(SurfeltexOpenImageIO)
   find_package(nlohmann_json REQUIRED)
   find_package(Qhull REQUIRED)
   add_library(levelset_mapping ${levelset_mapping_sources})
@@ -32,6 +32,6 @@ if(levelset_mapping_sources)
     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(levelset_mapping
     PUBLIC levelset::levelset sfl::sfl
-    PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json Qhull::qhull_r
+    PRIVATE surfeltex::openimageio nlohmann_json::nlohmann_json Qhull::qhull_r
             nanoflann::nanoflann surfeltex_warnings)
 endif()

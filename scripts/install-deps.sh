@@ -17,7 +17,7 @@ packages=(
   libgl1-mesa-dev libgl1-mesa-dri xvfb xauth
 )
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(libopenvdb-dev libtbb-dev)
+  packages+=(libopenvdb-dev libtbb-dev libboost-iostreams-dev)
 fi
 
 missing=()

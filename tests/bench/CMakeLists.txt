@@ -19,9 +19,13 @@ foreach(source ${sfl_benches})
 endforeach()
 
 if(TARGET levelset::levelset)
-  # OpenVDB is optional and only ever linked here, for the comparison figures.
-  list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
-  find_package(OpenVDB QUIET)
+  # OpenVDB is optional and only ever linked here, for the comparison figures
+  # (scripts/install-deps.sh --bench installs it; configure with -DSURFELTEX_BENCH_OPENVDB=ON).
+  option(SURFELTEX_BENCH_OPENVDB "Compare against OpenVDB in the level-set benchmarks" OFF)
+  if(SURFELTEX_BENCH_OPENVDB)
+    list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+    find_package(OpenVDB REQUIRED)
+  endif()
   file(GLOB levelset_benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/levelset_*_bench.cpp)
   foreach(source ${levelset_benches})
     surfeltex_add_bench(${source} levelset::levelset)
