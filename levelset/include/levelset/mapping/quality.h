@@ -1,0 +1,74 @@
+#pragma once
+/// @file quality.h
+/// @brief Quality measures of a spherical parameterization.
+///
+///  - surfels mapped: surfels with a finite unit direction (must be all);
+///  - local fold-overs: a surfel whose k nearest neighbours (in 3D) change their cyclic
+///    order around it between the surface (projected on its tangent plane) and the sphere
+///    (projected on the sphere's tangent plane at its direction). An orientation-preserving
+///    smooth map keeps that order, a fold reverses it;
+///  - with a triangle mesh of the same vertices (`.off`, vertex i = surfel i): triangles
+///    flipped on the sphere (orientation on the sphere differs from the mesh's, which is
+///    taken relative to the surfel normals), angle distortion (|corner angle on the sphere
+///    - corner angle on the surface|, degrees) and area distortion (max(r, 1/r) with r the
+///    ratio of a triangle's share of the total area on the sphere and on the surface),
+///    each as mean and 95th percentile.
+
+#include "levelset/grid_geometry.h"
+#include "levelset/interrupter.h"
+
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace levelset::mapping {
+
+/// A triangle mesh: vertex positions and counter-clockwise (seen from outside) triangles.
+struct TriangleMesh {
+  std::vector<Vec3> vertices;
+  std::vector<std::array<std::size_t, 3>> triangles;
+};
+
+/// Reads an ASCII OFF file (triangles; polygons are fan-triangulated).
+/// @throw std::runtime_error naming the file and line on malformed input
+[[nodiscard]] TriangleMesh read_off(const std::string& path);
+
+struct MeshQuality {
+  std::size_t triangles = 0;
+  std::size_t flipped = 0;
+  double flipped_fraction = 0.0;
+  double angle_distortion_mean = 0.0; ///< degrees
+  double angle_distortion_p95 = 0.0;  ///< degrees
+  double area_distortion_mean = 0.0;  ///< >= 1, 1 = area-preserving
+  double area_distortion_p95 = 0.0;
+};
+
+struct QualityReport {
+  std::size_t surfels = 0;
+  std::size_t mapped = 0;          ///< surfels with a valid sphere direction
+  std::size_t local_foldovers = 0; ///< surfels whose neighbour order changes
+  int neighbours = 0;              ///< k used for the fold-over test
+  std::optional<MeshQuality> mesh;
+};
+
+struct QualityOptions {
+  int neighbours = 8; ///< k for the local fold-over test
+};
+
+/// Measures a parameterization given the original surfels (positions, normals) and
+/// their sphere directions (same order).
+/// @param mesh optional connectivity; its vertex count must equal the surfel count.
+/// @throw std::invalid_argument on size mismatch
+[[nodiscard]] QualityReport measure_quality(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,
+                                            const std::vector<Vec3>& directions,
+                                            const TriangleMesh* mesh = nullptr,
+                                            const QualityOptions& options = {},
+                                            Interrupter* interrupter = nullptr);
+
+/// The mesh part alone (flips and distortion). @throw std::invalid_argument on size mismatch
+[[nodiscard]] MeshQuality measure_mesh_quality(const TriangleMesh& mesh, const std::vector<Vec3>& normals,
+                                               const std::vector<Vec3>& directions);
+
+} // namespace levelset::mapping
