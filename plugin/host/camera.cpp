@@ -1,0 +1,115 @@
+#include "camera.h"
+
+#include <QtMath>
+
+#include <algorithm>
+#include <cmath>
+
+namespace surfeltex {
+
+std::optional<ViewPreset> viewPresetFromString(const QString& name) {
+  const QString n = name.trimmed().toLower();
+  if (n == QLatin1String("front")) return ViewPreset::Front;
+  if (n == QLatin1String("back")) return ViewPreset::Back;
+  if (n == QLatin1String("left")) return ViewPreset::Left;
+  if (n == QLatin1String("right")) return ViewPreset::Right;
+  if (n == QLatin1String("top")) return ViewPreset::Top;
+  if (n == QLatin1String("bottom")) return ViewPreset::Bottom;
+  return std::nullopt;
+}
+
+QString viewPresetName(ViewPreset preset) {
+  switch (preset) {
+  case ViewPreset::Front: return QStringLiteral("front");
+  case ViewPreset::Back: return QStringLiteral("back");
+  case ViewPreset::Left: return QStringLiteral("left");
+  case ViewPreset::Right: return QStringLiteral("right");
+  case ViewPreset::Top: return QStringLiteral("top");
+  case ViewPreset::Bottom: return QStringLiteral("bottom");
+  }
+  return {};
+}
+
+void Camera::setViewportSize(const QSize& size) {
+  m_viewport = QSize(std::max(1, size.width()), std::max(1, size.height()));
+}
+
+void Camera::fit(const QVector3D& boundsMin, const QVector3D& boundsMax) {
+  m_target = 0.5f * (boundsMin + boundsMax);
+  m_sceneRadius = std::max(0.5f * (boundsMax - boundsMin).length(), 1e-6f);
+  const float aspect = float(m_viewport.width()) / float(m_viewport.height());
+  const float halfY = qDegreesToRadians(m_fovY) * 0.5f;
+  const float halfX = std::atan(std::tan(halfY) * aspect);
+  const float half = std::min(halfX, halfY);
+  m_distance = m_sceneRadius / std::sin(half) * 1.05f;
+}
+
+void Camera::setPreset(ViewPreset preset) {
+  // Camera-to-world rotation: the camera looks along its -z.
+  switch (preset) {
+  case ViewPreset::Front: m_rotation = QQuaternion(); break;
+  case ViewPreset::Back: m_rotation = QQuaternion::fromAxisAndAngle(0, 1, 0, 180); break;
+  case ViewPreset::Right: m_rotation = QQuaternion::fromAxisAndAngle(0, 1, 0, 90); break;
+  case ViewPreset::Left: m_rotation = QQuaternion::fromAxisAndAngle(0, 1, 0, -90); break;
+  case ViewPreset::Top: m_rotation = QQuaternion::fromAxisAndAngle(1, 0, 0, -90); break;
+  case ViewPreset::Bottom: m_rotation = QQuaternion::fromAxisAndAngle(1, 0, 0, 90); break;
+  }
+}
+
+void Camera::orbit(float dxPixels, float dyPixels) {
+  const float degreesPerPixel = 180.0f / float(std::max(m_viewport.height(), 1));
+  const QVector3D up = m_rotation.rotatedVector(QVector3D(0, 1, 0));
+  const QVector3D right = m_rotation.rotatedVector(QVector3D(1, 0, 0));
+  const QQuaternion yaw = QQuaternion::fromAxisAndAngle(up, -dxPixels * degreesPerPixel);
+  const QQuaternion pitch = QQuaternion::fromAxisAndAngle(right, -dyPixels * degreesPerPixel);
+  m_rotation = (yaw * pitch * m_rotation).normalized();
+}
+
+void Camera::pan(float dxPixels, float dyPixels) {
+  const float worldPerPixel = 2.0f * m_distance * std::tan(qDegreesToRadians(m_fovY) * 0.5f) /
+                              float(std::max(m_viewport.height(), 1));
+  const QVector3D up = m_rotation.rotatedVector(QVector3D(0, 1, 0));
+  const QVector3D right = m_rotation.rotatedVector(QVector3D(1, 0, 0));
+  m_target += (-dxPixels * right + dyPixels * up) * worldPerPixel;
+}
+
+void Camera::zoom(float factor) {
+  m_distance = std::clamp(m_distance * factor, m_sceneRadius * 1e-3f, m_sceneRadius * 1e3f);
+}
+
+QVector3D Camera::eye() const {
+  return m_target + m_rotation.rotatedVector(QVector3D(0, 0, m_distance));
+}
+
+QMatrix4x4 Camera::viewMatrix() const {
+  QMatrix4x4 view;
+  view.lookAt(eye(), m_target, m_rotation.rotatedVector(QVector3D(0, 1, 0)));
+  return view;
+}
+
+QMatrix4x4 Camera::projectionMatrix() const {
+  const float nearPlane = std::max(m_distance - 1.5f * m_sceneRadius, m_distance * 1e-3f);
+  const float farPlane = m_distance + 1.5f * m_sceneRadius;
+  QMatrix4x4 proj;
+  proj.perspective(m_fovY, float(m_viewport.width()) / float(m_viewport.height()), nearPlane,
+                   farPlane);
+  return proj;
+}
+
+std::optional<QPointF> Camera::project(const QVector3D& world) const {
+  const QVector4D clip = projectionMatrix() * viewMatrix() * QVector4D(world, 1.0f);
+  if (clip.w() <= 0.0f) return std::nullopt;
+  const float x = clip.x() / clip.w(), y = clip.y() / clip.w();
+  return QPointF((x + 1.0) * 0.5 * m_viewport.width(), (1.0 - y) * 0.5 * m_viewport.height());
+}
+
+Ray Camera::rayThrough(const QPointF& pixel) const {
+  const float ndcX = float(2.0 * pixel.x() / m_viewport.width() - 1.0);
+  const float ndcY = float(1.0 - 2.0 * pixel.y() / m_viewport.height());
+  const float tanY = std::tan(qDegreesToRadians(m_fovY) * 0.5f);
+  const float aspect = float(m_viewport.width()) / float(m_viewport.height());
+  const QVector3D dirCamera(ndcX * tanY * aspect, ndcY * tanY, -1.0f);
+  return {eye(), m_rotation.rotatedVector(dirCamera).normalized()};
+}
+
+} // namespace surfeltex

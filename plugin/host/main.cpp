@@ -1,0 +1,159 @@
+// surfeltex-viewer: interactive viewer for surfel models (SFL, xyzn) with tool plug-ins.
+//   surfeltex-viewer [FILE] [--plugin-dir DIR]...
+//   surfeltex-viewer FILE --screenshot OUT.png [--size WxH] [--view front|back|left|right|top|bottom]
+//   surfeltex-viewer --list-plugins [--plugin-dir DIR]...
+//   surfeltex-viewer FILE --benchmark-frames N [--size WxH]
+// Exit codes: 0 success, 1 bad or unreadable input, 2 usage error.
+#include "camera.h"
+#include "mainwindow.h"
+#include "offscreenrenderer.h"
+#include "pluginmanager.h"
+#include "surfelio.h"
+#include "viewerwidget.h"
+
+#include <QApplication>
+#include <QCommandLineParser>
+#include <QRegularExpression>
+
+#include <cstdio>
+#include <exception>
+
+using namespace surfeltex;
+
+namespace {
+
+int usageError(const QString& message) {
+  std::fprintf(stderr, "surfeltex-viewer: error: %s\n", qPrintable(message));
+  std::fprintf(stderr, "run 'surfeltex-viewer --help' for usage\n");
+  return 2;
+}
+
+int inputError(const QString& message) {
+  std::fprintf(stderr, "surfeltex-viewer: error: %s\n", qPrintable(message));
+  return 1;
+}
+
+bool parseSize(const QString& text, QSize* size) {
+  const QRegularExpressionMatch m =
+      QRegularExpression(QStringLiteral("^(\\d{1,5})[xX](\\d{1,5})$")).match(text);
+  if (!m.hasMatch()) return false;
+  *size = QSize(m.captured(1).toInt(), m.captured(2).toInt());
+  return size->width() >= 16 && size->height() >= 16 && size->width() <= 8192 &&
+         size->height() <= 8192;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  setDefaultSurfaceFormat();
+  QApplication app(argc, argv);
+  QCoreApplication::setOrganizationName(QStringLiteral("surfeltex"));
+  QCoreApplication::setApplicationName(QStringLiteral("surfeltex-viewer"));
+  QCoreApplication::setApplicationVersion(QStringLiteral("0.1.0"));
+
+  QCommandLineParser parser;
+  parser.setApplicationDescription(
+      QStringLiteral("Viewer for surfel models (SFL, xyzn) with tool plug-ins such as texture "
+                     "mapping."));
+  parser.addHelpOption();
+  parser.addVersionOption();
+  parser.addPositionalArgument(QStringLiteral("FILE"), QStringLiteral("SFL or xyzn file to open"),
+                               QStringLiteral("[FILE]"));
+  const QCommandLineOption screenshotOption(
+      QStringLiteral("screenshot"), QStringLiteral("Render one frame of FILE to OUT (PNG) and exit."),
+      QStringLiteral("OUT"));
+  const QCommandLineOption sizeOption(QStringLiteral("size"),
+                                      QStringLiteral("Image / window size (default 800x600)."),
+                                      QStringLiteral("WxH"), QStringLiteral("800x600"));
+  const QCommandLineOption viewOption(
+      QStringLiteral("view"), QStringLiteral("Initial view: front, back, left, right, top, bottom."),
+      QStringLiteral("VIEW"), QStringLiteral("front"));
+  const QCommandLineOption pluginDirOption(
+      QStringLiteral("plugin-dir"), QStringLiteral("Also load plug-ins from DIR (repeatable)."),
+      QStringLiteral("DIR"));
+  const QCommandLineOption listOption(QStringLiteral("list-plugins"),
+                                      QStringLiteral("Print the plug-ins found and exit."));
+  const QCommandLineOption benchOption(
+      QStringLiteral("benchmark-frames"),
+      QStringLiteral("Render N frames of FILE off screen, print frames per second and exit."),
+      QStringLiteral("N"));
+  parser.addOptions({screenshotOption, sizeOption, viewOption, pluginDirOption, listOption,
+                     benchOption});
+  if (!parser.parse(QCoreApplication::arguments())) return usageError(parser.errorText());
+  if (parser.isSet(QStringLiteral("help"))) {
+    std::printf("%s", qPrintable(parser.helpText()));
+    return 0;
+  }
+  if (parser.isSet(QStringLiteral("version"))) {
+    std::printf("surfeltex-viewer 0.1.0\n");
+    return 0;
+  }
+
+  const QStringList positional = parser.positionalArguments();
+  if (positional.size() > 1) return usageError(QStringLiteral("more than one FILE given"));
+  const QString file = positional.value(0);
+  QSize size;
+  if (!parseSize(parser.value(sizeOption), &size))
+    return usageError(QStringLiteral("--size wants WxH with 16..8192 pixels each, got '%1'")
+                          .arg(parser.value(sizeOption)));
+  const auto preset = viewPresetFromString(parser.value(viewOption));
+  if (!preset) return usageError(QStringLiteral("unknown --view '%1'").arg(parser.value(viewOption)));
+  QStringList pluginDirs = PluginManager::defaultPluginDirs();
+  pluginDirs << parser.values(pluginDirOption);
+
+  if (parser.isSet(listOption)) {
+    PluginManager manager;
+    manager.loadFrom(pluginDirs);
+    std::printf("plug-in folders: %s\n", qPrintable(pluginDirs.join(QStringLiteral(", "))));
+    for (const QString& line : manager.report()) std::printf("%s\n", qPrintable(line));
+    if (manager.records().empty()) std::printf("no plug-ins found\n");
+    return 0;
+  }
+
+  const bool screenshot = parser.isSet(screenshotOption);
+  const bool bench = parser.isSet(benchOption);
+  if (screenshot || bench) {
+    if (file.isEmpty()) return usageError(QStringLiteral("--screenshot / --benchmark-frames need FILE"));
+    int frames = 0;
+    if (bench) {
+      bool ok = false;
+      frames = parser.value(benchOption).toInt(&ok);
+      if (!ok || frames < 1) return usageError(QStringLiteral("--benchmark-frames wants N >= 1"));
+    }
+    SurfelData data;
+    try {
+      data = readSurfelFile(file);
+    } catch (const std::exception& e) {
+      return inputError(QString::fromUtf8(e.what()));
+    }
+    OffscreenRenderer renderer;
+    QString error;
+    if (!renderer.initialize(&error)) return inputError(QStringLiteral("OpenGL: ") + error);
+    renderer.setScene(data);
+    SurfelScene scene;
+    scene.setData(data, file);
+    Camera camera;
+    camera.setViewportSize(size);
+    camera.setPreset(*preset);
+    camera.fit(scene.boundsMin(), scene.boundsMax());
+    if (bench) {
+      const double fps = renderer.benchmark(camera, size, frames);
+      std::printf("%d surfels, %dx%d, %d frames: %.2f fps (%s)\n", scene.surfelCount(),
+                  size.width(), size.height(), frames, fps, qPrintable(renderer.glInfo()));
+    }
+    if (screenshot) {
+      const QString out = parser.value(screenshotOption);
+      const QImage image = renderer.render(camera, size);
+      if (!image.save(out, "PNG")) return inputError(QStringLiteral("%1: cannot write").arg(out));
+    }
+    return 0;
+  }
+
+  MainWindow window;
+  window.loadPlugins(pluginDirs);
+  window.resize(size);
+  window.show();
+  if (!file.isEmpty() && !window.openFile(file, true)) return inputError(window.lastError());
+  window.view()->setViewPreset(*preset);
+  return app.exec();
+}

@@ -1,0 +1,112 @@
+#include "offscreenrenderer.h"
+
+#include "splatrenderer.h"
+
+#include <QElapsedTimer>
+#include <QOffscreenSurface>
+#include <QOpenGLContext>
+#include <QOpenGLFramebufferObject>
+#include <QOpenGLFunctions>
+#include <QSurfaceFormat>
+
+namespace surfeltex {
+
+void setDefaultSurfaceFormat() {
+  QSurfaceFormat format;
+  format.setRenderableType(QSurfaceFormat::OpenGL);
+  format.setVersion(3, 3);
+  format.setProfile(QSurfaceFormat::CoreProfile);
+  format.setDepthBufferSize(24);
+  format.setSamples(0);
+  QSurfaceFormat::setDefaultFormat(format);
+}
+
+struct OffscreenRenderer::Impl {
+  QOpenGLContext context;
+  QOffscreenSurface surface;
+  SplatRenderer renderer;
+  std::unique_ptr<QOpenGLFramebufferObject> fbo;
+  QString info;
+
+  void ensureFbo(const QSize& size) {
+    if (fbo && fbo->size() == size) return;
+    QOpenGLFramebufferObjectFormat format;
+    format.setAttachment(QOpenGLFramebufferObject::Depth);
+    fbo = std::make_unique<QOpenGLFramebufferObject>(size, format);
+  }
+  ~Impl() {
+    if (context.makeCurrent(&surface)) {
+      fbo.reset();
+      renderer.release();
+      context.doneCurrent();
+    }
+  }
+};
+
+OffscreenRenderer::OffscreenRenderer() : m_impl(std::make_unique<Impl>()) {}
+OffscreenRenderer::~OffscreenRenderer() = default;
+
+bool OffscreenRenderer::initialize(QString* error) {
+  QSurfaceFormat format = QSurfaceFormat::defaultFormat();
+  format.setVersion(3, 3);
+  format.setProfile(QSurfaceFormat::CoreProfile);
+  format.setDepthBufferSize(24);
+  m_impl->context.setFormat(format);
+  if (!m_impl->context.create()) {
+    if (error) *error = QStringLiteral("cannot create an OpenGL context");
+    return false;
+  }
+  m_impl->surface.setFormat(m_impl->context.format());
+  m_impl->surface.create();
+  if (!m_impl->context.makeCurrent(&m_impl->surface)) {
+    if (error) *error = QStringLiteral("cannot make the OpenGL context current");
+    return false;
+  }
+  m_impl->info = m_impl->renderer.glInfo();
+  return m_impl->renderer.initialize(error);
+}
+
+void OffscreenRenderer::setScene(const SurfelData& data) {
+  m_impl->context.makeCurrent(&m_impl->surface);
+  m_impl->renderer.upload(data);
+}
+
+void OffscreenRenderer::updateColors(const SurfelData& data) {
+  m_impl->context.makeCurrent(&m_impl->surface);
+  m_impl->renderer.uploadColors(data);
+}
+
+QImage OffscreenRenderer::render(Camera camera, const QSize& size) {
+  m_impl->context.makeCurrent(&m_impl->surface);
+  m_impl->ensureFbo(size);
+  camera.setViewportSize(size);
+  m_impl->fbo->bind();
+  m_impl->renderer.render(camera, size, QColor(40, 44, 52));
+  QImage image = m_impl->fbo->toImage(false);
+  m_impl->fbo->release();
+  return image.convertToFormat(QImage::Format_RGB32);
+}
+
+double OffscreenRenderer::benchmark(Camera camera, const QSize& size, int frames) {
+  m_impl->context.makeCurrent(&m_impl->surface);
+  m_impl->ensureFbo(size);
+  camera.setViewportSize(size);
+  m_impl->fbo->bind();
+  auto* f = m_impl->context.functions();
+  m_impl->renderer.render(camera, size, QColor(40, 44, 52)); // warm-up
+  f->glFinish();
+  QElapsedTimer timer;
+  timer.start();
+  for (int i = 0; i < frames; ++i) {
+    camera.orbit(4.0f, 0.0f);
+    m_impl->renderer.render(camera, size, QColor(40, 44, 52));
+    f->glFinish();
+  }
+  const double seconds = double(timer.nsecsElapsed()) * 1e-9;
+  m_impl->fbo->release();
+  return seconds > 0 ? frames / seconds : 0.0;
+}
+
+QString OffscreenRenderer::glInfo() const { return m_impl->info; }
+
+} // namespace surfeltex

@@ -1,0 +1,83 @@
+#pragma once
+/// @file surfelscene.h
+/// @brief The surfel scene the viewer shows and plug-ins edit: one flat list of surfels
+/// (position, normal, radius, colour, optional texture coordinates), plus the file it
+/// came from. Structure-of-arrays so the renderer uploads each attribute as one buffer.
+
+#include <QObject>
+#include <QString>
+#include <QVector2D>
+#include <QVector3D>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace sfl {
+struct Scene;
+}
+
+namespace surfeltex {
+
+using Rgb = std::array<std::uint8_t, 3>;
+
+/// Plain surfel arrays (all of equal length; texture coordinates empty or of that length).
+struct SurfelData {
+  std::vector<QVector3D> positions;
+  std::vector<QVector3D> normals;  ///< unit, outward
+  std::vector<float> radii;
+  std::vector<Rgb> colors;         ///< diffuse colour
+  std::vector<QVector2D> uvs;      ///< texture coordinates, empty if none
+  bool hasColors = false;          ///< colours came from the file (else a default grey)
+  QString title;                   ///< scene / set name
+  /// The SFL scene the surfels came from (the default resolutions of all its sets, in
+  /// order), kept so that saving keeps every other field; null for xyzn or new data.
+  std::shared_ptr<const sfl::Scene> source;
+
+  std::size_t size() const { return positions.size(); }
+  /// Throws std::invalid_argument if the arrays disagree in length.
+  void validate() const;
+};
+
+class SurfelScene : public QObject {
+  Q_OBJECT
+public:
+  explicit SurfelScene(QObject* parent = nullptr);
+
+  const SurfelData& data() const { return m_data; }
+  int surfelCount() const { return static_cast<int>(m_data.size()); }
+  bool isEmpty() const { return m_data.size() == 0; }
+  QString fileName() const { return m_fileName; }
+  bool isModified() const { return m_modified; }
+
+  /// Axis-aligned bounds (both zero when empty).
+  QVector3D boundsMin() const { return m_min; }
+  QVector3D boundsMax() const { return m_max; }
+
+  /// Replaces everything (new file). Emits geometryChanged().
+  void setData(SurfelData data, const QString& fileName);
+  /// Replaces the colours (size must match). Emits colorsChanged().
+  void setColors(std::vector<Rgb> colors);
+  /// Replaces the texture coordinates (size must match or be empty).
+  void setTextureCoordinates(std::vector<QVector2D> uvs);
+  void setFileName(const QString& fileName);
+  void setModified(bool modified);
+  void clear();
+
+signals:
+  void geometryChanged();
+  void colorsChanged();
+  void modifiedChanged(bool modified);
+  void fileNameChanged(const QString& fileName);
+
+private:
+  void updateBounds();
+
+  SurfelData m_data;
+  QString m_fileName;
+  bool m_modified = false;
+  QVector3D m_min, m_max;
+};
+
+} // namespace surfeltex

@@ -1,0 +1,175 @@
+#include "viewerwidget.h"
+
+#include "picking.h"
+#include "toolplugin.h"
+
+#include <QKeyEvent>
+#include <QMouseEvent>
+#include <QOpenGLContext>
+#include <QPainter>
+#include <QWheelEvent>
+
+#include <cmath>
+
+namespace surfeltex {
+
+ViewerWidget::ViewerWidget(SurfelScene* scene, QWidget* parent)
+    : QOpenGLWidget(parent), m_scene(scene) {
+  setFocusPolicy(Qt::StrongFocus);
+  setMouseTracking(true);
+  setMinimumSize(160, 120);
+  connect(m_scene, &SurfelScene::geometryChanged, this, &ViewerWidget::onGeometryChanged);
+  connect(m_scene, &SurfelScene::colorsChanged, this, &ViewerWidget::onColorsChanged);
+  m_camera.setViewportSize(size());
+  m_camera.setPreset(ViewPreset::Front);
+  fitToView();
+}
+
+ViewerWidget::~ViewerWidget() { cleanup(); }
+
+void ViewerWidget::cleanup() {
+  if (!m_renderer.isInitialized() || context() == nullptr) return;
+  makeCurrent();
+  m_renderer.release();
+  doneCurrent();
+}
+
+void ViewerWidget::setActiveTool(ToolPlugin* tool) {
+  if (tool == m_activeTool) return;
+  if (m_activeTool) m_activeTool->deactivate();
+  m_activeTool = tool;
+  if (m_activeTool) m_activeTool->activate();
+  update();
+}
+
+void ViewerWidget::setOverlayPainters(std::vector<ToolPlugin*> painters) {
+  m_overlayPainters = std::move(painters);
+  update();
+}
+
+int ViewerWidget::pickAt(const QPointF& pos) const {
+  return pickSurfel(m_scene->data(), m_camera.rayThrough(pos));
+}
+
+void ViewerWidget::fitToView() {
+  m_camera.setViewportSize(size());
+  if (!m_scene->isEmpty()) m_camera.fit(m_scene->boundsMin(), m_scene->boundsMax());
+  update();
+  emit cameraChanged();
+}
+
+void ViewerWidget::setViewPreset(ViewPreset preset) {
+  m_camera.setPreset(preset);
+  fitToView();
+}
+
+void ViewerWidget::initializeGL() {
+  connect(context(), &QOpenGLContext::aboutToBeDestroyed, this, &ViewerWidget::cleanup,
+          Qt::UniqueConnection);
+  m_glInfo = m_renderer.glInfo();
+  if (!m_renderer.initialize(&m_glError)) return;
+  m_geometryDirty = true;
+}
+
+void ViewerWidget::resizeGL(int w, int h) {
+  m_camera.setViewportSize(QSize(w, h));
+  emit cameraChanged();
+}
+
+void ViewerWidget::paintGL() {
+  if (m_geometryDirty) {
+    m_renderer.upload(m_scene->data());
+    m_geometryDirty = m_colorsDirty = false;
+  } else if (m_colorsDirty) {
+    m_renderer.uploadColors(m_scene->data());
+    m_colorsDirty = false;
+  }
+  const qreal ratio = devicePixelRatioF();
+  m_renderer.render(m_camera, QSize(int(width() * ratio), int(height() * ratio)),
+                    QColor(40, 44, 52));
+  QPainter painter(this);
+  painter.setRenderHint(QPainter::Antialiasing);
+  if (!m_glError.isEmpty()) {
+    painter.setPen(Qt::white);
+    painter.drawText(rect(), Qt::AlignCenter, m_glError);
+  }
+  for (ToolPlugin* tool : m_overlayPainters) tool->paintOverlay(painter);
+}
+
+void ViewerWidget::onGeometryChanged() {
+  m_geometryDirty = true;
+  m_picked = -1;
+  fitToView();
+}
+
+void ViewerWidget::onColorsChanged() {
+  m_colorsDirty = true;
+  update();
+}
+
+void ViewerWidget::mousePressEvent(QMouseEvent* event) {
+  if (m_activeTool && m_activeTool->mousePressEvent(event)) {
+    m_toolHasMouse = true;
+    update();
+    return;
+  }
+  m_toolHasMouse = false;
+  m_pressPos = m_lastPos = event->pos();
+  m_dragging = false;
+}
+
+void ViewerWidget::mouseMoveEvent(QMouseEvent* event) {
+  if (m_activeTool && (m_toolHasMouse || event->buttons() == Qt::NoButton) &&
+      m_activeTool->mouseMoveEvent(event)) {
+    update();
+    return;
+  }
+  if (event->buttons() == Qt::NoButton || m_toolHasMouse) return;
+  const QPoint delta = event->pos() - m_lastPos;
+  if ((event->pos() - m_pressPos).manhattanLength() > 3) m_dragging = true;
+  m_lastPos = event->pos();
+  if (!m_dragging) return;
+  const bool panning = (event->buttons() & (Qt::RightButton | Qt::MiddleButton)) ||
+                       (event->modifiers() & Qt::ShiftModifier);
+  if (panning)
+    m_camera.pan(float(delta.x()), float(delta.y()));
+  else if (event->buttons() & Qt::LeftButton)
+    m_camera.orbit(float(delta.x()), float(delta.y()));
+  update();
+  emit cameraChanged();
+}
+
+void ViewerWidget::mouseReleaseEvent(QMouseEvent* event) {
+  if (m_toolHasMouse) {
+    m_toolHasMouse = false;
+    if (m_activeTool) m_activeTool->mouseReleaseEvent(event);
+    update();
+    return;
+  }
+  if (m_activeTool && m_activeTool->mouseReleaseEvent(event)) {
+    update();
+    return;
+  }
+  if (event->button() == Qt::LeftButton && !m_dragging) {
+    m_picked = pickAt(event->pos());
+    emit surfelPicked(m_picked);
+  }
+  m_dragging = false;
+}
+
+void ViewerWidget::wheelEvent(QWheelEvent* event) {
+  const float steps = float(event->angleDelta().y()) / 120.0f;
+  m_camera.zoom(std::pow(0.85f, steps));
+  update();
+  emit cameraChanged();
+}
+
+void ViewerWidget::keyPressEvent(QKeyEvent* event) {
+  if (m_activeTool && m_activeTool->keyPressEvent(event)) {
+    update();
+    return;
+  }
+  QOpenGLWidget::keyPressEvent(event);
+}
+
+} // namespace surfeltex
