@@ -1,0 +1,163 @@
+#include "levelset/surfel_tracker.h"
+
+#include "levelset/neighbor_query.h"
+#include "levelset/parallel.h"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <stdexcept>
+
+namespace levelset {
+
+namespace {
+
+Index3 cell_of(const GridGeometry& g, const Vec3& p) {
+  const Vec3 x = glm::floor(g.world_to_index(p));
+  return Index3(x);
+}
+
+bool finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+} // namespace
+
+SurfelTracker::SurfelTracker(std::span<const Vec3> positions, std::span<const Vec3> normals,
+                             const SurfelTrackerOptions& options)
+    : options_(options) {
+  if (!normals.empty() && normals.size() != positions.size())
+    throw std::invalid_argument("surfel tracker: positions and normals differ in size");
+  if (options.projection_iterations < 0) throw std::invalid_argument("surfel tracker: negative iterations");
+  surfels_.resize(positions.size());
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    if (!finite(positions[i])) throw std::invalid_argument("surfel tracker: non-finite position");
+    surfels_[i].original = positions[i];
+    surfels_[i].position = positions[i];
+    if (!normals.empty()) {
+      const double len = glm::length(normals[i]);
+      surfels_[i].normal = len > 0.0 ? normals[i] / len : Vec3(0.0);
+    }
+  }
+}
+
+void SurfelTracker::set_surfels(std::vector<TrackedSurfel> surfels) {
+  if (surfels.size() != surfels_.size())
+    throw std::invalid_argument("surfel tracker: set_surfels with a different surfel count");
+  surfels_ = std::move(surfels);
+}
+
+void SurfelTracker::on_stage(const FieldSampler& field, double dt, int stage, int stages) {
+  if (stages < 1 || stages > 3 || stage < 0 || stage >= stages)
+    throw std::invalid_argument("surfel tracker: unsupported Runge-Kutta stage " +
+                                std::to_string(stage) + " of " + std::to_string(stages));
+  if (stage == 0) {
+    step_start_.resize(surfels_.size());
+    for (std::size_t i = 0; i < surfels_.size(); ++i) step_start_[i] = surfels_[i].position;
+  }
+  const auto n = std::int64_t(surfels_.size());
+  parallel_for(0, n, options_.grain, [&](std::int64_t i) {
+    Vec3& x = surfels_[std::size_t(i)].position; // the stage's input
+    const Vec3 v = field.velocity(x);
+    const Vec3 euler = x + dt * (finite(v) ? v : Vec3(0.0));
+    const Vec3& x0 = step_start_[std::size_t(i)];
+    // Convex combinations of the TVD-RK schemes (Shu–Osher form).
+    if (stage == 0) {
+      x = euler;
+    } else if (stages == 2) { // Heun: x = (x0 + (x1 + dt v(x1))) / 2
+      x = 0.5 * (x0 + euler);
+    } else if (stage == 1) { // RK3: x2 = 3/4 x0 + 1/4 (x1 + dt v(x1))
+      x = 0.75 * x0 + 0.25 * euler;
+    } else { // RK3: x = 1/3 x0 + 2/3 (x2 + dt v(x2))
+      x = (1.0 / 3.0) * x0 + (2.0 / 3.0) * euler;
+    }
+  });
+}
+
+void SurfelTracker::on_step_end(const FieldSampler& field, double /*time*/, int /*step*/) {
+  project(field);
+  ++steps_;
+}
+
+std::size_t SurfelTracker::project(const FieldSampler& field) {
+  const GridGeometry& g = field.geometry();
+  const double h = g.spacing;
+  const double tol = options_.projection_tolerance * h;
+  const double max_move = options_.max_projection_move * h;
+  std::atomic<std::size_t> unconverged{0};
+  const auto n = std::int64_t(surfels_.size());
+  parallel_for(0, n, options_.grain, [&](std::int64_t i) {
+    TrackedSurfel& s = surfels_[std::size_t(i)];
+    Vec3 x = s.position;
+    double phi = field.value(x);
+    for (int it = 0; it < options_.projection_iterations && std::abs(phi) >= tol; ++it) {
+      const Vec3 grad = field.gradient(x);
+      const double g2 = glm::dot(grad, grad);
+      if (!(g2 > 1e-12) || !std::isfinite(g2)) break;
+      Vec3 step = (phi / g2) * grad;
+      const double len = glm::length(step);
+      if (len > max_move) step *= max_move / len;
+      const Vec3 candidate = x - step;
+      const double phi_candidate = field.value(candidate);
+      if (!std::isfinite(phi_candidate)) break;
+      x = candidate;
+      phi = phi_candidate;
+    }
+    if (!(std::abs(phi) < tol)) unconverged.fetch_add(1, std::memory_order_relaxed);
+    s.position = x;
+    s.cell = cell_of(g, x);
+    const Vec3 grad = field.gradient(x);
+    const double len = glm::length(grad);
+    if (len > 1e-12 && std::isfinite(len)) s.normal = grad / len;
+  });
+  unconverged_last_ = unconverged.load();
+  return unconverged_last_;
+}
+
+std::vector<Vec3> SurfelTracker::positions() const {
+  std::vector<Vec3> out(surfels_.size());
+  for (std::size_t i = 0; i < surfels_.size(); ++i) out[i] = surfels_[i].position;
+  return out;
+}
+
+std::vector<Vec3> SurfelTracker::normals() const {
+  std::vector<Vec3> out(surfels_.size());
+  for (std::size_t i = 0; i < surfels_.size(); ++i) out[i] = surfels_[i].normal;
+  return out;
+}
+
+std::vector<double> SurfelTracker::curvatures(const FieldSampler& field) const {
+  std::vector<double> out(surfels_.size());
+  parallel_for(0, std::int64_t(surfels_.size()), options_.grain, [&](std::int64_t i) {
+    out[std::size_t(i)] = field.curvature(surfels_[std::size_t(i)].position);
+  });
+  return out;
+}
+
+std::vector<double> SurfelTracker::residuals(const FieldSampler& field) const {
+  std::vector<double> out(surfels_.size());
+  parallel_for(0, std::int64_t(surfels_.size()), options_.grain, [&](std::int64_t i) {
+    out[std::size_t(i)] = field.value(surfels_[std::size_t(i)].position);
+  });
+  return out;
+}
+
+std::vector<CoincidentPair> find_coincident(std::span<const Vec3> points, double tolerance) {
+  std::vector<CoincidentPair> pairs;
+  if (points.size() < 2) return pairs;
+  const NeighborQuery query(points);
+  // Exactly equal points have distance 0, so the radius must be > 0 even for tolerance 0.
+  const double radius = std::max(tolerance, 1e-150);
+  std::vector<Neighbor> found;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    query.radius(points[i], radius, found);
+    for (const Neighbor& nb : found)
+      if (nb.index > i) pairs.push_back({i, nb.index, std::sqrt(nb.distance_squared)});
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const CoincidentPair& a, const CoincidentPair& b) {
+    return a.first != b.first ? a.first < b.first : a.second < b.second;
+  });
+  return pairs;
+}
+
+} // namespace levelset
