@@ -1,0 +1,136 @@
+#include "sfl/io.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "parser.h"
+#include "sfl/error.h"
+#include "writer.h"
+
+namespace sfl {
+
+namespace {
+
+std::vector<std::uint8_t> slurp(const std::filesystem::path& path) {
+  detail::FileSource src(path.string());
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(src.size()));
+  src.read(0, bytes.size(), bytes.data());
+  return bytes;
+}
+
+void write_scene(detail::WriterCore& w, const Scene& scene) {
+  for (const SurfelSet& set : scene.sets) {
+    w.begin_set(set, set.resolutions().size());
+    for (const Resolution& r : set.resolutions()) {
+      w.begin_resolution(&r);
+      w.write(r, 0, r.size());
+      w.end_resolution();
+    }
+    w.end_set();
+  }
+  w.finish();
+}
+
+}  // namespace
+
+Scene read_memory(std::span<const std::uint8_t> bytes, const std::string& name) {
+  detail::MemorySource src(bytes.data(), bytes.size());
+  Scene scene;
+  std::vector<detail::SetInfo> info;
+  detail::parse(src, name, scene, info, true, nullptr);
+  return scene;
+}
+
+Scene read_file(const std::filesystem::path& path) {
+  std::vector<std::uint8_t> bytes = slurp(path);
+  return read_memory(bytes, path.string());
+}
+
+std::vector<std::uint8_t> write_memory(const Scene& scene) {
+  detail::MemorySink sink;
+  detail::WriterCore w(sink, "<memory>", scene.header);
+  write_scene(w, scene);
+  return std::move(sink.bytes);
+}
+
+void write_file(const std::filesystem::path& path, const Scene& scene) {
+  detail::FileSink sink(path.string());
+  detail::WriterCore w(sink, path.string(), scene.header);
+  write_scene(w, scene);
+  sink.finish();
+}
+
+// ---- StreamReader ------------------------------------------------------------
+
+struct StreamReader::Impl {
+  std::unique_ptr<detail::Source> source;
+  std::string name;
+  Scene structure;
+  std::vector<detail::SetInfo> info;
+};
+
+StreamReader::StreamReader(const std::filesystem::path& path) : impl_(std::make_unique<Impl>()) {
+  impl_->source = std::make_unique<detail::FileSource>(path.string());
+  impl_->name = path.string();
+  detail::parse(*impl_->source, impl_->name, impl_->structure, impl_->info, false, nullptr);
+}
+
+StreamReader::StreamReader(std::span<const std::uint8_t> bytes, std::string name)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->source = std::make_unique<detail::MemorySource>(bytes.data(), bytes.size());
+  impl_->name = std::move(name);
+  detail::parse(*impl_->source, impl_->name, impl_->structure, impl_->info, false, nullptr);
+}
+
+StreamReader::~StreamReader() = default;
+StreamReader::StreamReader(StreamReader&&) noexcept = default;
+StreamReader& StreamReader::operator=(StreamReader&&) noexcept = default;
+
+const Scene& StreamReader::structure() const { return impl_->structure; }
+
+std::size_t StreamReader::num_surfels(std::size_t set, std::size_t res) const {
+  if (set >= impl_->info.size() || res >= impl_->info[set].resolutions.size())
+    throw Error(impl_->name, Error::kNoOffset, "no such surfel set / resolution");
+  return static_cast<std::size_t>(impl_->info[set].resolutions[res].num_surfels);
+}
+
+std::size_t StreamReader::read(std::size_t set, std::size_t res, std::size_t first,
+                               std::size_t count, Resolution& out) {
+  std::size_t total = num_surfels(set, res);
+  const detail::SetInfo& si = impl_->info[set];
+  std::size_t n = first >= total ? 0 : std::min(count, total - first);
+  si.plan->prepare(out, n);
+  detail::load_records(*impl_->source, impl_->name, *si.plan, si.resolutions[res], first, n, out, 0);
+  return n;
+}
+
+// ---- StreamWriter ------------------------------------------------------------
+
+struct StreamWriter::Impl {
+  explicit Impl(const std::filesystem::path& p, const Header& h)
+      : sink(p.string()), core(sink, p.string(), h) {}
+  detail::FileSink sink;
+  detail::WriterCore core;
+};
+
+StreamWriter::StreamWriter(const std::filesystem::path& path, const Header& header)
+    : impl_(std::make_unique<Impl>(path, header)) {}
+StreamWriter::~StreamWriter() = default;
+StreamWriter::StreamWriter(StreamWriter&&) noexcept = default;
+StreamWriter& StreamWriter::operator=(StreamWriter&&) noexcept = default;
+
+void StreamWriter::begin_set(const SurfelSet& set) {
+  impl_->core.begin_set(set, set.resolutions().empty()
+                                 ? std::nullopt
+                                 : std::optional<std::size_t>(set.resolutions().size()));
+}
+void StreamWriter::begin_resolution() { impl_->core.begin_resolution(nullptr); }
+void StreamWriter::write(const Resolution& chunk) { impl_->core.write(chunk, 0, chunk.size()); }
+void StreamWriter::end_resolution() { impl_->core.end_resolution(); }
+void StreamWriter::end_set() { impl_->core.end_set(); }
+void StreamWriter::finish() {
+  impl_->core.finish();
+  impl_->sink.finish();
+}
+
+}  // namespace sfl

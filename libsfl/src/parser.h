@@ -1,0 +1,94 @@
+// Internal: the SFL parser shared by read_memory/read_file, StreamReader and dump_bytes.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_set>
+#include <vector>
+
+#include "records.h"
+#include "sfl/scene.h"
+
+namespace sfl::detail {
+
+/// Random-access bytes: a memory buffer or a file read with pread.
+class Source {
+ public:
+  virtual ~Source() = default;
+  virtual std::uint64_t size() const = 0;
+  /// Reads [off, off+n); the caller has checked the bounds.
+  virtual void read(std::uint64_t off, std::size_t n, std::uint8_t* dst) const = 0;
+  /// The whole content if it is in memory, else nullptr.
+  virtual const std::uint8_t* data() const { return nullptr; }
+};
+
+class MemorySource final : public Source {
+ public:
+  MemorySource(const std::uint8_t* p, std::size_t n) : p_(p), n_(n) {}
+  std::uint64_t size() const override { return n_; }
+  void read(std::uint64_t off, std::size_t n, std::uint8_t* dst) const override;
+  const std::uint8_t* data() const override { return p_; }
+
+ private:
+  const std::uint8_t* p_;
+  std::size_t n_;
+};
+
+class FileSource final : public Source {
+ public:
+  FileSource(const std::string& path);
+  ~FileSource() override;
+  FileSource(const FileSource&) = delete;
+  FileSource& operator=(const FileSource&) = delete;
+  std::uint64_t size() const override { return size_; }
+  void read(std::uint64_t off, std::size_t n, std::uint8_t* dst) const override;
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  std::uint64_t size_ = 0;
+};
+
+/// Where a resolution's records are.
+struct ResolutionInfo {
+  std::uint64_t num_surfels = 0;
+  std::uint64_t data_offset = 0;
+  std::uint64_t available = 0;  ///< records present (== num_surfels unless tolerant)
+};
+
+/// Per-set decoding state.
+struct SetInfo {
+  std::optional<RecordPlan> plan;
+  std::vector<ResolutionInfo> resolutions;
+};
+
+/// What the tolerant (dump) mode noticed.
+struct ParseNotes {
+  bool open_failed = false;
+  struct Res {
+    bool failed = false;
+    bool records_failed = false;
+    std::uint64_t fail_at = 0;
+    std::uint64_t num_surfels = 0;  ///< NUM_SURFELS as stored
+  };
+  struct Set {
+    bool failed = false;
+    std::vector<Res> resolutions;
+  };
+  std::vector<Set> sets;
+};
+
+/// Parses the whole tree. Strict mode throws sfl::Error at the first problem;
+/// tolerant mode (notes != nullptr) records failures like the original library's
+/// reader and carries on. With load_records, resolutions get their surfels.
+void parse(const Source& src, const std::string& name, Scene& scene, std::vector<SetInfo>& info,
+           bool load_records, ParseNotes* notes);
+
+/// Decodes records [first, first+n) of a resolution into `out` (prepared by the caller).
+void load_records(const Source& src, const std::string& name, const RecordPlan& plan,
+                  const ResolutionInfo& res, std::uint64_t first, std::uint64_t n,
+                  Resolution& out, std::uint64_t out_first);
+
+}  // namespace sfl::detail
