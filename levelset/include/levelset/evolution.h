@@ -1,0 +1,122 @@
+#pragma once
+/// @file evolution.h
+/// @brief The evolution driver: advances a narrow-band level set under
+///   phi_t + V(x,t).grad(phi) + (a - b kappa) |grad phi| = 0
+/// with upwinded hyperbolic terms (Godunov for the normal speed), central-difference
+/// curvature, TVD Runge–Kutta in time, periodic reinitialisation, band upkeep and
+/// optional topology preservation.
+///
+/// Example (mean curvature flow with surfel tracking):
+/// @code
+///   levelset::EvolutionOptions opt;
+///   opt.motion.curvature_coefficient = 1.0;   // speed -kappa
+///   opt.accuracy = levelset::Accuracy::High;  // TVD-RK2 + ENO3
+///   opt.preserve_topology = true;
+///   levelset::Evolution evo(phi, opt);        // borrows phi (a levelset::LevelSet)
+///   while (!done) evo.step(&tracker);         // tracker: a levelset::StepObserver
+/// @endcode
+
+#include "levelset/level_set.h"
+#include "levelset/schemes.h"
+#include "levelset/step_observer.h"
+#include "levelset/time_integration.h"
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace levelset {
+
+/// Accuracy levels, each a (time scheme, spatial scheme) pair for the hyperbolic terms.
+enum class Accuracy {
+  Low,     ///< forward Euler + first-order upwind
+  Medium,  ///< forward Euler + ENO2
+  High,    ///< TVD-RK2 + ENO3
+  VeryHigh ///< TVD-RK3 + WENO5
+};
+
+[[nodiscard]] const char* to_string(Accuracy a);            ///< "low", "medium", "high", "very-high"
+[[nodiscard]] Accuracy accuracy_from_string(std::string_view s); ///< also accepts "very_high"; throws
+[[nodiscard]] const char* display_name(Accuracy a);         ///< e.g. "High (TVD-RK2 + ENO3)"
+[[nodiscard]] TimeScheme time_scheme(Accuracy a);
+[[nodiscard]] SpatialScheme spatial_scheme(Accuracy a);
+
+/// Settings of an Evolution.
+struct EvolutionOptions {
+  Motion motion;                   ///< convection, normal speed a, curvature coefficient b
+  Accuracy accuracy = Accuracy::High;
+  double cfl = 0.5;                ///< alpha in the time-step rule (see stable_dt())
+  int reinit_every = 5;            ///< reinitialise every N steps; 0 = never
+  int reinit_iterations = 0;       ///< pseudo-time iterations per reinitialisation; 0 = auto (2 x band)
+  bool preserve_topology = false;  ///< Han–Xu–Prince simple-point constraint on sign changes
+  int threads = 0;                 ///< > 0: set_thread_count(threads) on construction; 0: keep
+  double max_dt = std::numeric_limits<double>::infinity(); ///< upper bound on a step's dt
+  Interrupter* interrupter = nullptr; ///< checked once per step (throws Cancelled)
+};
+
+/// Counters of an Evolution.
+struct EvolutionStats {
+  std::int64_t steps = 0;
+  double time = 0.0;
+  double last_dt = 0.0;
+  std::int64_t active_voxels = 0;      ///< nodes with |phi| < band after the last step
+  std::int64_t blocks = 0;             ///< allocated 8^3 blocks after the last step
+  std::int64_t reinitializations = 0;
+  std::int64_t topology_rejections = 0; ///< sign changes refused as non-simple (total)
+  std::int64_t band_changes = 0;        ///< blocks added + removed (total)
+};
+
+/// Time stepping of a LevelSetT<Real>; the level set is borrowed and must outlive this.
+template <typename Real>
+class EvolutionT {
+public:
+  EvolutionT(LevelSetT<Real>& level_set, EvolutionOptions options);
+
+  /// One time step of size stable_dt() (capped by max_dt). Calls observer->on_stage for each
+  /// RK stage with a sampler of that stage's input (before phi is advanced) and
+  /// observer->on_step_end after reinitialisation / band upkeep. Returns dt.
+  double step(StepObserver* observer = nullptr);
+  /// Steps until time() == t (the last step is shortened). Returns the number of steps.
+  std::int64_t advance_to(double t, StepObserver* observer = nullptr);
+
+  /// Largest stable dt for the current phi (sum rule):
+  ///   dt = cfl / ( max(|Vx|+|Vy|+|Vz|)/h + |a_eff|/h + 2 d b / h^2 ),  d = 3.
+  [[nodiscard]] double stable_dt() const;
+
+  [[nodiscard]] double time() const { return stats_.time; }
+  [[nodiscard]] std::int64_t steps() const { return stats_.steps; }
+  [[nodiscard]] double last_dt() const { return stats_.last_dt; }
+  [[nodiscard]] std::int64_t active_voxel_count() const { return stats_.active_voxels; }
+  [[nodiscard]] const EvolutionStats& stats() const { return stats_; }
+  [[nodiscard]] const EvolutionOptions& options() const { return options_; }
+  [[nodiscard]] LevelSetT<Real>& level_set() { return *ls_; }
+  [[nodiscard]] const LevelSetT<Real>& level_set() const { return *ls_; }
+  /// Sampler of the current time level, with this evolution's motion (for velocity()).
+  [[nodiscard]] LevelSetSampler<Real> sampler() const { return ls_->sampler(&options_.motion, stats_.time); }
+
+private:
+  double take_step(double dt, StepObserver* observer);
+  void update_mean_curvature();
+
+  LevelSetT<Real>* ls_;
+  EvolutionOptions options_;
+  EvolutionStats stats_;
+  std::vector<Real> stage_a_, stage_b_, start_;
+};
+
+using Evolution = EvolutionT<float>;
+using EvolutionD = EvolutionT<double>;
+
+extern template class EvolutionT<float>;
+extern template class EvolutionT<double>;
+
+/// Computes one Euler substep out = alpha * phi0 + beta * (in + dt * L(in)) over every block,
+/// clamped to the band, where L is the right-hand side of the motion at time t.
+/// Exposed for tests and for drivers that compose their own schemes.
+template <typename Real>
+void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialScheme scheme, double t, double dt,
+                   const Real* in, const Real* phi0, double alpha, double beta, Real* out);
+
+} // namespace levelset

@@ -1,0 +1,33 @@
+#pragma once
+/// @file reinitialize.h
+/// @brief Reinitialisation: restores |grad phi| = 1 in the band without moving the zero
+/// level set, by iterating the PDE  phi_tau + S(phi0) (|grad phi| - 1) = 0  to steady state
+/// (Sussman–Smereka–Osher) with Godunov upwinding and the Russo–Smereka subcell fix: nodes
+/// next to the interface are driven towards the distance D = phi0 / |grad phi0| estimated
+/// from phi0 itself, so the interface stays where phi0 put it.
+
+#include "levelset/level_set.h"
+#include "levelset/schemes.h"
+
+namespace levelset {
+
+struct ReinitOptions {
+  int iterations = 0;     ///< pseudo-time steps; 0 = auto (ceil(2 x half-width) + 2)
+  double cfl = 0.5;       ///< d tau = cfl * h
+  bool subcell_fix = true; ///< Russo–Smereka fix; false = plain smoothed-sign PDE (S = phi0 / sqrt(phi0^2 + h^2))
+  /// Near-interface nodes whose |grad phi0| is within this of 1 keep phi0 as their distance
+  /// (0 = always use Russo–Smereka's phi0 / |grad phi0|). Avoids the O(h^3) drift per
+  /// reinitialisation that the estimate's own truncation error causes (docs/numerics.md).
+  double keep_tolerance = 0.02;
+  SpatialScheme scheme = SpatialScheme::Eno2; ///< one-sided derivatives in the Godunov Hamiltonian
+  Interrupter* interrupter = nullptr;
+};
+
+/// Reinitialises `phi` in place (every allocated block). Never changes the sign of a node.
+template <typename Real>
+void reinitialize(LevelSetT<Real>& phi, const ReinitOptions& options = {});
+
+extern template void reinitialize<float>(LevelSetT<float>&, const ReinitOptions&);
+extern template void reinitialize<double>(LevelSetT<double>&, const ReinitOptions&);
+
+} // namespace levelset

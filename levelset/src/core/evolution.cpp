@@ -1,0 +1,352 @@
+#include "levelset/evolution.h"
+
+#include "levelset/parallel.h"
+#include "levelset/reinitialize.h"
+#include "levelset/stencils.h"
+#include "levelset/topology.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <cmath>
+#include <stdexcept>
+
+namespace levelset {
+
+const char* to_string(Accuracy a) {
+  switch (a) {
+  case Accuracy::Low: return "low";
+  case Accuracy::Medium: return "medium";
+  case Accuracy::High: return "high";
+  case Accuracy::VeryHigh: return "very-high";
+  }
+  return "?";
+}
+
+Accuracy accuracy_from_string(std::string_view s) {
+  if (s == "low") return Accuracy::Low;
+  if (s == "medium") return Accuracy::Medium;
+  if (s == "high") return Accuracy::High;
+  if (s == "very-high" || s == "very_high" || s == "veryhigh") return Accuracy::VeryHigh;
+  throw std::invalid_argument("unknown accuracy '" + std::string(s) + "' (low, medium, high, very-high)");
+}
+
+const char* display_name(Accuracy a) {
+  switch (a) {
+  case Accuracy::Low: return "Low (Euler + first-order upwind)";
+  case Accuracy::Medium: return "Medium (Euler + ENO2)";
+  case Accuracy::High: return "High (TVD-RK2 + ENO3)";
+  case Accuracy::VeryHigh: return "Very high (TVD-RK3 + WENO5)";
+  }
+  return "?";
+}
+
+TimeScheme time_scheme(Accuracy a) {
+  switch (a) {
+  case Accuracy::Low:
+  case Accuracy::Medium: return TimeScheme::Euler;
+  case Accuracy::High: return TimeScheme::TvdRk2;
+  case Accuracy::VeryHigh: return TimeScheme::TvdRk3;
+  }
+  throw std::invalid_argument("bad accuracy");
+}
+
+SpatialScheme spatial_scheme(Accuracy a) {
+  switch (a) {
+  case Accuracy::Low: return SpatialScheme::Upwind1;
+  case Accuracy::Medium: return SpatialScheme::Eno2;
+  case Accuracy::High: return SpatialScheme::Eno3;
+  case Accuracy::VeryHigh: return SpatialScheme::Weno5;
+  }
+  throw std::invalid_argument("bad accuracy");
+}
+
+namespace {
+
+/// Effective constant normal speed: a, plus b * mean kappa for volume-preserving flow
+/// (F = a - b (kappa - kappa_mean) = (a + b kappa_mean) - b kappa).
+double effective_normal_speed(const Motion& m) {
+  return m.normal_speed + (m.volume_preserving ? m.curvature_coefficient * m.mean_curvature : 0.0);
+}
+
+/// Parameters of one substep, in the value type.
+template <typename Real>
+struct SubstepParams {
+  Real dt, alpha, beta, inv_h, a, b, bg;
+  double t;
+};
+
+/// The per-block kernel. Conv/Normal/Curv switch the three terms at compile time.
+template <typename Real, SpatialScheme S, bool Conv, bool Normal, bool Curv>
+void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const SubstepParams<Real>& p,
+                   const Real* in, const Real* phi0, Real* out, std::int64_t b) {
+  alignas(64) Real tile[kTileVoxels];
+  gather_tile(grid, in, b, tile);
+  const Real* p0 = phi0 + b * kBlockVoxels;
+  Real* o = out + b * kBlockVoxels;
+  const Index3 origin = grid.block_origin(b);
+  const GridGeometry& g = grid.geometry();
+  constexpr std::ptrdiff_t sx = 1, sy = kTileStrideY, sz = kTileStrideZ;
+  const Real half_inv_h = Real(0.5) * p.inv_h, inv_h2 = p.inv_h * p.inv_h, quarter_inv_h2 = Real(0.25) * inv_h2;
+  const Real tiny = Real(1e-12);
+  const bool positive_speed = p.a > Real(0);
+  for (int z = 0; z < kBlockSize; ++z)
+    for (int y = 0; y < kBlockSize; ++y) {
+      const Real* row = tile + tile_index(0, y, z);
+      const int base = local_index(0, y, z);
+      for (int x = 0; x < kBlockSize; ++x) {
+        const Real* c = row + x;
+        Real rhs = Real(0);
+        if constexpr (Curv) {
+          const Real px = (c[sx] - c[-sx]) * half_inv_h, py = (c[sy] - c[-sy]) * half_inv_h,
+                     pz = (c[sz] - c[-sz]) * half_inv_h;
+          const Real c2 = Real(2) * c[0];
+          const Real pxx = (c[sx] - c2 + c[-sx]) * inv_h2, pyy = (c[sy] - c2 + c[-sy]) * inv_h2,
+                     pzz = (c[sz] - c2 + c[-sz]) * inv_h2;
+          const Real pxy = (c[sx + sy] - c[sx - sy] - c[-sx + sy] + c[-sx - sy]) * quarter_inv_h2;
+          const Real pxz = (c[sx + sz] - c[sx - sz] - c[-sx + sz] + c[-sx - sz]) * quarter_inv_h2;
+          const Real pyz = (c[sy + sz] - c[sy - sz] - c[-sy + sz] + c[-sy - sz]) * quarter_inv_h2;
+          rhs += p.b * curvature_times_gradient(px, py, pz, pxx, pyy, pzz, pxy, pxz, pyz, tiny);
+        }
+        if constexpr (Conv || Normal) {
+          Real v[7], dmx, dpx, dmy, dpy, dmz, dpz;
+          for (int k = 0; k < 7; ++k) v[k] = c[(k - 3) * sx];
+          one_sided_derivatives<S>(v, p.inv_h, dmx, dpx);
+          for (int k = 0; k < 7; ++k) v[k] = c[(k - 3) * sy];
+          one_sided_derivatives<S>(v, p.inv_h, dmy, dpy);
+          for (int k = 0; k < 7; ++k) v[k] = c[(k - 3) * sz];
+          one_sided_derivatives<S>(v, p.inv_h, dmz, dpz);
+          if constexpr (Normal) {
+            const Real g2 = godunov_axis_sqr(positive_speed, dmx, dpx) + godunov_axis_sqr(positive_speed, dmy, dpy) +
+                            godunov_axis_sqr(positive_speed, dmz, dpz);
+            rhs -= p.a * std::sqrt(g2);
+          }
+          if constexpr (Conv) {
+            const Vec3 vel = motion.velocity(g.node_to_world(origin + Index3(x, y, z)), p.t);
+            const Real u = Real(vel.x), w = Real(vel.y), s = Real(vel.z);
+            rhs -= u * upwind_select(u, dmx, dpx) + w * upwind_select(w, dmy, dpy) + s * upwind_select(s, dmz, dpz);
+          }
+        }
+        const Real stepped = c[0] + p.dt * rhs;
+        const Real combined = p.alpha == Real(0) ? stepped : p.alpha * p0[base + x] + p.beta * stepped;
+        o[base + x] = std::clamp(combined, -p.bg, p.bg);
+      }
+    }
+  const Index3 dims = g.dims;
+  if (origin.x + kBlockSize > dims.x || origin.y + kBlockSize > dims.y || origin.z + kBlockSize > dims.z) {
+    for (int z = 0; z < kBlockSize; ++z)
+      for (int y = 0; y < kBlockSize; ++y)
+        for (int x = 0; x < kBlockSize; ++x)
+          if (origin.x + x >= dims.x || origin.y + y >= dims.y || origin.z + z >= dims.z)
+            o[local_index(x, y, z)] = p.bg;
+  }
+}
+
+template <typename Real, SpatialScheme S, bool Conv, bool Normal, bool Curv>
+void run_substep(const SparseGrid<Real>& grid, const Motion& motion, const SubstepParams<Real>& p, const Real* in,
+                 const Real* phi0, Real* out) {
+  parallel_for(0, grid.block_count(), 2,
+               [&](std::int64_t b) { substep_block<Real, S, Conv, Normal, Curv>(grid, motion, p, in, phi0, out, b); });
+}
+
+template <typename Real, SpatialScheme S>
+void dispatch_terms(const SparseGrid<Real>& grid, const Motion& motion, const SubstepParams<Real>& p, const Real* in,
+                    const Real* phi0, Real* out) {
+  const bool conv = motion.has_convection(), normal = p.a != Real(0), curv = p.b != Real(0);
+  const int key = (conv ? 4 : 0) | (normal ? 2 : 0) | (curv ? 1 : 0);
+  switch (key) {
+  case 0: run_substep<Real, S, false, false, false>(grid, motion, p, in, phi0, out); break;
+  case 1: run_substep<Real, S, false, false, true>(grid, motion, p, in, phi0, out); break;
+  case 2: run_substep<Real, S, false, true, false>(grid, motion, p, in, phi0, out); break;
+  case 3: run_substep<Real, S, false, true, true>(grid, motion, p, in, phi0, out); break;
+  case 4: run_substep<Real, S, true, false, false>(grid, motion, p, in, phi0, out); break;
+  case 5: run_substep<Real, S, true, false, true>(grid, motion, p, in, phi0, out); break;
+  case 6: run_substep<Real, S, true, true, false>(grid, motion, p, in, phi0, out); break;
+  default: run_substep<Real, S, true, true, true>(grid, motion, p, in, phi0, out); break;
+  }
+}
+
+} // namespace
+
+template <typename Real>
+void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialScheme scheme, double t, double dt,
+                   const Real* in, const Real* phi0, double alpha, double beta, Real* out) {
+  SubstepParams<Real> p{Real(dt),
+                        Real(alpha),
+                        Real(beta),
+                        Real(1.0 / grid.geometry().spacing),
+                        Real(effective_normal_speed(motion)),
+                        Real(motion.curvature_coefficient),
+                        grid.background(),
+                        t};
+  if (motion.curvature_coefficient < 0.0)
+    throw std::invalid_argument("evolution: curvature coefficient b must be >= 0 (backward heat flow is ill-posed)");
+  if (alpha == 0.0) phi0 = in; // not read
+  const bool hyperbolic = motion.has_convection() || p.a != Real(0);
+  if (!hyperbolic) scheme = SpatialScheme::Upwind1; // curvature only: the scheme is irrelevant
+  switch (scheme) {
+  case SpatialScheme::Upwind1: dispatch_terms<Real, SpatialScheme::Upwind1>(grid, motion, p, in, phi0, out); break;
+  case SpatialScheme::Eno2: dispatch_terms<Real, SpatialScheme::Eno2>(grid, motion, p, in, phi0, out); break;
+  case SpatialScheme::Eno3: dispatch_terms<Real, SpatialScheme::Eno3>(grid, motion, p, in, phi0, out); break;
+  case SpatialScheme::Weno5: dispatch_terms<Real, SpatialScheme::Weno5>(grid, motion, p, in, phi0, out); break;
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// EvolutionT
+
+template <typename Real>
+EvolutionT<Real>::EvolutionT(LevelSetT<Real>& level_set, EvolutionOptions options)
+    : ls_(&level_set), options_(std::move(options)) {
+  if (!(options_.cfl > 0.0) || options_.cfl > 1.0) throw std::invalid_argument("evolution: cfl must be in (0, 1]");
+  if (options_.reinit_every < 0) throw std::invalid_argument("evolution: reinit_every must be >= 0");
+  if (options_.motion.curvature_coefficient < 0.0)
+    throw std::invalid_argument("evolution: curvature coefficient b must be >= 0");
+  if (!(options_.max_dt > 0.0)) throw std::invalid_argument("evolution: max_dt must be positive");
+  if (options_.threads > 0) set_thread_count(options_.threads);
+  stats_.active_voxels = ls_->active_voxel_count();
+  stats_.blocks = ls_->block_count();
+  update_mean_curvature();
+}
+
+template <typename Real>
+void EvolutionT<Real>::update_mean_curvature() {
+  if (!options_.motion.volume_preserving) return;
+  const SparseGrid<Real>& grid = ls_->grid();
+  const double h = grid.geometry().spacing, eps = 1.5 * h;
+  const std::int64_t n = grid.block_count();
+  std::vector<double> num(std::size_t(n), 0.0), den(std::size_t(n), 0.0);
+  const auto sampler = ls_->sampler();
+  parallel_for(0, n, 4, [&](std::int64_t b) {
+    const Real* v = grid.block_values(b);
+    const Index3 o = grid.block_origin(b);
+    double sn = 0.0, sd = 0.0;
+    for (int z = 0; z < kBlockSize; ++z)
+      for (int y = 0; y < kBlockSize; ++y)
+        for (int x = 0; x < kBlockSize; ++x) {
+          const double phi = v[local_index(x, y, z)];
+          if (std::abs(phi) >= eps || !grid.geometry().contains(o + Index3(x, y, z))) continue;
+          const double delta = (1.0 + std::cos(M_PI * phi / eps)) / (2.0 * eps);
+          sn += delta * sampler.node_curvature(o + Index3(x, y, z));
+          sd += delta;
+        }
+    num[std::size_t(b)] = sn;
+    den[std::size_t(b)] = sd;
+  });
+  double sn = 0.0, sd = 0.0;
+  for (std::int64_t b = 0; b < n; ++b) {
+    sn += num[std::size_t(b)];
+    sd += den[std::size_t(b)];
+  }
+  options_.motion.mean_curvature = sd > 0.0 ? sn / sd : 0.0;
+}
+
+template <typename Real>
+double EvolutionT<Real>::stable_dt() const {
+  const SparseGrid<Real>& grid = ls_->grid();
+  const double h = grid.geometry().spacing;
+  const Motion& m = options_.motion;
+  double rate = 0.0;
+  if (m.has_convection()) {
+    const std::int64_t n = grid.block_count();
+    std::vector<double> vmax(std::size_t(n), 0.0);
+    const Real bg = grid.background();
+    parallel_for(0, n, 2, [&](std::int64_t b) {
+      const Real* v = grid.block_values(b);
+      const Index3 o = grid.block_origin(b);
+      double mx = 0.0;
+      for (int z = 0; z < kBlockSize; ++z)
+        for (int y = 0; y < kBlockSize; ++y)
+          for (int x = 0; x < kBlockSize; ++x) {
+            if (!(std::abs(v[local_index(x, y, z)]) < bg)) continue;
+            const Vec3 vel = m.velocity(grid.geometry().node_to_world(o + Index3(x, y, z)), stats_.time);
+            mx = std::max(mx, std::abs(vel.x) + std::abs(vel.y) + std::abs(vel.z));
+          }
+      vmax[std::size_t(b)] = mx;
+    });
+    double mx = 0.0;
+    for (double v : vmax) mx = std::max(mx, v);
+    rate += mx / h;
+  }
+  rate += std::abs(effective_normal_speed(m)) / h;
+  rate += 2.0 * 3.0 * m.curvature_coefficient / (h * h);
+  if (rate <= 0.0) {
+    if (std::isfinite(options_.max_dt)) return options_.max_dt;
+    throw std::logic_error("evolution: no motion term is set, so there is no time step");
+  }
+  return std::min(options_.cfl / rate, options_.max_dt);
+}
+
+template <typename Real>
+double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
+  check_interrupt(options_.interrupter);
+  SparseGrid<Real>& grid = ls_->grid();
+  const TimeScheme ts = time_scheme(options_.accuracy);
+  const SpatialScheme ss = spatial_scheme(options_.accuracy);
+  const int stages = stage_count(ts);
+  std::vector<Real>& values = grid.values();
+  start_ = values; // phi^n
+  if (stages > 1) stage_a_.resize(values.size());
+  if (stages > 2) stage_b_.resize(values.size());
+  const Real* in = start_.data();
+  for (int s = 0; s < stages; ++s) {
+    const RkStage rk = rk_stage(ts, s);
+    const double t_stage = stats_.time + rk.time_offset * dt;
+    if (observer != nullptr) {
+      const LevelSetSampler<Real> field(grid, in, &options_.motion, t_stage);
+      observer->on_stage(field, dt, s, stages);
+    }
+    Real* out = s == stages - 1 ? values.data() : (s == 0 ? stage_a_.data() : stage_b_.data());
+    euler_substep(grid, options_.motion, ss, t_stage, dt, in, start_.data(), rk.alpha, rk.beta, out);
+    in = out;
+  }
+  if (options_.preserve_topology) {
+    const Real eps = Real(1e-3 * grid.geometry().spacing);
+    stats_.topology_rejections += preserve_topology(grid, start_.data(), values.data(), eps);
+  }
+  stats_.steps += 1;
+  stats_.time += dt;
+  stats_.last_dt = dt;
+  if (options_.reinit_every > 0 && stats_.steps % options_.reinit_every == 0) {
+    ReinitOptions ro;
+    if (const char* e = std::getenv("LS_REINIT_SCHEME")) ro.scheme = spatial_scheme_from_string(e);
+    if (const char* e = std::getenv("LS_KEEP_TOL")) ro.keep_tolerance = std::atof(e);
+    if (const char* e = std::getenv("LS_FIX")) ro.subcell_fix = std::atoi(e) != 0;
+    ro.iterations = options_.reinit_iterations > 0 ? options_.reinit_iterations
+                                                   : int(std::ceil(ls_->half_width())) + 1;
+    reinitialize(*ls_, ro);
+    stats_.reinitializations += 1;
+  }
+  stats_.band_changes += ls_->update_band();
+  stats_.active_voxels = ls_->active_voxel_count();
+  stats_.blocks = ls_->block_count();
+  update_mean_curvature();
+  if (observer != nullptr) observer->on_step_end(ls_->sampler(&options_.motion, stats_.time), stats_.time,
+                                                 int(stats_.steps));
+  return dt;
+}
+
+template <typename Real>
+double EvolutionT<Real>::step(StepObserver* observer) {
+  return take_step(stable_dt(), observer);
+}
+
+template <typename Real>
+std::int64_t EvolutionT<Real>::advance_to(double t, StepObserver* observer) {
+  std::int64_t n = 0;
+  const double tol = 1e-12 * std::max(1.0, std::abs(t));
+  while (stats_.time < t - tol) {
+    const double dt = std::min(stable_dt(), t - stats_.time);
+    take_step(dt, observer);
+    ++n;
+  }
+  return n;
+}
+
+template class EvolutionT<float>;
+template class EvolutionT<double>;
+template void euler_substep<float>(const SparseGrid<float>&, const Motion&, SpatialScheme, double, double,
+                                   const float*, const float*, double, double, float*);
+template void euler_substep<double>(const SparseGrid<double>&, const Motion&, SpatialScheme, double, double,
+                                    const double*, const double*, double, double, double*);
+
+} // namespace levelset
