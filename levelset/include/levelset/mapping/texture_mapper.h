@@ -10,10 +10,14 @@
 /// origin is interior and nothing is dropped; for anchors in one hemisphere this removes
 /// the "outer" faces; for exactly 3 anchors the single spherical triangle remains.
 /// A surfel whose direction d lies in an anchor triangle (a, b, c) (det(a,b,d), det(b,c,d),
-/// det(c,a,d) >= 0) gets the barycentric interpolation of the anchors' (u, v), with
-/// weights proportional to det(d,b,c), det(a,d,c), det(a,b,d) (exact for the affine map
-/// of a flat patch under radial projection). A surfel in no triangle keeps texture 0 with
-/// its default (u, v). Where patches overlap the higher texture ID wins.
+/// det(c,a,d) >= 0) gets the barycentric interpolation of the anchors' (u, v). The weights
+/// are perspective-correct: mu = (det(d,b,c), det(a,d,c), det(a,b,d)) divided by the anchors'
+/// distances r_k from the sphere centre on the surface, normalised to sum 1 -- the
+/// barycentric coordinates of the point where the ray d meets the plane through the three
+/// anchor surfels. So three anchors on a flat patch reproduce the affine map of their
+/// triangle exactly (radial projection). Without distances (r_k = 1) this is the gnomonic
+/// interpolation. A surfel in no triangle keeps texture 0 with its default (u, v). Where
+/// patches overlap the higher texture ID wins.
 
 #include "levelset/interrupter.h"
 #include "levelset/mapping/anchors.h"
@@ -32,8 +36,10 @@ class AnchorTriangulation {
 public:
   /// @param directions unit vectors of the anchors (>= 3, not all on one great circle)
   /// @param uvs        their texture coordinates (same size)
+  /// @param distances  the anchors' distances from the sphere centre on the surface (same
+  ///                   size, > 0), for perspective-correct weights; empty: all 1
   /// @throw AnchorError for fewer than 3 anchors, coincident anchors or a degenerate set.
-  AnchorTriangulation(std::vector<Vec3> directions, std::vector<Vec2> uvs);
+  AnchorTriangulation(std::vector<Vec3> directions, std::vector<Vec2> uvs, std::vector<double> distances = {});
 
   struct Hit {
     std::size_t triangle = 0;
@@ -51,6 +57,7 @@ public:
 private:
   std::vector<Vec3> directions_;
   std::vector<Vec2> uvs_;
+  std::vector<double> distances_;
   std::vector<std::array<std::size_t, 3>> triangles_;
   std::vector<Vec3> cap_axis_; ///< per triangle: normalised corner sum (bounding cap test)
   std::vector<double> cap_cos_;
@@ -65,9 +72,12 @@ struct SurfelMapping {
 };
 
 /// Assigns every surfel a texture ID and (u, v) from the anchors (see file comment).
+/// @param positions the surfels' positions on the surface (#S), for perspective-correct
+///                  weights (distance of each anchor surfel from param.frame.center); may be null
 /// @throw AnchorError if a texture has 1 or 2 anchors, or its anchors are degenerate.
 [[nodiscard]] SurfelMapping map_coordinates(const Parameterization& param,
                                             const std::vector<ResolvedAnchor>& anchors,
+                                            const std::vector<Vec3>* positions = nullptr,
                                             Interrupter* interrupter = nullptr);
 
 /// Footprint of every surfel in texture space: radius_i times the local scale |d uv / d x|

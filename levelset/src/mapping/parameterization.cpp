@@ -1,0 +1,179 @@
+// Spherical parameterization: second evolution to the sphere and spherical coordinates.
+#include "levelset/mapping/parameterization.h"
+
+#include "levelset/parallel.h"
+
+#include <glm/geometric.hpp>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace levelset::mapping {
+namespace {
+
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+
+Vec3 unit_or_throw(const Vec3& v, const char* what) {
+  const double len = glm::length(v);
+  if (!(len > 1e-300) || !std::isfinite(len)) throw std::invalid_argument(std::string(what) + " is zero or not finite");
+  return v / len;
+}
+
+/// Smallest t >= 0 with |x + t n - c| = R (x inside the sphere); falls back to radial if x is outside.
+Vec3 ray_cast_direction(const Vec3& x, const Vec3& n, const Vec3& c, double radius) {
+  const Vec3 o = x - c;
+  // |o + t n|^2 = R^2  ->  t^2 + 2 (o.n) t + (|o|^2 - R^2) = 0
+  const double b = glm::dot(o, n);
+  const double cc = glm::dot(o, o) - radius * radius;
+  const double disc = b * b - cc;
+  if (cc > 0.0 || disc < 0.0) return glm::normalize(o); // outside the sphere: radial
+  const double t = -b + std::sqrt(disc);
+  return glm::normalize(o + t * n);
+}
+
+} // namespace
+
+std::string_view to_string(SphereProjection p) {
+  switch (p) {
+  case SphereProjection::Radial: return "radial";
+  case SphereProjection::RayCast: return "raycast";
+  case SphereProjection::Normal: return "normal";
+  }
+  throw std::invalid_argument("unknown sphere projection");
+}
+
+SphereProjection projection_from_string(std::string_view s) {
+  if (s == "radial") return SphereProjection::Radial;
+  if (s == "raycast" || s == "ray-cast") return SphereProjection::RayCast;
+  if (s == "normal" || s == "gauss") return SphereProjection::Normal;
+  throw std::invalid_argument("unknown sphere projection '" + std::string(s) + "' (radial, raycast, normal)");
+}
+
+std::string_view display_name(SphereProjection p) {
+  switch (p) {
+  case SphereProjection::Radial: return "Radial projection from the centre";
+  case SphereProjection::RayCast: return "Ray cast along the normal";
+  case SphereProjection::Normal: return "Constant-speed normal motion (Gauss map)";
+  }
+  throw std::invalid_argument("unknown sphere projection");
+}
+
+std::string_view to_string(UvLayout l) {
+  switch (l) {
+  case UvLayout::ThetaPhi: return "theta-phi";
+  case UvLayout::PhiTheta: return "phi-theta";
+  }
+  throw std::invalid_argument("unknown uv layout");
+}
+
+UvLayout uv_layout_from_string(std::string_view s) {
+  if (s == "theta-phi") return UvLayout::ThetaPhi;
+  if (s == "phi-theta" || s == "equirectangular") return UvLayout::PhiTheta;
+  throw std::invalid_argument("unknown uv layout '" + std::string(s) + "' (theta-phi, phi-theta)");
+}
+
+SphereFrame SphereFrame::from_axes(const Vec3& center, const Vec3& pole, const Vec3& zero, double radius) {
+  SphereFrame f;
+  f.center = center;
+  f.radius = radius;
+  f.pole = unit_or_throw(pole, "pole axis");
+  const Vec3 z = unit_or_throw(zero, "phi = 0 direction");
+  const Vec3 ortho = z - glm::dot(z, f.pole) * f.pole;
+  if (glm::length(ortho) < 1e-9) throw std::invalid_argument("pole axis and phi = 0 direction are parallel");
+  f.zero = glm::normalize(ortho);
+  return f;
+}
+
+Vec2 SphereFrame::angles(const Vec3& direction) const {
+  const Vec3 y = glm::cross(pole, zero);
+  const double cz = glm::dot(direction, pole);
+  const double cx = glm::dot(direction, zero);
+  const double cy = glm::dot(direction, y);
+  const double theta = std::atan2(std::sqrt(cx * cx + cy * cy), cz);
+  double phi = std::atan2(cy, cx);
+  if (phi < 0.0) phi += kTwoPi;
+  if (phi >= kTwoPi) phi = 0.0;
+  return {theta, phi};
+}
+
+Vec3 SphereFrame::direction(const Vec2& tp) const {
+  const Vec3 y = glm::cross(pole, zero);
+  const double s = std::sin(tp.x);
+  return s * std::cos(tp.y) * zero + s * std::sin(tp.y) * y + std::cos(tp.x) * pole;
+}
+
+Vec2 default_uv(const Vec2& tp, UvLayout layout) {
+  const Vec2 uv{tp.x / std::numbers::pi, tp.y / kTwoPi};
+  return layout == UvLayout::ThetaPhi ? uv : Vec2{uv.y, uv.x};
+}
+
+Vec2 Parameterization::default_uv(std::size_t i) const { return mapping::default_uv(angles(i), layout); }
+
+Vec3 centroid(const std::vector<Vec3>& points) {
+  if (points.empty()) throw std::invalid_argument("centroid of an empty point set");
+  Vec3 sum{0.0};
+  for (const Vec3& p : points) sum += p;
+  return sum / double(points.size());
+}
+
+double star_shaped_fraction(const TrackedSurface& surface, const Vec3& center) {
+  if (surface.positions.empty()) return 0.0;
+  std::size_t good = 0;
+  for (std::size_t i = 0; i < surface.positions.size(); ++i)
+    if (glm::dot(surface.normals[i], surface.positions[i] - center) > 0.0) ++good;
+  return double(good) / double(surface.positions.size());
+}
+
+Parameterization parameterize(const TrackedSurface& surface, const ParameterizationOptions& options,
+                              Interrupter* interrupter) {
+  const std::size_t n = surface.positions.size();
+  if (n == 0) throw std::invalid_argument("parameterize: no surfels");
+  if (surface.normals.size() != n)
+    throw std::invalid_argument("parameterize: " + std::to_string(n) + " positions but " +
+                                std::to_string(surface.normals.size()) + " normals");
+  if (interrupter != nullptr) interrupter->start("sphere projection");
+
+  const Vec3 c = options.center.value_or(centroid(surface.positions));
+  double radius = 0.0;
+  for (const Vec3& p : surface.positions) radius = std::max(radius, glm::length(p - c));
+  radius *= 1.0 + 1e-6;
+
+  auto surfel_direction = [&](std::optional<std::size_t> index, const Vec3& fallback, const char* what) {
+    if (!index) return fallback;
+    if (*index >= n)
+      throw std::invalid_argument(std::string(what) + " surfel " + std::to_string(*index) + " out of range (" +
+                                  std::to_string(n) + " surfels)");
+    return surface.positions[*index] - c;
+  };
+  Parameterization result;
+  result.frame = SphereFrame::from_axes(c, surfel_direction(options.pole_surfel, options.pole, "pole"),
+                                        surfel_direction(options.zero_surfel, options.zero, "phi = 0"), radius);
+  result.projection = options.projection;
+  result.layout = options.layout;
+  result.directions.resize(n);
+
+  const std::int64_t chunk = 4096;
+  const std::int64_t chunks = (std::int64_t(n) + chunk - 1) / chunk;
+  for (std::int64_t first_chunk = 0; first_chunk < chunks; first_chunk += 16) {
+    check_interrupt(interrupter, 100.0 * double(first_chunk) / double(chunks));
+    const std::int64_t begin = first_chunk * chunk;
+    const std::int64_t end = std::min<std::int64_t>(std::int64_t(n), (first_chunk + 16) * chunk);
+    parallel_for(begin, end, 1024, [&](std::int64_t i) {
+      const Vec3& x = surface.positions[std::size_t(i)];
+      const Vec3 nrm = glm::normalize(surface.normals[std::size_t(i)]);
+      Vec3 d;
+      switch (options.projection) {
+      case SphereProjection::Radial: d = x - c; break;
+      case SphereProjection::RayCast: d = ray_cast_direction(x, nrm, c, radius); break;
+      case SphereProjection::Normal: d = nrm; break;
+      }
+      const double len = glm::length(d);
+      result.directions[std::size_t(i)] = len > 0.0 ? d / len : result.frame.pole;
+    });
+  }
+  if (interrupter != nullptr) interrupter->end();
+  return result;
+}
+
+} // namespace levelset::mapping
