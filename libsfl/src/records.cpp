@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "detail.h"
+#include "sfl/error.h"
 
 namespace sfl::detail {
 
@@ -59,6 +60,45 @@ bool decode_cubic(std::uint32_t code, int bits, double out[3]) {
   }
   return true;
 }
+
+}  // namespace sfl::detail
+
+namespace sfl {
+
+std::uint32_t encode_normal(NormalCompression c, double x, double y, double z) {
+  switch (c) {
+    case NormalCompression::Cubic16: return detail::encode_cubic(x, y, z, 16);
+    case NormalCompression::Cubic32: return detail::encode_cubic(x, y, z, 32);
+    case NormalCompression::Icosahedral8: return 0xFF;
+    case NormalCompression::None: break;
+  }
+  throw Error("<api>", Error::kNoOffset, "encode_normal: uncompressed normals have no code");
+}
+
+std::optional<std::array<double, 3>> decode_normal(NormalCompression c, std::uint32_t code) {
+  std::array<double, 3> v{};
+  if (c != NormalCompression::Cubic16 && c != NormalCompression::Cubic32) return std::nullopt;
+  if (!detail::decode_cubic(code, c == NormalCompression::Cubic16 ? 16 : 32, v.data()))
+    return std::nullopt;
+  return v;
+}
+
+void Resolution::set_normal_codes(NormalCompression c, std::vector<std::uint32_t> codes) {
+  auto normals = mutable_normals();
+  if (codes.size() != normals.size())
+    throw Error("<api>", Error::kNoOffset, "set_normal_codes: one code per surfel expected");
+  for (std::size_t i = 0; i < codes.size(); ++i) {
+    auto v = decode_normal(c, codes[i]);
+    normals[i] = v ? Vec3f{static_cast<float>((*v)[0]), static_cast<float>((*v)[1]),
+                           static_cast<float>((*v)[2])}
+                   : (i > 0 ? normals[i - 1] : Vec3f{});
+  }
+  normal_codes_ = std::move(codes);
+}
+
+}  // namespace sfl
+
+namespace sfl::detail {
 
 namespace {
 template <class T>

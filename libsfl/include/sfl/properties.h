@@ -116,6 +116,14 @@ class PropertySet {
   std::vector<std::uint32_t> words_{0};
 };
 
+/// Encodes a normal with a compression (format doc 4.4), in double precision like
+/// the original library. Cubic16 codes use the low 16 bits; Icosahedral8 is not
+/// implemented by the format's only encoder and gives 0xFF; None throws.
+std::uint32_t encode_normal(NormalCompression c, double x, double y, double z);
+/// Decodes a normal code in double precision. Cubic face 7 (invalid) and
+/// Icosahedral8 give std::nullopt; the zero code gives (0, 0, 0).
+std::optional<std::array<double, 3>> decode_normal(NormalCompression c, std::uint32_t code);
+
 /// One field of a record: property bit and byte offset inside the record.
 struct FieldLayout {
   unsigned bit = 0;          ///< property bit number (may be unknown to libsfl)

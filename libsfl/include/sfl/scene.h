@@ -192,6 +192,10 @@ class Resolution {
   const std::vector<std::uint8_t>& raw_records() const { return raw_; }
   /// Stored normal codes of a compressed-normal column as read (cleared by mutable_normals()).
   const std::vector<std::uint32_t>& normal_codes() const { return normal_codes_; }
+  /// Sets compressed normal codes directly (one per surfel, see encode_normal()); the
+  /// float normals become their decoded values. Written as given when the set's normal
+  /// compression is c. Throws if there is no normal column or the size is wrong.
+  void set_normal_codes(NormalCompression c, std::vector<std::uint32_t> codes);
 
   EntryOrder entries;  ///< resolution directory order + unknown entries
 
