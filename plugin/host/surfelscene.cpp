@@ -40,6 +40,11 @@ void SurfelScene::setTextureCoordinates(std::vector<QVector2D> uvs) {
   setModified(true);
 }
 
+void SurfelScene::setSource(std::shared_ptr<const sfl::Scene> source) {
+  m_data.source = std::move(source);
+  setModified(true);
+}
+
 void SurfelScene::setFileName(const QString& fileName) {
   if (fileName == m_fileName) return;
   m_fileName = fileName;

@@ -61,6 +61,9 @@ public:
   void setColors(std::vector<Rgb> colors);
   /// Replaces the texture coordinates (size must match or be empty).
   void setTextureCoordinates(std::vector<QVector2D> uvs);
+  /// Replaces the SFL scene kept for saving (same surfel count), e.g. after a plug-in
+  /// stored its results in it.
+  void setSource(std::shared_ptr<const sfl::Scene> source);
   void setFileName(const QString& fileName);
   void setModified(bool modified);
   void clear();

@@ -1,0 +1,234 @@
+#include "texturemapdock.h"
+
+#include "anchortablemodel.h"
+#include "texturemapmodel.h"
+#include "textureview.h"
+
+#include <QAction>
+#include <QButtonGroup>
+#include <QComboBox>
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QGridLayout>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QItemSelectionModel>
+#include <QLabel>
+#include <QMessageBox>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QTableView>
+#include <QToolButton>
+#include <QVBoxLayout>
+
+namespace surfeltex::texturemap {
+
+namespace lm = levelset::mapping;
+
+TextureMapDock::TextureMapDock(TextureMapModel* model, QWidget* parent)
+    : QWidget(parent), m_model(model), m_tableModel(new AnchorTableModel(model, this)) {
+  auto* layout = new QVBoxLayout(this);
+
+  // Texture slots 0..7
+  auto* slotGrid = new QGridLayout;
+  m_slots = new QButtonGroup(this);
+  m_slots->setExclusive(true);
+  for (int id = 0; id < kTextureSlots; ++id) {
+    auto* button = new QToolButton(this);
+    button->setObjectName(QStringLiteral("textureSlot%1").arg(id));
+    button->setCheckable(true);
+    button->setToolButtonStyle(Qt::ToolButtonTextUnderIcon);
+    button->setIconSize(QSize(48, 24));
+    button->setText(QStringLiteral("ID %1").arg(id));
+    button->setChecked(id == model->currentTexture());
+    m_slots->addButton(button, id);
+    slotGrid->addWidget(button, id / 4, id % 4);
+  }
+  connect(m_slots, &QButtonGroup::idClicked, model, &TextureMapModel::setCurrentTexture);
+  auto* loadTexture = new QPushButton(tr("Load image..."), this);
+  loadTexture->setObjectName(QStringLiteral("loadTextureButton"));
+  connect(loadTexture, &QPushButton::clicked, this, &TextureMapDock::loadTextureDialog);
+  layout->addLayout(slotGrid);
+  layout->addWidget(loadTexture);
+
+  m_textureView = new TextureView(model, this);
+  m_textureView->setObjectName(QStringLiteral("textureView"));
+  m_textureView->setMinimumHeight(160);
+  layout->addWidget(m_textureView, 2);
+
+  // Anchor table + edit buttons
+  m_table = new QTableView(this);
+  m_table->setObjectName(QStringLiteral("anchorTable"));
+  m_table->setModel(m_tableModel);
+  m_table->setSelectionBehavior(QAbstractItemView::SelectRows);
+  m_table->setSelectionMode(QAbstractItemView::SingleSelection);
+  m_table->horizontalHeader()->setStretchLastSection(true);
+  m_table->verticalHeader()->setDefaultSectionSize(20);
+  layout->addWidget(m_table, 1);
+  auto* editRow = new QHBoxLayout;
+  m_delete = new QPushButton(tr("Delete"), this);
+  m_delete->setObjectName(QStringLiteral("deleteAnchorButton"));
+  connect(m_delete, &QPushButton::clicked, this, [this] { m_model->removeAnchor(m_model->currentAnchor()); });
+  auto* undo = new QToolButton(this);
+  undo->setObjectName(QStringLiteral("undoButton"));
+  undo->setDefaultAction(model->undoStack()->createUndoAction(this, tr("Undo")));
+  undo->defaultAction()->setShortcut(QKeySequence::Undo);
+  auto* redo = new QToolButton(this);
+  redo->setObjectName(QStringLiteral("redoButton"));
+  redo->setDefaultAction(model->undoStack()->createRedoAction(this, tr("Redo")));
+  redo->defaultAction()->setShortcut(QKeySequence::Redo);
+  editRow->addWidget(new QLabel(tr("Click the model to add an anchor."), this), 1);
+  editRow->addWidget(m_delete);
+  editRow->addWidget(undo);
+  editRow->addWidget(redo);
+  layout->addLayout(editRow);
+
+  // Parameterization
+  auto* form = new QFormLayout;
+  m_layout = new QComboBox(this);
+  m_layout->setObjectName(QStringLiteral("layoutCombo"));
+  m_layout->addItem(tr("u = theta/pi, v = phi/2pi"), int(lm::UvLayout::ThetaPhi));
+  m_layout->addItem(tr("u = phi/2pi, v = theta/pi (equirectangular)"), int(lm::UvLayout::PhiTheta));
+  connect(m_layout, qOverload<int>(&QComboBox::currentIndexChanged), this, [this](int index) {
+    m_model->parameterizationOptions().layout = lm::UvLayout(m_layout->itemData(index).toInt());
+  });
+  form->addRow(tr("Default uv"), m_layout);
+  layout->addLayout(form);
+  auto* paramRow = new QHBoxLayout;
+  m_parameterize = new QPushButton(tr("Parameterize"), this);
+  m_parameterize->setObjectName(QStringLiteral("parameterizeButton"));
+  m_cancel = new QPushButton(tr("Cancel"), this);
+  m_cancel->setObjectName(QStringLiteral("cancelButton"));
+  m_progress = new QProgressBar(this);
+  m_progress->setObjectName(QStringLiteral("progressBar"));
+  m_progress->setRange(0, 100);
+  paramRow->addWidget(m_parameterize);
+  paramRow->addWidget(m_progress, 1);
+  paramRow->addWidget(m_cancel);
+  layout->addLayout(paramRow);
+  connect(m_parameterize, &QPushButton::clicked, model, &TextureMapModel::startParameterization);
+  connect(m_cancel, &QPushButton::clicked, model, &TextureMapModel::cancelParameterization);
+  connect(model, &TextureMapModel::parameterizationStarted, this, [this] {
+    showStatus(tr("parameterizing..."));
+    updateButtons();
+  });
+  connect(model, &TextureMapModel::progressChanged, this, [this](int percent, const QString& stage) {
+    m_progress->setValue(percent);
+    m_progress->setFormat(stage + QStringLiteral(" %p%"));
+  });
+  connect(model, &TextureMapModel::parameterizationFinished, this, [this](bool ok, const QString& message) {
+    if (!ok) m_progress->setValue(0);
+    showStatus(ok ? message : tr("parameterization: %1").arg(message));
+    updateButtons();
+  });
+
+  // Apply + files
+  auto* applyRow = new QHBoxLayout;
+  m_apply = new QPushButton(tr("Apply"), this);
+  m_apply->setObjectName(QStringLiteral("applyButton"));
+  connect(m_apply, &QPushButton::clicked, this, &TextureMapDock::applyMapping);
+  auto* saveAnchors = new QPushButton(tr("Save anchors..."), this);
+  saveAnchors->setObjectName(QStringLiteral("saveAnchorsButton"));
+  connect(saveAnchors, &QPushButton::clicked, this, &TextureMapDock::saveAnchorsDialog);
+  auto* loadAnchors = new QPushButton(tr("Load anchors..."), this);
+  loadAnchors->setObjectName(QStringLiteral("loadAnchorsButton"));
+  connect(loadAnchors, &QPushButton::clicked, this, &TextureMapDock::loadAnchorsDialog);
+  auto* saveSfl = new QPushButton(tr("Save SFL..."), this);
+  saveSfl->setObjectName(QStringLiteral("saveSflButton"));
+  connect(saveSfl, &QPushButton::clicked, this, &TextureMapDock::saveSflDialog);
+  applyRow->addWidget(m_apply);
+  applyRow->addWidget(loadAnchors);
+  applyRow->addWidget(saveAnchors);
+  applyRow->addWidget(saveSfl);
+  layout->addLayout(applyRow);
+  m_status = new QLabel(this);
+  m_status->setObjectName(QStringLiteral("statusLabel"));
+  m_status->setWordWrap(true);
+  layout->addWidget(m_status);
+
+  // Model -> widgets
+  connect(model, &TextureMapModel::textureChanged, this, &TextureMapDock::updateSlot);
+  connect(model, &TextureMapModel::currentTextureChanged, this, [this](int id) {
+    if (QAbstractButton* b = m_slots->button(id)) b->setChecked(true);
+  });
+  connect(model, &TextureMapModel::currentAnchorChanged, this, [this] {
+    syncSelection();
+    updateButtons();
+  });
+  connect(model, &TextureMapModel::anchorsReset, this, &TextureMapDock::syncSelection);
+  connect(model, &TextureMapModel::anchorInserted, this, &TextureMapDock::syncSelection);
+  connect(model, &TextureMapModel::modelChanged, this, &TextureMapDock::updateButtons);
+  connect(model, &TextureMapModel::applied, this, [this] { showStatus(tr("textures applied")); });
+  connect(m_table->selectionModel(), &QItemSelectionModel::currentRowChanged, this,
+          [this](const QModelIndex& current) {
+            if (current.isValid()) m_model->setCurrentAnchor(current.row());
+          });
+  updateButtons();
+}
+
+void TextureMapDock::syncSelection() {
+  const int row = m_model->currentAnchor();
+  QItemSelectionModel* selection = m_table->selectionModel();
+  if (row < 0) {
+    selection->clearSelection();
+    return;
+  }
+  if (selection->currentIndex().row() != row)
+    selection->setCurrentIndex(m_tableModel->index(row, 0),
+                               QItemSelectionModel::ClearAndSelect | QItemSelectionModel::Rows);
+}
+
+void TextureMapDock::updateSlot(int id) {
+  QAbstractButton* button = m_slots->button(id);
+  if (!button) return;
+  const QImage image = m_model->textureImage(id);
+  button->setIcon(QIcon(QPixmap::fromImage(image.scaled(96, 48, Qt::KeepAspectRatio, Qt::SmoothTransformation))));
+  button->setToolTip(m_model->texturePath(id));
+}
+
+void TextureMapDock::updateButtons() {
+  const bool busy = m_model->isParameterizing();
+  m_parameterize->setEnabled(m_model->hasModel() && !busy);
+  m_cancel->setEnabled(busy);
+  m_apply->setEnabled(m_model->hasModel() && !busy);
+  m_delete->setEnabled(m_model->currentAnchor() >= 0);
+}
+
+void TextureMapDock::showStatus(const QString& text) { m_status->setText(text); }
+
+void TextureMapDock::loadTextureDialog() {
+  const QString path = QFileDialog::getOpenFileName(
+      this, tr("Texture image for ID %1").arg(m_model->currentTexture()), QString(),
+      tr("Images (*.png *.jpg *.jpeg *.bmp *.tif *.tiff *.exr);;All files (*)"));
+  if (path.isEmpty()) return;
+  QString error;
+  if (!m_model->loadTexture(m_model->currentTexture(), path, &error)) showStatus(error);
+}
+
+void TextureMapDock::saveAnchorsDialog() {
+  const QString path = QFileDialog::getSaveFileName(this, tr("Save anchors"), QString(),
+                                                    tr("Anchor JSON (*.json)"));
+  QString error;
+  if (!path.isEmpty() && !m_model->saveAnchors(path, &error)) showStatus(error);
+}
+
+void TextureMapDock::loadAnchorsDialog() {
+  const QString path = QFileDialog::getOpenFileName(this, tr("Load anchors"), QString(),
+                                                    tr("Anchor JSON (*.json);;All files (*)"));
+  QString error;
+  if (!path.isEmpty() && !m_model->loadAnchors(path, &error)) showStatus(error);
+}
+
+void TextureMapDock::saveSflDialog() {
+  const QString path = QFileDialog::getSaveFileName(this, tr("Save textured model"), QString(),
+                                                    tr("SFL (*.sfl)"));
+  QString error;
+  if (!path.isEmpty() && !m_model->saveSfl(path, &error)) showStatus(error);
+}
+
+void TextureMapDock::applyMapping() {
+  QString error;
+  if (!m_model->apply(&error)) showStatus(tr("apply: %1").arg(error));
+}
+
+} // namespace surfeltex::texturemap

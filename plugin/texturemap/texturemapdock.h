@@ -1,0 +1,58 @@
+#pragma once
+/// @file texturemapdock.h
+/// @brief The texture-mapping tool's dock: eight texture slots, the texture view, the
+/// anchor table with delete / undo / redo, Parameterize (progress + Cancel), Apply, and
+/// saving / loading anchors and the textured SFL.
+
+#include <QWidget>
+
+class QButtonGroup;
+class QComboBox;
+class QLabel;
+class QProgressBar;
+class QPushButton;
+class QTableView;
+class QToolButton;
+
+namespace surfeltex::texturemap {
+
+class AnchorTableModel;
+class TextureMapModel;
+class TextureView;
+
+class TextureMapDock : public QWidget {
+  Q_OBJECT
+public:
+  explicit TextureMapDock(TextureMapModel* model, QWidget* parent = nullptr);
+  TextureMapModel* model() const { return m_model; }
+  TextureView* textureView() const { return m_textureView; }
+  QTableView* anchorTable() const { return m_table; }
+
+public slots:
+  void loadTextureDialog();
+  void saveAnchorsDialog();
+  void loadAnchorsDialog();
+  void saveSflDialog();
+  void applyMapping();
+
+private:
+  void updateSlot(int id);
+  void updateButtons();
+  void syncSelection();
+  void showStatus(const QString& text);
+
+  TextureMapModel* m_model;
+  AnchorTableModel* m_tableModel;
+  QButtonGroup* m_slots;
+  TextureView* m_textureView;
+  QTableView* m_table;
+  QComboBox* m_layout;
+  QPushButton* m_parameterize;
+  QPushButton* m_cancel;
+  QPushButton* m_apply;
+  QPushButton* m_delete;
+  QProgressBar* m_progress;
+  QLabel* m_status;
+};
+
+} // namespace surfeltex::texturemap

@@ -1,0 +1,420 @@
+#include "texturemapmodel.h"
+
+#include "anchorcommands.h"
+
+#include <sfl/io.h>
+
+#include <QFileInfo>
+#include <QtConcurrent/QtConcurrentRun>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <mutex>
+
+namespace surfeltex::texturemap {
+
+namespace lm = levelset::mapping;
+
+/// Interrupter shared between the GUI (cancel, progress display) and the worker thread.
+class ProgressInterrupter : public levelset::Interrupter {
+public:
+  void start(const std::string& stage) override {
+    std::lock_guard lock(m_mutex);
+    m_stage = stage;
+    m_percent = 0;
+  }
+  bool was_interrupted(double percent) override {
+    if (percent >= 0) m_percent = int(std::clamp(percent, 0.0, 100.0));
+    return m_cancel.load();
+  }
+  void cancel() { m_cancel = true; }
+  bool cancelled() const { return m_cancel.load(); }
+  int percent() const { return m_percent.load(); }
+  std::string stage() const {
+    std::lock_guard lock(m_mutex);
+    return m_stage;
+  }
+
+private:
+  std::atomic<bool> m_cancel{false};
+  std::atomic<int> m_percent{0};
+  mutable std::mutex m_mutex;
+  std::string m_stage;
+};
+
+struct TextureMapModel::WorkerResult {
+  std::optional<lm::Parameterization> param;
+  bool reused = false;
+  bool cancelled = false;
+  QString error;
+};
+
+TextureMapModel::TextureMapModel(QObject* parent) : QObject(parent) {
+  m_progressTimer.setInterval(50);
+  connect(&m_progressTimer, &QTimer::timeout, this, &TextureMapModel::pollProgress);
+}
+
+TextureMapModel::~TextureMapModel() {
+  cancelParameterization();
+  waitForParameterization();
+}
+
+void TextureMapModel::setSurfels(const SurfelData& data) {
+  cancelParameterization();
+  waitForParameterization();
+  m_undo.clear();
+  m_anchors.clear();
+  m_currentAnchor = -1;
+  m_param.reset();
+  m_reused = false;
+  m_applied = false;
+  m_positions = data.positions;
+  if (data.size() == 0) {
+    m_scene.reset();
+  } else if (data.source) {
+    m_scene = std::make_shared<sfl::Scene>(*data.source);
+  } else {
+    lm::SurfelModel model;
+    for (std::size_t i = 0; i < data.size(); ++i) {
+      const QVector3D& p = data.positions[i];
+      const QVector3D& n = data.normals[i];
+      model.positions.emplace_back(p.x(), p.y(), p.z());
+      model.normals.emplace_back(n.x(), n.y(), n.z());
+      model.radii.push_back(data.radii[i]);
+      if (data.hasColors)
+        model.colours.emplace_back(data.colors[i][0] / 255.0, data.colors[i][1] / 255.0,
+                                   data.colors[i][2] / 255.0);
+    }
+    m_scene = std::make_shared<sfl::Scene>(
+        lm::scene_from_surfels(model, data.title.isEmpty() ? "surfeltex" : data.title.toStdString()));
+  }
+  emit anchorsReset();
+  emit currentAnchorChanged(-1);
+  emit modelChanged();
+}
+
+QVector3D TextureMapModel::surfelPosition(int index) const {
+  if (index < 0 || index >= surfelCount()) return {};
+  return m_positions[std::size_t(index)];
+}
+
+// --- anchors -----------------------------------------------------------------------
+
+int TextureMapModel::addAnchor(int surfel, int texture, std::optional<QPointF> uv) {
+  if (surfel < 0 || surfel >= surfelCount() || texture < 0 || texture >= kTextureSlots) return -1;
+  AnchorItem item;
+  item.surfel = surfel;
+  item.texture = texture;
+  if (uv) {
+    item.uv = *uv;
+  } else if (m_param) {
+    const lm::Vec2 d = m_param->default_uv(std::size_t(surfel));
+    item.uv = QPointF(d.x, d.y);
+  }
+  const int row = anchorCount();
+  m_undo.push(new AddAnchorCommand(this, row, item));
+  setCurrentAnchor(row);
+  return row;
+}
+
+void TextureMapModel::removeAnchor(int row) {
+  if (row < 0 || row >= anchorCount()) return;
+  m_undo.push(new RemoveAnchorCommand(this, row));
+}
+
+void TextureMapModel::setAnchorUv(int row, const QPointF& uv, bool continuingDrag) {
+  if (row < 0 || row >= anchorCount()) return;
+  AnchorItem after = m_anchors[std::size_t(row)];
+  after.uv = QPointF(std::clamp(uv.x(), 0.0, 1.0), std::clamp(uv.y(), 0.0, 1.0));
+  if (after == m_anchors[std::size_t(row)] && !continuingDrag) return;
+  m_undo.push(new ChangeAnchorCommand(this, row, m_anchors[std::size_t(row)], after,
+                                      ChangeAnchorCommand::Kind::Uv, continuingDrag));
+}
+
+void TextureMapModel::setAnchorTexture(int row, int texture) {
+  if (row < 0 || row >= anchorCount() || texture < 0 || texture >= kTextureSlots) return;
+  AnchorItem after = m_anchors[std::size_t(row)];
+  if (after.texture == texture) return;
+  after.texture = texture;
+  m_undo.push(new ChangeAnchorCommand(this, row, m_anchors[std::size_t(row)], after,
+                                      ChangeAnchorCommand::Kind::Texture, false));
+}
+
+void TextureMapModel::setAnchorSurfel(int row, int surfel) {
+  if (row < 0 || row >= anchorCount() || surfel < 0 || surfel >= surfelCount()) return;
+  AnchorItem after = m_anchors[std::size_t(row)];
+  if (after.surfel == surfel) return;
+  after.surfel = surfel;
+  m_undo.push(new ChangeAnchorCommand(this, row, m_anchors[std::size_t(row)], after,
+                                      ChangeAnchorCommand::Kind::Surfel, false));
+}
+
+void TextureMapModel::replaceAnchors(std::vector<AnchorItem> anchors, const QString& text) {
+  m_undo.push(new ReplaceAnchorsCommand(this, m_anchors, std::move(anchors), text));
+}
+
+void TextureMapModel::setCurrentAnchor(int row) {
+  if (row < -1 || row >= anchorCount()) row = -1;
+  if (row == m_currentAnchor) return;
+  m_currentAnchor = row;
+  if (row >= 0) setCurrentTexture(m_anchors[std::size_t(row)].texture);
+  emit currentAnchorChanged(row);
+}
+
+void TextureMapModel::setCurrentTexture(int id) {
+  if (id < 0 || id >= kTextureSlots || id == m_currentTexture) return;
+  m_currentTexture = id;
+  emit currentTextureChanged(id);
+}
+
+void TextureMapModel::insertAnchorRaw(int row, const AnchorItem& item) {
+  row = std::clamp(row, 0, anchorCount());
+  m_anchors.insert(m_anchors.begin() + row, item);
+  emit anchorInserted(row);
+}
+
+void TextureMapModel::removeAnchorRaw(int row) {
+  if (row < 0 || row >= anchorCount()) return;
+  m_anchors.erase(m_anchors.begin() + row);
+  if (m_currentAnchor >= anchorCount()) m_currentAnchor = anchorCount() - 1;
+  emit anchorRemoved(row);
+  emit currentAnchorChanged(m_currentAnchor);
+}
+
+void TextureMapModel::setAnchorRaw(int row, const AnchorItem& item) {
+  if (row < 0 || row >= anchorCount()) return;
+  m_anchors[std::size_t(row)] = item;
+  emit anchorChanged(row);
+}
+
+void TextureMapModel::setAnchorsRaw(std::vector<AnchorItem> anchors) {
+  m_anchors = std::move(anchors);
+  if (m_currentAnchor >= anchorCount()) m_currentAnchor = -1;
+  emit anchorsReset();
+  emit currentAnchorChanged(m_currentAnchor);
+}
+
+lm::AnchorSet TextureMapModel::anchorSet() const {
+  lm::AnchorSet set;
+  for (const AnchorItem& item : m_anchors) {
+    lm::Anchor anchor;
+    anchor.surfel = std::size_t(item.surfel);
+    anchor.texture = item.texture;
+    anchor.uv = {item.uv.x(), item.uv.y()};
+    set.anchors.push_back(anchor);
+  }
+  return set;
+}
+
+bool TextureMapModel::saveAnchors(const QString& path, QString* error) {
+  try {
+    lm::write_anchors(anchorSet(), path.toStdString());
+    return true;
+  } catch (const std::exception& e) {
+    if (error) *error = QString::fromUtf8(e.what());
+    return false;
+  }
+}
+
+bool TextureMapModel::loadAnchors(const QString& path, QString* error) {
+  try {
+    const lm::AnchorSet set = lm::read_anchors(path.toStdString());
+    if (!m_scene) throw std::invalid_argument("no model");
+    const std::vector<lm::ResolvedAnchor> resolved =
+        lm::resolve_anchors(set, lm::surfels_from_scene(*m_scene).positions);
+    std::vector<AnchorItem> items;
+    for (const lm::ResolvedAnchor& a : resolved)
+      items.push_back({int(a.surfel), a.texture, QPointF(a.uv.x, a.uv.y)});
+    replaceAnchors(std::move(items), tr("Load anchors from %1").arg(QFileInfo(path).fileName()));
+    return true;
+  } catch (const std::exception& e) {
+    if (error) *error = QString::fromUtf8(e.what());
+    return false;
+  }
+}
+
+// --- textures ----------------------------------------------------------------------
+
+bool TextureMapModel::loadTexture(int id, const QString& path, QString* error) {
+  if (id < 0 || id >= kTextureSlots) {
+    if (error) *error = tr("texture ID %1 outside 0..7").arg(id);
+    return false;
+  }
+  QImage image(path);
+  if (image.isNull()) {
+    if (error) *error = tr("%1: cannot read the image").arg(path);
+    return false;
+  }
+  m_texturePaths[std::size_t(id)] = QFileInfo(path).absoluteFilePath();
+  m_textureImages[std::size_t(id)] = image.convertToFormat(QImage::Format_RGB32);
+  emit textureChanged(id);
+  return true;
+}
+
+QString TextureMapModel::texturePath(int id) const {
+  return id >= 0 && id < kTextureSlots ? m_texturePaths[std::size_t(id)] : QString();
+}
+
+QImage TextureMapModel::textureImage(int id) const {
+  return id >= 0 && id < kTextureSlots ? m_textureImages[std::size_t(id)] : QImage();
+}
+
+// --- parameterization -------------------------------------------------------------
+
+bool TextureMapModel::startParameterization() {
+  if (!m_scene || m_watcher) return false;
+  m_interrupter = std::make_shared<ProgressInterrupter>();
+  auto interrupter = m_interrupter;
+  std::shared_ptr<const sfl::Scene> scene = m_scene;
+  const lm::ParameterizationOptions options = m_options;
+  m_watcher = new QFutureWatcher<std::shared_ptr<WorkerResult>>(this);
+  connect(m_watcher, &QFutureWatcherBase::finished, this, &TextureMapModel::onWorkerFinished);
+  m_watcher->setFuture(QtConcurrent::run([scene, options, interrupter] {
+    auto result = std::make_shared<WorkerResult>();
+    try {
+      result->param =
+          computeParameterization(*scene, options, true, &result->reused, interrupter.get());
+    } catch (const levelset::Cancelled&) {
+      result->cancelled = true;
+    } catch (const std::exception& e) {
+      result->error = QString::fromUtf8(e.what());
+    }
+    return result;
+  }));
+  m_progressTimer.start();
+  emit parameterizationStarted();
+  emit progressChanged(0, tr("starting"));
+  return true;
+}
+
+void TextureMapModel::cancelParameterization() {
+  if (m_interrupter) m_interrupter->cancel();
+}
+
+void TextureMapModel::waitForParameterization() {
+  if (!m_watcher) return;
+  m_watcher->waitForFinished();
+  onWorkerFinished();
+}
+
+void TextureMapModel::pollProgress() {
+  if (m_interrupter)
+    emit progressChanged(m_interrupter->percent(), QString::fromStdString(m_interrupter->stage()));
+}
+
+void TextureMapModel::onWorkerFinished() {
+  if (!m_watcher) return;
+  m_progressTimer.stop();
+  std::shared_ptr<WorkerResult> result = m_watcher->result();
+  m_watcher->disconnect(this);
+  m_watcher->deleteLater();
+  m_watcher = nullptr;
+  const bool cancelled = result->cancelled || (m_interrupter && m_interrupter->cancelled());
+  m_interrupter.reset();
+  if (cancelled) {
+    emit parameterizationFinished(false, tr("cancelled"));
+    return;
+  }
+  if (!result->param) {
+    emit parameterizationFinished(false, result->error);
+    return;
+  }
+  m_param = std::move(result->param);
+  m_reused = result->reused;
+  if (!m_reused) lm::store_parameterization(*m_scene, *m_param);
+  emit progressChanged(100, tr("done"));
+  emit parameterizationFinished(true, m_reused ? tr("reused the stored parameterization")
+                                               : tr("parameterized %1 surfels").arg(surfelCount()));
+  emit anchorsReset(); // triangulations changed
+}
+
+std::vector<std::array<int, 3>> TextureMapModel::triangulation(int id) const {
+  std::vector<std::array<int, 3>> result;
+  if (!m_param) return result;
+  std::vector<int> rows;
+  std::vector<levelset::Vec3> directions;
+  std::vector<lm::Vec2> uvs;
+  for (int row = 0; row < anchorCount(); ++row) {
+    const AnchorItem& a = m_anchors[std::size_t(row)];
+    if (a.texture != id || a.surfel < 0 || std::size_t(a.surfel) >= m_param->size()) continue;
+    rows.push_back(row);
+    directions.push_back(m_param->directions[std::size_t(a.surfel)]);
+    uvs.emplace_back(a.uv.x(), a.uv.y());
+  }
+  if (rows.size() < 3) return result;
+  try {
+    const lm::AnchorTriangulation triangulation(directions, uvs);
+    for (const auto& t : triangulation.triangles())
+      result.push_back({rows[t[0]], rows[t[1]], rows[t[2]]});
+  } catch (const std::exception&) {
+    // degenerate anchor set: nothing to draw (apply() reports the reason)
+  }
+  return result;
+}
+
+// --- mapping -----------------------------------------------------------------------
+
+bool TextureMapModel::apply(QString* error) {
+  if (!m_scene || !m_param) {
+    if (error) *error = tr("parameterize the model first");
+    return false;
+  }
+  TexturePaths paths;
+  for (int id = 0; id < kTextureSlots; ++id)
+    paths[std::size_t(id)] = m_texturePaths[std::size_t(id)].toStdString();
+  try {
+    sfl::Scene scene = *m_scene;
+    applyMapping(scene, *m_param, anchorSet(), paths);
+    *m_scene = std::move(scene);
+  } catch (const std::exception& e) {
+    if (error) *error = QString::fromUtf8(e.what());
+    return false;
+  }
+  m_applied = true;
+  emit applied();
+  return true;
+}
+
+std::vector<Rgb> TextureMapModel::colors() const {
+  std::vector<Rgb> result;
+  if (!m_scene) return result;
+  for (const sfl::SurfelSet& set : m_scene->sets) {
+    if (set.resolutions().empty()) continue;
+    const sfl::Resolution& res = set.default_resolution();
+    const auto c = res.diffuse_colors();
+    for (std::size_t i = 0; i < res.size(); ++i)
+      result.push_back(c.empty() ? Rgb{200, 200, 200} : Rgb{c[i].r, c[i].g, c[i].b});
+  }
+  return result;
+}
+
+std::vector<QVector2D> TextureMapModel::textureCoordinates() const {
+  std::vector<QVector2D> result;
+  if (!m_scene) return result;
+  for (const sfl::SurfelSet& set : m_scene->sets) {
+    if (set.resolutions().empty()) continue;
+    const sfl::Resolution& res = set.default_resolution();
+    const auto uv = res.texture_uvs();
+    if (uv.empty()) return {};
+    for (std::size_t i = 0; i < res.size(); ++i) result.emplace_back(uv[i].x, uv[i].y);
+  }
+  return result;
+}
+
+bool TextureMapModel::saveSfl(const QString& path, QString* error) {
+  if (!m_scene) {
+    if (error) *error = tr("no model");
+    return false;
+  }
+  try {
+    sfl::write_file(path.toStdString(), *m_scene);
+    return true;
+  } catch (const std::exception& e) {
+    if (error) *error = QString::fromUtf8(e.what());
+    return false;
+  }
+}
+
+} // namespace surfeltex::texturemap

@@ -1,0 +1,161 @@
+#pragma once
+/// @file texturemapmodel.h
+/// @brief The texture-mapping tool's document: the working SFL scene, eight texture
+/// slots, the anchors (every edit a QUndoCommand on undoStack(); uv drags merge into one
+/// step), the parameterization (computed in a worker thread, cancellable) and the mapping.
+/// Widgets only translate events into calls of this class; tests drive it directly.
+
+#include "mappingbridge.h"
+#include "surfelscene.h"
+
+#include <QFutureWatcher>
+#include <QImage>
+#include <QObject>
+#include <QPointF>
+#include <QString>
+#include <QTimer>
+#include <QUndoStack>
+#include <QVector3D>
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace surfeltex::texturemap {
+
+constexpr int kTextureSlots = levelset::mapping::kMaxTextures;
+
+struct AnchorItem {
+  int surfel = -1;
+  int texture = 0;
+  QPointF uv{0.5, 0.5};
+  friend bool operator==(const AnchorItem&, const AnchorItem&) = default;
+};
+
+class ProgressInterrupter;
+
+class TextureMapModel : public QObject {
+  Q_OBJECT
+public:
+  explicit TextureMapModel(QObject* parent = nullptr);
+  ~TextureMapModel() override;
+
+  // --- the model --------------------------------------------------------------------
+  /// Takes the surfels to map (a new model: anchors, undo history and parameterization
+  /// are reset). Uses data.source when it is an SFL scene, else builds one.
+  void setSurfels(const SurfelData& data);
+  bool hasModel() const { return m_scene != nullptr; }
+  int surfelCount() const { return int(m_positions.size()); }
+  QVector3D surfelPosition(int index) const;
+  /// The working scene (the input until apply(), then with the mapping stored).
+  std::shared_ptr<const sfl::Scene> scene() const { return m_scene; }
+
+  // --- anchors (undoable) -----------------------------------------------------------
+  const std::vector<AnchorItem>& anchors() const { return m_anchors; }
+  int anchorCount() const { return int(m_anchors.size()); }
+  QUndoStack* undoStack() { return &m_undo; }
+  /// Adds an anchor on `surfel` (uv: the parameterization's default uv if there is one,
+  /// else the centre); returns its row and makes it current. -1 for a bad surfel index.
+  int addAnchor(int surfel, int texture, std::optional<QPointF> uv = std::nullopt);
+  void removeAnchor(int row);
+  /// Sets an anchor's (u, v). `continuingDrag` merges the step into the previous uv step
+  /// of the same anchor (one undo step per drag).
+  void setAnchorUv(int row, const QPointF& uv, bool continuingDrag = false);
+  void setAnchorTexture(int row, int texture);
+  void setAnchorSurfel(int row, int surfel);
+  /// Replaces all anchors (one undo step), e.g. after loading a file.
+  void replaceAnchors(std::vector<AnchorItem> anchors, const QString& text);
+
+  int currentAnchor() const { return m_currentAnchor; }
+  void setCurrentAnchor(int row);
+  int currentTexture() const { return m_currentTexture; }
+  void setCurrentTexture(int id);
+
+  /// Raw edits, used by the undo commands (not undoable themselves).
+  void insertAnchorRaw(int row, const AnchorItem& item);
+  void removeAnchorRaw(int row);
+  void setAnchorRaw(int row, const AnchorItem& item);
+  void setAnchorsRaw(std::vector<AnchorItem> anchors);
+
+  /// The anchors as the library's AnchorSet (by surfel index).
+  levelset::mapping::AnchorSet anchorSet() const;
+  /// Writes the anchors as the JSON that `surfeltex map --anchors` reads.
+  bool saveAnchors(const QString& path, QString* error);
+  /// Reads anchor JSON (resolved against the model) and replaces the anchors (undoable).
+  bool loadAnchors(const QString& path, QString* error);
+
+  // --- textures ---------------------------------------------------------------------
+  bool loadTexture(int id, const QString& path, QString* error);
+  QString texturePath(int id) const;
+  QImage textureImage(int id) const;
+
+  // --- parameterization -------------------------------------------------------------
+  levelset::mapping::ParameterizationOptions& parameterizationOptions() { return m_options; }
+  bool hasParameterization() const { return m_param.has_value(); }
+  const std::optional<levelset::mapping::Parameterization>& parameterization() const { return m_param; }
+  /// True if the last parameterization was the one stored in the model.
+  bool parameterizationReused() const { return m_reused; }
+  /// Starts the parameterization in a worker thread (reusing a stored one if the model
+  /// has it). Progress: progressChanged(); end: parameterizationFinished().
+  bool startParameterization();
+  /// Asks the worker to stop. The result is discarded even if the worker already finished:
+  /// after a cancel the model stays as it was.
+  void cancelParameterization();
+  bool isParameterizing() const { return m_watcher != nullptr; }
+  /// Blocks until a running parameterization has finished (tests, closing).
+  void waitForParameterization();
+
+  /// Spherical Delaunay triangulation of the anchors of texture `id` (anchor rows,
+  /// counter-clockwise), from the library; empty without a parameterization or with
+  /// fewer than three anchors.
+  std::vector<std::array<int, 3>> triangulation(int id) const;
+
+  // --- mapping ----------------------------------------------------------------------
+  /// Maps the textures with the anchors (parameterization needed); stores the result in
+  /// the working scene and emits applied().
+  bool apply(QString* error);
+  bool isApplied() const { return m_applied; }
+  /// Colours / uvs of the working scene (after apply(): the mapped ones).
+  std::vector<Rgb> colors() const;
+  std::vector<QVector2D> textureCoordinates() const;
+  /// Writes the working scene as SFL.
+  bool saveSfl(const QString& path, QString* error);
+
+signals:
+  void anchorsReset();
+  void anchorInserted(int row);
+  void anchorRemoved(int row);
+  void anchorChanged(int row);
+  void currentAnchorChanged(int row);
+  void currentTextureChanged(int id);
+  void textureChanged(int id);
+  void modelChanged();
+  void parameterizationStarted();
+  void progressChanged(int percent, const QString& stage);
+  void parameterizationFinished(bool ok, const QString& message);
+  void applied();
+
+private:
+  struct WorkerResult;
+  void onWorkerFinished();
+  void pollProgress();
+
+  std::shared_ptr<sfl::Scene> m_scene;
+  std::vector<QVector3D> m_positions;
+  std::vector<AnchorItem> m_anchors;
+  QUndoStack m_undo;
+  int m_currentAnchor = -1;
+  int m_currentTexture = 0;
+  std::array<QString, kTextureSlots> m_texturePaths;
+  std::array<QImage, kTextureSlots> m_textureImages;
+  levelset::mapping::ParameterizationOptions m_options;
+  std::optional<levelset::mapping::Parameterization> m_param;
+  bool m_reused = false;
+  bool m_applied = false;
+  std::shared_ptr<ProgressInterrupter> m_interrupter;
+  QFutureWatcher<std::shared_ptr<WorkerResult>>* m_watcher = nullptr;
+  QTimer m_progressTimer;
+};
+
+} // namespace surfeltex::texturemap

@@ -1,0 +1,96 @@
+#include "texturemapplugin.h"
+
+#include "surfelscene.h"
+#include "texturemapdock.h"
+
+#include <QMouseEvent>
+#include <QPainter>
+#include <QPixmap>
+
+namespace surfeltex::texturemap {
+
+TextureMapPlugin::TextureMapPlugin(QObject* parent) : QObject(parent) {
+  m_model.setObjectName(QStringLiteral("textureMapModel"));
+}
+
+QIcon TextureMapPlugin::icon() const {
+  QPixmap pixmap(32, 32);
+  pixmap.fill(Qt::transparent);
+  QPainter painter(&pixmap);
+  painter.setRenderHint(QPainter::Antialiasing);
+  painter.setBrush(QColor(70, 140, 230));
+  painter.setPen(QPen(Qt::black, 1.5));
+  painter.drawEllipse(QRectF(3, 3, 26, 26));
+  painter.setPen(QPen(QColor(255, 220, 0), 2));
+  painter.drawLine(QPointF(8, 16), QPointF(24, 16));
+  painter.drawLine(QPointF(16, 6), QPointF(16, 26));
+  return QIcon(pixmap);
+}
+
+void TextureMapPlugin::attach(ViewerHost* host) {
+  m_host = host;
+  SurfelScene* scene = host->scene();
+  connect(scene, &SurfelScene::geometryChanged, this, [this, scene] { m_model.setSurfels(scene->data()); });
+  if (!scene->isEmpty()) m_model.setSurfels(scene->data());
+  auto repaint = [this] {
+    if (m_host) m_host->updateView();
+  };
+  connect(&m_model, &TextureMapModel::anchorsReset, this, repaint);
+  connect(&m_model, &TextureMapModel::anchorInserted, this, repaint);
+  connect(&m_model, &TextureMapModel::anchorRemoved, this, repaint);
+  connect(&m_model, &TextureMapModel::anchorChanged, this, repaint);
+  connect(&m_model, &TextureMapModel::currentAnchorChanged, this, repaint);
+  connect(&m_model, &TextureMapModel::applied, this, [this, scene] {
+    scene->setColors(m_model.colors());
+    scene->setTextureCoordinates(m_model.textureCoordinates());
+    scene->setSource(m_model.scene());
+    m_host->showStatusMessage(tr("texture mapping applied"));
+  });
+}
+
+QWidget* TextureMapPlugin::createDockWidget(QWidget* parent) {
+  return new TextureMapDock(&m_model, parent);
+}
+
+int TextureMapPlugin::anchorNear(const QPointF& viewPos) const {
+  const auto& anchors = m_model.anchors();
+  for (int row = int(anchors.size()) - 1; row >= 0; --row) {
+    QPointF p;
+    if (m_host->projectToView(m_model.surfelPosition(anchors[std::size_t(row)].surfel), &p) &&
+        QLineF(p, viewPos).length() <= 5.0)
+      return row;
+  }
+  return -1;
+}
+
+bool TextureMapPlugin::mousePressEvent(QMouseEvent* event) {
+  if (!m_host || event->button() != Qt::LeftButton || event->modifiers() != Qt::NoModifier)
+    return false;
+  const int near = anchorNear(event->localPos());
+  if (near >= 0) {
+    m_model.setCurrentAnchor(near);
+    return true;
+  }
+  const int surfel = m_host->pickSurfel(event->localPos());
+  if (surfel < 0) return false; // background: let the view orbit
+  m_model.addAnchor(surfel, m_model.currentTexture());
+  m_host->showStatusMessage(tr("anchor %1 on surfel %2").arg(m_model.anchorCount() - 1).arg(surfel));
+  return true;
+}
+
+void TextureMapPlugin::paintOverlay(QPainter& painter) {
+  if (!m_host) return;
+  const auto& anchors = m_model.anchors();
+  for (int row = 0; row < int(anchors.size()); ++row) {
+    QPointF p;
+    if (!m_host->projectToView(m_model.surfelPosition(anchors[std::size_t(row)].surfel), &p)) continue;
+    const bool current = row == m_model.currentAnchor();
+    painter.setPen(QPen(Qt::black, 1.5));
+    painter.setBrush(current ? QColor(255, 60, 60) : QColor(60, 200, 255));
+    painter.drawEllipse(p, current ? 6.0 : 4.5, current ? 6.0 : 4.5);
+    painter.setPen(Qt::white);
+    painter.drawText(p + QPointF(7, -5), QString::number(row));
+  }
+}
+
+} // namespace surfeltex::texturemap

@@ -1,0 +1,30 @@
+# GUI tests of surfeltex-viewer and the texture-mapping plug-in (QTest). They need a
+# display with OpenGL 3.3: CI runs ctest under xvfb-run (Mesa llvmpipe).
+if(NOT TARGET surfeltex::viewer)
+  return()
+endif()
+find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
+set(CMAKE_AUTOMOC ON)
+
+function(surfeltex_gui_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE surfeltex::viewer Qt5::Test surfeltex_warnings)
+  target_compile_definitions(${name} PRIVATE
+    SURFELTEX_DATA_DIR="${SURFELTEX_DATA_DIR}"
+    SURFELTEX_PLUGIN_DIR="${CMAKE_BINARY_DIR}/bin/plugins"
+    SURFELTEX_VIEWER_EXE="$<TARGET_FILE:surfeltex-viewer>")
+  add_test(NAME plugin_${name} COMMAND ${name})
+  # Mesa keeps driver allocations until exit: leak checking is off for GUI tests only.
+  set_tests_properties(plugin_${name} PROPERTIES LABELS plugin TIMEOUT 300
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0;QT_LOGGING_RULES=qt.qpa.*=false")
+  add_dependencies(${name} surfeltex-viewer)
+endfunction()
+
+surfeltex_gui_test(viewer_test viewer_test.cpp)
+if(TARGET surfeltex_texturemap)
+  add_dependencies(viewer_test surfeltex_texturemap)
+  target_compile_definitions(viewer_test PRIVATE SURFELTEX_HAVE_TEXTUREMAP=1)
+  surfeltex_gui_test(texturemap_test texturemap_test.cpp)
+  target_link_libraries(texturemap_test PRIVATE surfeltex_texturemap_core)
+  add_dependencies(texturemap_test surfeltex_texturemap)
+endif()

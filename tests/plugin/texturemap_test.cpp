@@ -1,0 +1,354 @@
+// GUI tests of the texture-mapping plug-in, loaded with QPluginLoader into the main window:
+// clicks on the model add anchors, clicks / drags on the texture view set (u, v),
+// undo/redo, parameterization in a worker (and its cancellation), Apply, saving the SFL,
+// which must equal what the mapping library (the code `surfeltex map` runs) produces.
+#include "mainwindow.h"
+#include "offscreenrenderer.h"
+#include "picking.h"
+#include "surfelio.h"
+#include "texturemapdock.h"
+#include "texturemapmodel.h"
+#include "textureview.h"
+#include "viewerwidget.h"
+
+#include <levelset/mapping/anchors.h>
+#include <levelset/mapping/parameterization.h>
+#include <levelset/mapping/surfel_model.h>
+#include <levelset/mapping/texture_mapper.h>
+#include <levelset/mapping/textures.h>
+#include <sfl/io.h>
+
+#include <QApplication>
+#include <QDockWidget>
+#include <QPushButton>
+#include <QStandardPaths>
+#include <QTableView>
+#include <QToolButton>
+#include <QTemporaryDir>
+#include <QtTest>
+
+using namespace surfeltex;
+using namespace surfeltex::texturemap;
+namespace lm = levelset::mapping;
+
+namespace {
+
+const QString kDataDir = QStringLiteral(SURFELTEX_DATA_DIR);
+const QString kStarSfl = kDataDir + QStringLiteral("/models/star.sfl");
+const QString kTexture = kDataDir + QStringLiteral("/textures/uv_grid_numbered.png");
+
+/// Colours of the default resolutions of all sets, in order.
+std::vector<Rgb> sceneColours(const sfl::Scene& scene) {
+  std::vector<Rgb> out;
+  for (const sfl::SurfelSet& set : scene.sets) {
+    const auto c = set.default_resolution().diffuse_colors();
+    for (const sfl::Rgba8& x : c) out.push_back({x.r, x.g, x.b});
+  }
+  return out;
+}
+
+} // namespace
+
+class TextureMapTest : public QObject {
+  Q_OBJECT
+private slots:
+  void initTestCase();
+  void cleanupTestCase();
+  void pluginIsLoadedWithItsDock();
+  void clicksOnTheModelAddAnchors();
+  void clicksOnTheTextureSetUv();
+  void dragIsOneUndoStep();
+  void undoRedoAnchors();
+  void tableEditsAreUndoable();
+  void anchorsJsonRoundTrip();
+  void cancelledParameterizationChangesNothing();
+  void parameterizeApplyAndSaveMatchTheLibrary();
+
+private:
+  bool parameterize();
+
+  MainWindow* m_window = nullptr;
+  TextureMapDock* m_dock = nullptr;
+  TextureMapModel* m_model = nullptr;
+  QVector<int> m_targets;
+  QTemporaryDir m_dir;
+};
+
+void TextureMapTest::initTestCase() {
+  m_window = new MainWindow;
+  m_window->loadPlugins({QStringLiteral(SURFELTEX_PLUGIN_DIR)});
+  QVERIFY(m_window->openFile(kStarSfl, true));
+  m_window->resize(1200, 800);
+  m_window->show();
+  QVERIFY(QTest::qWaitForWindowExposed(m_window));
+  QVERIFY(m_window->activateTool(QStringLiteral("Texture Mapping")));
+  m_window->view()->setViewPreset(ViewPreset::Front);
+  QCoreApplication::processEvents();
+}
+
+void TextureMapTest::cleanupTestCase() {
+  delete m_window;
+  m_window = nullptr;
+}
+
+bool TextureMapTest::parameterize() {
+  QSignalSpy finished(m_model, &TextureMapModel::parameterizationFinished);
+  if (!m_model->startParameterization()) return false;
+  if (!finished.wait(120000)) return false;
+  return finished.at(0).at(0).toBool();
+}
+
+void TextureMapTest::pluginIsLoadedWithItsDock() {
+  const auto& records = m_window->plugins().records();
+  QCOMPARE(int(records.size()), 1);
+  QVERIFY2(records[0].loaded, qPrintable(records[0].error));
+  QCOMPARE(records[0].name, QStringLiteral("Texture Mapping"));
+  QDockWidget* dock = m_window->toolDock(QStringLiteral("Texture Mapping"));
+  QVERIFY(dock != nullptr);
+  QVERIFY(dock->isVisible());
+  m_dock = qobject_cast<TextureMapDock*>(dock->widget());
+  QVERIFY(m_dock != nullptr);
+  m_model = m_dock->model();
+  QVERIFY(m_model->hasModel());
+  QCOMPARE(m_model->surfelCount(), 12290);
+  QVERIFY(!m_model->hasParameterization());
+}
+
+void TextureMapTest::clicksOnTheModelAddAnchors() {
+  QVERIFY(m_model);
+  ViewerWidget* view = m_window->view();
+  const SurfelData& data = m_window->scene()->data();
+  // Three front-facing surfels far apart on screen: leftmost, rightmost, lowest visible.
+  std::vector<std::pair<int, QPointF>> visible;
+  for (int i = 0; i < int(data.size()); i += 7) {
+    if (data.normals[std::size_t(i)].z() < 0.5f) continue;
+    const auto p = view->camera().project(data.positions[std::size_t(i)]);
+    if (p && view->pickAt(QPointF(p->toPoint())) == i) visible.emplace_back(i, QPointF(p->toPoint()));
+  }
+  QVERIFY(visible.size() > 20);
+  auto by = [&](auto better) {
+    return std::min_element(visible.begin(), visible.end(), better)->first;
+  };
+  m_targets = {by([](auto& a, auto& b) { return a.second.x() < b.second.x(); }),
+               by([](auto& a, auto& b) { return a.second.x() > b.second.x(); }),
+               by([](auto& a, auto& b) { return a.second.y() > b.second.y(); })};
+  for (int k = 0; k < 3; ++k) {
+    QPointF p;
+    QVERIFY(m_window->projectToView(data.positions[std::size_t(m_targets[k])], &p));
+    QTest::mouseClick(view, Qt::LeftButton, Qt::NoModifier, p.toPoint());
+    QCOMPARE(m_model->anchorCount(), k + 1);
+    QCOMPARE(m_model->anchors()[std::size_t(k)].surfel, m_targets[k]);
+    QCOMPARE(m_model->currentAnchor(), k);
+  }
+  QCOMPARE(m_dock->anchorTable()->model()->rowCount(), 3);
+  // A click on the background adds nothing (the view navigates instead).
+  QTest::mouseClick(view, Qt::LeftButton, Qt::NoModifier, QPoint(3, 3));
+  QCOMPARE(m_model->anchorCount(), 3);
+  // A click on an existing anchor selects it instead of adding one.
+  QPointF first;
+  QVERIFY(m_window->projectToView(data.positions[std::size_t(m_targets[0])], &first));
+  QTest::mouseClick(view, Qt::LeftButton, Qt::NoModifier, first.toPoint());
+  QCOMPARE(m_model->anchorCount(), 3);
+  QCOMPARE(m_model->currentAnchor(), 0);
+}
+
+void TextureMapTest::clicksOnTheTextureSetUv() {
+  QVERIFY(m_model && m_model->anchorCount() == 3);
+  QString error;
+  QVERIFY2(m_model->loadTexture(0, kTexture, &error), qPrintable(error));
+  TextureView* tv = m_dock->textureView();
+  QCoreApplication::processEvents();
+  const QPointF targets[3] = {{0.2, 0.25}, {0.8, 0.25}, {0.5, 0.8}};
+  const double tolerance = 1.5 / tv->imageRect().width(); // a pixel and a half
+  for (int k = 0; k < 3; ++k) {
+    m_model->setCurrentAnchor(k);
+    QTest::mouseClick(tv, Qt::LeftButton, Qt::NoModifier, tv->uvToWidget(targets[k]).toPoint());
+    const QPointF uv = m_model->anchors()[std::size_t(k)].uv;
+    QVERIFY2(std::abs(uv.x() - targets[k].x()) < tolerance && std::abs(uv.y() - targets[k].y()) < 2 * tolerance,
+             qPrintable(QStringLiteral("%1 %2").arg(uv.x()).arg(uv.y())));
+  }
+  QCOMPARE(m_model->undoStack()->count(), 6); // 3 adds + 3 uv edits
+}
+
+void TextureMapTest::dragIsOneUndoStep() {
+  QVERIFY(m_model && m_model->anchorCount() == 3);
+  TextureView* tv = m_dock->textureView();
+  m_model->setCurrentAnchor(2);
+  const QPointF start = m_model->anchors()[2].uv;
+  const int steps = m_model->undoStack()->count();
+  const QPoint from = tv->uvToWidget(start).toPoint();
+  QTest::mousePress(tv, Qt::LeftButton, Qt::NoModifier, from);
+  for (int k = 1; k <= 6; ++k) {
+    QMouseEvent move(QEvent::MouseMove, QPointF(from + QPoint(4 * k, -3 * k)), Qt::NoButton,
+                     Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(tv, &move);
+  }
+  QTest::mouseRelease(tv, Qt::LeftButton, Qt::NoModifier, from + QPoint(24, -18));
+  const QPointF moved = m_model->anchors()[2].uv;
+  QVERIFY(moved.x() > start.x() && moved.y() < start.y());
+  QCOMPARE(m_model->undoStack()->count(), steps + 1);
+  m_model->undoStack()->undo();
+  QVERIFY(std::abs(m_model->anchors()[2].uv.x() - start.x()) < 1e-12);
+  m_model->undoStack()->redo();
+  QCOMPARE(m_model->anchors()[2].uv, moved);
+  // Put it back where it was for the mapping test.
+  m_model->setAnchorUv(2, QPointF(0.5, 0.8));
+}
+
+void TextureMapTest::undoRedoAnchors() {
+  QVERIFY(m_model && m_model->anchorCount() == 3);
+  const std::vector<AnchorItem> before = m_model->anchors();
+  auto* deleteButton = m_dock->findChild<QPushButton*>(QStringLiteral("deleteAnchorButton"));
+  QVERIFY(deleteButton);
+  m_model->setCurrentAnchor(1);
+  QTest::mouseClick(deleteButton, Qt::LeftButton);
+  QCOMPARE(m_model->anchorCount(), 2);
+  QCOMPARE(m_model->anchors()[1].surfel, before[2].surfel);
+  auto* undoButton = m_dock->findChild<QToolButton*>(QStringLiteral("undoButton"));
+  auto* redoButton = m_dock->findChild<QToolButton*>(QStringLiteral("redoButton"));
+  QVERIFY(undoButton && redoButton);
+  QTest::mouseClick(undoButton, Qt::LeftButton);
+  QVERIFY(m_model->anchors() == before);
+  QTest::mouseClick(redoButton, Qt::LeftButton);
+  QCOMPARE(m_model->anchorCount(), 2);
+  m_model->undoStack()->undo();
+  QVERIFY(m_model->anchors() == before);
+  // Undo everything, then redo everything: back to the same anchors.
+  const int count = m_model->undoStack()->index();
+  for (int k = 0; k < count; ++k) m_model->undoStack()->undo();
+  QCOMPARE(m_model->anchorCount(), 0);
+  for (int k = 0; k < count; ++k) m_model->undoStack()->redo();
+  QVERIFY(m_model->anchors() == before);
+}
+
+void TextureMapTest::tableEditsAreUndoable() {
+  QVERIFY(m_model && m_model->anchorCount() == 3);
+  QAbstractItemModel* table = m_dock->anchorTable()->model();
+  const double oldU = m_model->anchors()[0].uv.x();
+  QVERIFY(table->setData(table->index(0, 3), 0.125, Qt::EditRole));
+  QCOMPARE(m_model->anchors()[0].uv.x(), 0.125);
+  QVERIFY(!table->setData(table->index(0, 3), 1.5, Qt::EditRole)); // outside [0, 1]
+  QVERIFY(!table->setData(table->index(0, 2), 9, Qt::EditRole));   // texture ID > 7
+  m_model->undoStack()->undo();
+  QCOMPARE(m_model->anchors()[0].uv.x(), oldU);
+}
+
+void TextureMapTest::anchorsJsonRoundTrip() {
+  QVERIFY(m_model && m_model->anchorCount() == 3);
+  const QString path = m_dir.filePath(QStringLiteral("anchors.json"));
+  QString error;
+  QVERIFY2(m_model->saveAnchors(path, &error), qPrintable(error));
+  const std::vector<AnchorItem> before = m_model->anchors();
+  // The library reads the same file.
+  const lm::AnchorSet set = lm::read_anchors(path.toStdString());
+  QCOMPARE(int(set.anchors.size()), 3);
+  QCOMPARE(int(*set.anchors[1].surfel), before[1].surfel);
+  QCOMPARE(set.anchors[1].uv.x, before[1].uv.x());
+  m_model->replaceAnchors({}, QStringLiteral("clear"));
+  QCOMPARE(m_model->anchorCount(), 0);
+  QVERIFY2(m_model->loadAnchors(path, &error), qPrintable(error));
+  QVERIFY(m_model->anchors() == before);
+  // A bad file is an error, and leaves the anchors alone.
+  QFile bad(m_dir.filePath(QStringLiteral("bad.json")));
+  QVERIFY(bad.open(QIODevice::WriteOnly));
+  bad.write("{ \"anchors\": [ { \"surfel\": 99999999 } ] }");
+  bad.close();
+  QVERIFY(!m_model->loadAnchors(bad.fileName(), &error));
+  QVERIFY(!error.isEmpty());
+  QVERIFY(m_model->anchors() == before);
+}
+
+void TextureMapTest::cancelledParameterizationChangesNothing() {
+  QVERIFY(m_model);
+  const sfl::Scene before = *m_model->scene();
+  const std::vector<AnchorItem> anchors = m_model->anchors();
+  QSignalSpy finished(m_model, &TextureMapModel::parameterizationFinished);
+  auto* cancel = m_dock->findChild<QPushButton*>(QStringLiteral("cancelButton"));
+  auto* start = m_dock->findChild<QPushButton*>(QStringLiteral("parameterizeButton"));
+  QVERIFY(cancel && start);
+  QTest::mouseClick(start, Qt::LeftButton);
+  QVERIFY(m_model->isParameterizing());
+  QVERIFY(cancel->isEnabled());
+  QTest::mouseClick(cancel, Qt::LeftButton);
+  QVERIFY(finished.wait(120000));
+  QCOMPARE(finished.at(0).at(0).toBool(), false);
+  QVERIFY(!m_model->hasParameterization());
+  QVERIFY(*m_model->scene() == before);
+  QVERIFY(m_model->anchors() == anchors);
+  QVERIFY(start->isEnabled());
+}
+
+void TextureMapTest::parameterizeApplyAndSaveMatchTheLibrary() {
+  QVERIFY(m_model && m_model->anchorCount() == 3);
+  QVERIFY(parameterize());
+  QVERIFY(m_model->hasParameterization());
+  QVERIFY(!m_model->parameterizationReused());
+  QCOMPARE(int(m_model->triangulation(0).size()), 1); // three anchors: one triangle
+  const std::vector<Rgb> before = m_window->scene()->data().colors;
+  QVERIFY(m_window->scene()->data().source != nullptr);
+
+  auto* apply = m_dock->findChild<QPushButton*>(QStringLiteral("applyButton"));
+  QTest::mouseClick(apply, Qt::LeftButton);
+  QVERIFY(m_model->isApplied());
+  const std::vector<Rgb> after = m_window->scene()->data().colors;
+  QCOMPARE(after.size(), before.size());
+  int changed = 0;
+  for (std::size_t i = 0; i < after.size(); ++i) changed += after[i] != before[i];
+  QVERIFY2(changed > 100, qPrintable(QString::number(changed)));
+  QVERIFY(after == m_model->colors());
+
+  // Save, and compare with the library run on the same input, anchors JSON and texture.
+  const QString anchorsPath = m_dir.filePath(QStringLiteral("mapping_anchors.json"));
+  QString error;
+  QVERIFY(m_model->saveAnchors(anchorsPath, &error));
+  const QString out = m_dir.filePath(QStringLiteral("textured.sfl"));
+  QVERIFY2(m_model->saveSfl(out, &error), qPrintable(error));
+  const sfl::Scene saved = sfl::read_file(out.toStdString());
+
+  sfl::Scene reference = sfl::read_file(kStarSfl.toStdString());
+  const lm::SurfelModel model = lm::surfels_from_scene(reference);
+  const lm::Parameterization param = lm::parameterize(lm::TrackedSurface{model.positions, model.normals});
+  lm::store_parameterization(reference, param);
+  const auto resolved = lm::resolve_anchors(lm::read_anchors(anchorsPath.toStdString()), model.positions);
+  const lm::SurfelMapping mapping = lm::map_coordinates(param, resolved, &model.positions);
+  lm::TextureSet textures;
+  textures.load(0, kTexture.toStdString());
+  const auto colours = lm::lookup_colours(mapping, textures,
+                                          lm::texture_footprints(model.positions, model.radii, mapping),
+                                          model.colours);
+  lm::store_mapping(reference, mapping, colours);
+  QVERIFY(sceneColours(saved) == sceneColours(reference));
+  QVERIFY(saved.sets[0].default_resolution().texture_uvs().size() == 12290);
+  QVERIFY(lm::has_parameterization(saved));
+
+  // Host "Save" writes the same colours; a re-parameterization reuses the stored one.
+  const QString hostOut = m_dir.filePath(QStringLiteral("host_saved.sfl"));
+  QVERIFY2(m_window->saveFile(hostOut, true), qPrintable(m_window->lastError()));
+  QVERIFY(sceneColours(sfl::read_file(hostOut.toStdString())) == sceneColours(reference));
+  QVERIFY(parameterize());
+  QVERIFY(m_model->parameterizationReused());
+
+  // The screenshot after texturing differs from the one before.
+  OffscreenRenderer renderer;
+  QVERIFY(renderer.initialize(&error));
+  SurfelData plain = readSurfelFile(kStarSfl);
+  renderer.setScene(plain);
+  Camera camera = m_window->view()->camera();
+  const QImage imageBefore = renderer.render(camera, QSize(320, 240));
+  renderer.updateColors(m_window->scene()->data());
+  const QImage imageAfter = renderer.render(camera, QSize(320, 240));
+  QVERIFY(imageBefore != imageAfter);
+}
+
+int main(int argc, char** argv) {
+  setDefaultSurfaceFormat();
+  QApplication app(argc, argv);
+  QStandardPaths::setTestModeEnabled(true);
+  QCoreApplication::setOrganizationName(QStringLiteral("surfeltex-tests"));
+  QCoreApplication::setApplicationName(QStringLiteral("texturemap_test"));
+  app.setProperty("surfeltexNoPrompt", true);
+  TextureMapTest test;
+  return QTest::qExec(&test, argc, argv);
+}
+
+#include "texturemap_test.moc"

@@ -1,0 +1,332 @@
+// GUI tests of the host viewer: loading, camera, picking, off-screen rendering,
+// plug-in loading (also of a broken plug-in file), and the program's command line.
+#include "camera.h"
+#include "mainwindow.h"
+#include "offscreenrenderer.h"
+#include "picking.h"
+#include "pluginmanager.h"
+#include "surfelio.h"
+#include "viewerwidget.h"
+
+#include <QApplication>
+#include <QDir>
+#include <QFile>
+#include <QProcess>
+#include <QStandardPaths>
+#include <QTemporaryDir>
+#include <QtTest>
+
+using namespace surfeltex;
+
+namespace {
+
+const QString kDataDir = QStringLiteral(SURFELTEX_DATA_DIR);
+const QString kStarSfl = kDataDir + QStringLiteral("/models/star.sfl");
+const QString kStarXyzn = kDataDir + QStringLiteral("/models/star.xyzn");
+const QColor kBackground(40, 44, 52);
+
+/// Fraction of pixels that differ from the background colour.
+double coverage(const QImage& image) {
+  qint64 covered = 0;
+  for (int y = 0; y < image.height(); ++y)
+    for (int x = 0; x < image.width(); ++x)
+      if (QColor(image.pixel(x, y)) != kBackground) ++covered;
+  return double(covered) / double(image.width() * image.height());
+}
+
+/// Surfels visible from the front camera whose click picks them (front-facing, unoccluded).
+QVector<int> visibleSurfels(const SurfelData& data, const Camera& camera, int want) {
+  QVector<int> result;
+  for (int i = 0; i < int(data.size()) && result.size() < want; i += 37) {
+    if (data.normals[std::size_t(i)].z() < 0.6f) continue;
+    const auto p = camera.project(data.positions[std::size_t(i)]);
+    if (p && pickSurfel(data, camera.rayThrough(*p)) == i) result << i;
+  }
+  return result;
+}
+
+} // namespace
+
+class ViewerTest : public QObject {
+  Q_OBJECT
+private slots:
+  void readsSflAndXyznAlike();
+  void rejectsMalformedXyzn();
+  void sflRoundTripKeepsColours();
+  void cameraProjectsAndUnprojects();
+  void pickFindsTheSurfelUnderItsCentre();
+  void pickMissesBackground();
+  void offscreenRenderShowsTheModel_data();
+  void offscreenRenderShowsTheModel();
+  void brokenPluginIsReportedNotFatal();
+  void mainWindowOpensAndPicksWithAClick();
+  void commandLineScreenshotAndListPlugins();
+  void commandLineErrors();
+};
+
+void ViewerTest::readsSflAndXyznAlike() {
+  const SurfelData sfl = readSurfelFile(kStarSfl);
+  const SurfelData xyzn = readSurfelFile(kStarXyzn);
+  QCOMPARE(int(sfl.size()), 12290);
+  QCOMPARE(sfl.size(), xyzn.size());
+  QVERIFY(sfl.source != nullptr);
+  QVERIFY(xyzn.source == nullptr);
+  for (std::size_t i = 0; i < sfl.size(); i += 101) {
+    QVERIFY((sfl.positions[i] - xyzn.positions[i]).length() < 1e-5f);
+    QVERIFY(QVector3D::dotProduct(sfl.normals[i], xyzn.normals[i]) > 0.999f);
+    QVERIFY(std::abs(sfl.radii[i] - xyzn.radii[i]) < 1e-5f);
+  }
+  SurfelScene scene;
+  scene.setData(sfl, kStarSfl);
+  QCOMPARE(scene.surfelCount(), 12290);
+  QVERIFY(std::abs(scene.boundsMin().x() + 0.5f) < 1e-4f);
+  QVERIFY(std::abs(scene.boundsMax().z() - 0.5f) < 1e-4f);
+}
+
+void ViewerTest::rejectsMalformedXyzn() {
+  QTemporaryDir dir;
+  const QString path = dir.filePath(QStringLiteral("bad.xyzn"));
+  QFile file(path);
+  QVERIFY(file.open(QIODevice::WriteOnly));
+  file.write("0 0 0 0 0 1 0.1\n1 2 3 oops\n");
+  file.close();
+  try {
+    (void)readSurfelFile(path);
+    QFAIL("malformed xyzn was accepted");
+  } catch (const std::runtime_error& e) {
+    QVERIFY(QString::fromUtf8(e.what()).contains(QStringLiteral("line 2")));
+  }
+  QVERIFY_EXCEPTION_THROWN((void)readSurfelFile(dir.filePath(QStringLiteral("missing.sfl"))),
+                           std::runtime_error);
+}
+
+void ViewerTest::sflRoundTripKeepsColours() {
+  QTemporaryDir dir;
+  SurfelData data = readSurfelFile(kStarXyzn);
+  for (std::size_t i = 0; i < data.size(); ++i)
+    data.colors[i] = {std::uint8_t(i % 256), std::uint8_t((i / 7) % 256), 17};
+  data.hasColors = true;
+  const QString path = dir.filePath(QStringLiteral("colours.sfl"));
+  writeSurfelFile(path, data);
+  const SurfelData back = readSurfelFile(path);
+  QCOMPARE(back.size(), data.size());
+  QVERIFY(back.hasColors);
+  QVERIFY(back.colors == data.colors);
+  QVERIFY(back.positions == data.positions);
+}
+
+void ViewerTest::cameraProjectsAndUnprojects() {
+  Camera camera;
+  camera.setViewportSize(QSize(640, 480));
+  camera.setPreset(ViewPreset::Front);
+  camera.fit(QVector3D(-1, -1, -1), QVector3D(1, 1, 1));
+  const auto centre = camera.project(QVector3D(0, 0, 0));
+  QVERIFY(centre);
+  QVERIFY(std::abs(centre->x() - 320) < 1e-3 && std::abs(centre->y() - 240) < 1e-3);
+  // +x is to the right and +y up in the front view
+  QVERIFY(camera.project(QVector3D(0.5f, 0, 0))->x() > 320);
+  QVERIFY(camera.project(QVector3D(0, 0.5f, 0))->y() < 240);
+  // The ray through a point's projection passes through the point.
+  const QVector3D p(0.3f, -0.2f, 0.4f);
+  const Ray ray = camera.rayThrough(*camera.project(p));
+  const QVector3D toP = p - ray.origin;
+  const QVector3D closest = ray.origin + QVector3D::dotProduct(toP, ray.direction) * ray.direction;
+  QVERIFY((closest - p).length() < 1e-4f);
+  // Views: the right view looks from +x, the top view from +y.
+  camera.setPreset(ViewPreset::Right);
+  QVERIFY(camera.eye().x() > 1.0f);
+  camera.setPreset(ViewPreset::Top);
+  QVERIFY(camera.eye().y() > 1.0f);
+  const float before = camera.distance();
+  camera.zoom(0.5f);
+  QVERIFY(std::abs(camera.distance() - 0.5f * before) < 1e-4f);
+}
+
+void ViewerTest::pickFindsTheSurfelUnderItsCentre() {
+  const SurfelData data = readSurfelFile(kStarSfl);
+  Camera camera;
+  camera.setViewportSize(QSize(800, 600));
+  camera.setPreset(ViewPreset::Front);
+  SurfelScene scene;
+  scene.setData(data, kStarSfl);
+  camera.fit(scene.boundsMin(), scene.boundsMax());
+  // The tip of the front spike (largest z) faces the camera and is visible.
+  std::size_t tip = 0;
+  for (std::size_t i = 0; i < data.size(); ++i)
+    if (data.positions[i].z() > data.positions[tip].z()) tip = i;
+  QCOMPARE(pickSurfel(data, camera.rayThrough(*camera.project(data.positions[tip]))), int(tip));
+  QVERIFY(visibleSurfels(data, camera, 10).size() >= 10);
+}
+
+void ViewerTest::pickMissesBackground() {
+  const SurfelData data = readSurfelFile(kStarSfl);
+  Camera camera;
+  camera.setViewportSize(QSize(800, 600));
+  camera.setPreset(ViewPreset::Front);
+  camera.fit(QVector3D(-0.5f, -0.5f, -0.5f), QVector3D(0.5f, 0.5f, 0.5f));
+  QCOMPARE(pickSurfel(data, camera.rayThrough(QPointF(5, 5))), -1);
+}
+
+void ViewerTest::offscreenRenderShowsTheModel_data() {
+  QTest::addColumn<QString>("view");
+  for (const char* view : {"front", "back", "left", "right", "top", "bottom"}) QTest::newRow(view) << view;
+}
+
+void ViewerTest::offscreenRenderShowsTheModel() {
+  QFETCH(QString, view);
+  SurfelScene scene;
+  scene.setData(readSurfelFile(kStarSfl), kStarSfl);
+  OffscreenRenderer renderer;
+  QString error;
+  QVERIFY2(renderer.initialize(&error), qPrintable(error));
+  renderer.setScene(scene.data());
+  Camera camera;
+  camera.setViewportSize(QSize(400, 300));
+  camera.setPreset(*viewPresetFromString(view));
+  camera.fit(scene.boundsMin(), scene.boundsMax());
+  const QImage image = renderer.render(camera, QSize(400, 300));
+  QCOMPARE(image.size(), QSize(400, 300));
+  const double covered = coverage(image);
+  QVERIFY2(covered > 0.05 && covered < 0.8, qPrintable(QString::number(covered)));
+  // Centred: the model's pixels balance around the image centre.
+  double sx = 0, sy = 0, n = 0;
+  for (int y = 0; y < image.height(); ++y)
+    for (int x = 0; x < image.width(); ++x)
+      if (QColor(image.pixel(x, y)) != kBackground) sx += x, sy += y, n += 1;
+  QVERIFY(std::abs(sx / n - 200) < 20 && std::abs(sy / n - 150) < 20);
+  // Recolouring changes the picture.
+  SurfelData red = scene.data();
+  for (Rgb& c : red.colors) c = {230, 20, 20};
+  renderer.updateColors(red);
+  const QImage recoloured = renderer.render(camera, QSize(400, 300));
+  const QColor centre(recoloured.pixel(200, 150));
+  QVERIFY2(centre.red() > 2 * centre.green(), qPrintable(centre.name()));
+}
+
+void ViewerTest::brokenPluginIsReportedNotFatal() {
+  QTemporaryDir dir;
+  QFile broken(dir.filePath(QStringLiteral("libbroken_tool.so")));
+  QVERIFY(broken.open(QIODevice::WriteOnly));
+  broken.write("this is not a shared library\n");
+  broken.close();
+  PluginManager manager;
+  QStringList dirs{dir.path()};
+#ifdef SURFELTEX_HAVE_TEXTUREMAP
+  dirs << QStringLiteral(SURFELTEX_PLUGIN_DIR);
+#endif
+  manager.loadFrom(dirs);
+  const PluginRecord* brokenRecord = nullptr;
+  for (const PluginRecord& r : manager.records())
+    if (r.filePath.endsWith(QLatin1String("libbroken_tool.so"))) brokenRecord = &r;
+  QVERIFY(brokenRecord != nullptr);
+  QVERIFY(!brokenRecord->loaded);
+  QVERIFY(!brokenRecord->error.isEmpty());
+  QVERIFY(manager.report().join('\n').contains(QStringLiteral("failed")));
+#ifdef SURFELTEX_HAVE_TEXTUREMAP
+  QCOMPARE(int(manager.tools().size()), 1);
+#endif
+  // The main window survives it too.
+  MainWindow window;
+  window.loadPlugins(dirs);
+  QVERIFY(window.openFile(kStarSfl, true));
+}
+
+void ViewerTest::mainWindowOpensAndPicksWithAClick() {
+  MainWindow window;
+  QVERIFY(window.openFile(kStarSfl, true));
+  window.resize(900, 700);
+  window.show();
+  QVERIFY(QTest::qWaitForWindowExposed(&window));
+  ViewerWidget* view = window.view();
+  QVERIFY2(view->glError().isEmpty(), qPrintable(view->glError()));
+  QCOMPARE(window.scene()->surfelCount(), 12290);
+  QVERIFY(window.recentFiles().value(0).endsWith(QLatin1String("star.sfl")));
+  view->setViewPreset(ViewPreset::Front);
+  const QVector<int> targets = visibleSurfels(window.scene()->data(), view->camera(), 3);
+  QVERIFY(targets.size() == 3);
+  QSignalSpy picked(view, &ViewerWidget::surfelPicked);
+  for (int target : targets) {
+    QPointF p;
+    QVERIFY(window.projectToView(window.scene()->data().positions[std::size_t(target)], &p));
+    QTest::mouseClick(view, Qt::LeftButton, Qt::NoModifier, p.toPoint());
+    QCOMPARE(view->pickedSurfel(), window.pickSurfel(QPointF(p.toPoint())));
+  }
+  QCOMPARE(picked.count(), 3);
+  // Orbit with a drag changes the camera; fit brings the target back to the centre.
+  const QQuaternion before = view->camera().rotation();
+  QTest::mousePress(view, Qt::LeftButton, Qt::NoModifier, QPoint(20, 20));
+  for (int k = 1; k <= 5; ++k) {
+    QMouseEvent move(QEvent::MouseMove, QPointF(20 + 10 * k, 20), Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(view, &move);
+  }
+  QTest::mouseRelease(view, Qt::LeftButton, Qt::NoModifier, QPoint(70, 20));
+  QVERIFY(!qFuzzyCompare(before, view->camera().rotation()));
+  // Save as xyzn and open it again.
+  QTemporaryDir dir;
+  const QString out = dir.filePath(QStringLiteral("star_copy.xyzn"));
+  QVERIFY2(window.saveFile(out, true), qPrintable(window.lastError()));
+  QVERIFY(window.openFile(out, true));
+  QCOMPARE(window.scene()->surfelCount(), 12290);
+}
+
+void ViewerTest::commandLineScreenshotAndListPlugins() {
+  QTemporaryDir dir;
+  const QString png = dir.filePath(QStringLiteral("shot.png"));
+  QProcess process;
+  process.start(QStringLiteral(SURFELTEX_VIEWER_EXE),
+                {kStarSfl, QStringLiteral("--screenshot"), png, QStringLiteral("--size"),
+                 QStringLiteral("320x240"), QStringLiteral("--view"), QStringLiteral("top")});
+  QVERIFY(process.waitForFinished(60000));
+  QCOMPARE(process.exitCode(), 0);
+  const QImage image(png);
+  QCOMPARE(image.size(), QSize(320, 240));
+  const double covered = coverage(image);
+  QVERIFY2(covered > 0.05 && covered < 0.8, qPrintable(QString::number(covered)));
+
+  QFile broken(dir.filePath(QStringLiteral("libbroken_tool.so")));
+  QVERIFY(broken.open(QIODevice::WriteOnly));
+  broken.write("garbage");
+  broken.close();
+  process.start(QStringLiteral(SURFELTEX_VIEWER_EXE),
+                {QStringLiteral("--list-plugins"), QStringLiteral("--plugin-dir"), dir.path()});
+  QVERIFY(process.waitForFinished(60000));
+  QCOMPARE(process.exitCode(), 0);
+  const QString out = QString::fromUtf8(process.readAllStandardOutput());
+  QVERIFY2(out.contains(QStringLiteral("failed  libbroken_tool.so")), qPrintable(out));
+#ifdef SURFELTEX_HAVE_TEXTUREMAP
+  QVERIFY2(out.contains(QStringLiteral("loaded  Texture Mapping")), qPrintable(out));
+#endif
+}
+
+void ViewerTest::commandLineErrors() {
+  QProcess process;
+  process.start(QStringLiteral(SURFELTEX_VIEWER_EXE),
+                {QStringLiteral("/nonexistent/model.sfl"), QStringLiteral("--screenshot"),
+                 QStringLiteral("/tmp/never.png")});
+  QVERIFY(process.waitForFinished(60000));
+  QCOMPARE(process.exitCode(), 1);
+  QVERIFY(QString::fromUtf8(process.readAllStandardError()).contains(QStringLiteral("surfeltex-viewer: error:")));
+  process.start(QStringLiteral(SURFELTEX_VIEWER_EXE),
+                {kStarSfl, QStringLiteral("--screenshot"), QStringLiteral("/tmp/never.png"),
+                 QStringLiteral("--size"), QStringLiteral("huge")});
+  QVERIFY(process.waitForFinished(60000));
+  QCOMPARE(process.exitCode(), 2);
+  process.start(QStringLiteral(SURFELTEX_VIEWER_EXE),
+                {kStarSfl, QStringLiteral("--screenshot"), QStringLiteral("/tmp/never.png"),
+                 QStringLiteral("--view"), QStringLiteral("sideways")});
+  QVERIFY(process.waitForFinished(60000));
+  QCOMPARE(process.exitCode(), 2);
+}
+
+int main(int argc, char** argv) {
+  setDefaultSurfaceFormat();
+  QApplication app(argc, argv);
+  QStandardPaths::setTestModeEnabled(true);
+  QCoreApplication::setOrganizationName(QStringLiteral("surfeltex-tests"));
+  QCoreApplication::setApplicationName(QStringLiteral("viewer_test"));
+  app.setProperty("surfeltexNoPrompt", true);
+  ViewerTest test;
+  return QTest::qExec(&test, argc, argv);
+}
+
+#include "viewer_test.moc"
