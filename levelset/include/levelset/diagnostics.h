@@ -11,8 +11,8 @@
 
 namespace levelset {
 
-/// Points where phi changes sign along grid edges (linear interpolation between the two
-/// nodes), one per sign-changing edge, in world coordinates. Sorted by block slot then node.
+/// Points where phi changes sign along grid edges (root of the cubic through the four
+/// nodes along the edge when they are all in the band, else linear), one per sign-changing edge, in world coordinates. Sorted by block slot then node.
 template <typename Real>
 [[nodiscard]] std::vector<Vec3> zero_crossings(const LevelSetT<Real>& phi);
 

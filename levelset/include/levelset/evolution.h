@@ -48,7 +48,11 @@ struct EvolutionOptions {
   Motion motion;                   ///< convection, normal speed a, curvature coefficient b
   Accuracy accuracy = Accuracy::High;
   double cfl = 0.5;                ///< alpha in the time-step rule (see stable_dt())
-  int reinit_every = 5;            ///< reinitialise every N steps; 0 = never
+  int reinit_every = 5;            ///< reinitialise every N steps; 0 = never (see reinit_distance)
+  /// Also reinitialise once the interface may have moved this many voxels since the last
+  /// reinitialisation (bound: elapsed time x max hyperbolic speed); 0 = off. Keeps the band
+  /// valid under fast hyperbolic motion, where a CFL-0.5 step moves the front half a voxel.
+  double reinit_distance = 1.0;
   int reinit_iterations = 0;       ///< pseudo-time iterations per reinitialisation; 0 = auto (2 x band)
   bool preserve_topology = false;  ///< Han–Xu–Prince simple-point constraint on sign changes
   int threads = 0;                 ///< > 0: set_thread_count(threads) on construction; 0: keep
@@ -63,7 +67,7 @@ struct EvolutionStats {
   double last_dt = 0.0;
   std::int64_t active_voxels = 0;      ///< nodes with |phi| < band after the last step
   std::int64_t blocks = 0;             ///< allocated 8^3 blocks after the last step
-  std::int64_t reinitializations = 0;
+  std::int64_t reinitializations = 0;  ///< reinitialisations run (every N steps or by distance)
   std::int64_t topology_rejections = 0; ///< sign changes refused as non-simple (total)
   std::int64_t band_changes = 0;        ///< blocks added + removed (total)
 };
@@ -104,6 +108,8 @@ private:
   EvolutionOptions options_;
   EvolutionStats stats_;
   std::vector<Real> stage_a_, stage_b_, start_;
+  double moved_since_reinit_ = 0.0; ///< voxels the front may have moved since the last reinitialisation
+  mutable double hyperbolic_speed_ = 0.0; ///< max |V|_1 + |a_eff| from the last stable_dt()
 };
 
 using Evolution = EvolutionT<float>;

@@ -16,10 +16,13 @@ struct ReinitOptions {
   double cfl = 0.5;       ///< d tau = cfl * h
   bool subcell_fix = true; ///< Russo–Smereka fix; false = plain smoothed-sign PDE (S = phi0 / sqrt(phi0^2 + h^2))
   /// Near-interface nodes whose |grad phi0| is within this of 1 keep phi0 as their distance
-  /// (0 = always use Russo–Smereka's phi0 / |grad phi0|). Avoids the O(h^3) drift per
-  /// reinitialisation that the estimate's own truncation error causes (docs/numerics.md).
-  double keep_tolerance = 0.02;
-  SpatialScheme scheme = SpatialScheme::Eno2; ///< one-sided derivatives in the Godunov Hamiltonian
+  /// (0 = always use Russo–Smereka's phi0 / |grad phi0|, the default: measured to be more
+  /// accurate under curvature flow, docs/numerics.md).
+  double keep_tolerance = 0.0;
+  /// One-sided derivatives in the Godunov Hamiltonian. WENO5 by default: the curvature term
+  /// takes second differences of the reinitialised values, so their local error must be
+  /// O(h^4) or better for a second-order interface (ENO2 gave first order, docs/numerics.md).
+  SpatialScheme scheme = SpatialScheme::Weno5;
   Interrupter* interrupter = nullptr;
 };
 

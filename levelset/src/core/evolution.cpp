@@ -6,7 +6,6 @@
 #include "levelset/topology.h"
 
 #include <algorithm>
-#include <cstdlib>
 #include <cmath>
 #include <stdexcept>
 
@@ -144,7 +143,7 @@ void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const Sub
 template <typename Real, SpatialScheme S, bool Conv, bool Normal, bool Curv>
 void run_substep(const SparseGrid<Real>& grid, const Motion& motion, const SubstepParams<Real>& p, const Real* in,
                  const Real* phi0, Real* out) {
-  parallel_for(0, grid.block_count(), 2,
+  parallel_for(0, grid.block_count(), 16,
                [&](std::int64_t b) { substep_block<Real, S, Conv, Normal, Curv>(grid, motion, p, in, phi0, out, b); });
 }
 
@@ -201,6 +200,7 @@ EvolutionT<Real>::EvolutionT(LevelSetT<Real>& level_set, EvolutionOptions option
   if (options_.reinit_every < 0) throw std::invalid_argument("evolution: reinit_every must be >= 0");
   if (options_.motion.curvature_coefficient < 0.0)
     throw std::invalid_argument("evolution: curvature coefficient b must be >= 0");
+  if (options_.reinit_distance < 0.0) throw std::invalid_argument("evolution: reinit_distance must be >= 0");
   if (!(options_.max_dt > 0.0)) throw std::invalid_argument("evolution: max_dt must be positive");
   if (options_.threads > 0) set_thread_count(options_.threads);
   stats_.active_voxels = ls_->active_voxel_count();
@@ -250,7 +250,7 @@ double EvolutionT<Real>::stable_dt() const {
     const std::int64_t n = grid.block_count();
     std::vector<double> vmax(std::size_t(n), 0.0);
     const Real bg = grid.background();
-    parallel_for(0, n, 2, [&](std::int64_t b) {
+    parallel_for(0, n, 16, [&](std::int64_t b) {
       const Real* v = grid.block_values(b);
       const Index3 o = grid.block_origin(b);
       double mx = 0.0;
@@ -268,6 +268,7 @@ double EvolutionT<Real>::stable_dt() const {
     rate += mx / h;
   }
   rate += std::abs(effective_normal_speed(m)) / h;
+  hyperbolic_speed_ = rate * h;
   rate += 2.0 * 3.0 * m.curvature_coefficient / (h * h);
   if (rate <= 0.0) {
     if (std::isfinite(options_.max_dt)) return options_.max_dt;
@@ -306,11 +307,12 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
   stats_.steps += 1;
   stats_.time += dt;
   stats_.last_dt = dt;
-  if (options_.reinit_every > 0 && stats_.steps % options_.reinit_every == 0) {
+  moved_since_reinit_ += dt * hyperbolic_speed_ / grid.geometry().spacing;
+  const bool by_count = options_.reinit_every > 0 && stats_.steps % options_.reinit_every == 0;
+  const bool by_distance = options_.reinit_distance > 0.0 && moved_since_reinit_ >= options_.reinit_distance;
+  if (by_count || by_distance) {
+    moved_since_reinit_ = 0.0;
     ReinitOptions ro;
-    if (const char* e = std::getenv("LS_REINIT_SCHEME")) ro.scheme = spatial_scheme_from_string(e);
-    if (const char* e = std::getenv("LS_KEEP_TOL")) ro.keep_tolerance = std::atof(e);
-    if (const char* e = std::getenv("LS_FIX")) ro.subcell_fix = std::atoi(e) != 0;
     ro.iterations = options_.reinit_iterations > 0 ? options_.reinit_iterations
                                                    : int(std::ceil(ls_->half_width())) + 1;
     reinitialize(*ls_, ro);

@@ -93,13 +93,13 @@ void run(LevelSetT<Real>& phi, const ReinitOptions& options, int iterations) {
   const std::vector<Real> phi0 = values;
   std::vector<Real> sign(values.size()), dist(values.size()), other(values.size());
   const std::int64_t n = grid.block_count();
-  parallel_for(0, n, 2, [&](std::int64_t b) {
+  parallel_for(0, n, 16, [&](std::int64_t b) {
     prepare_block(grid, phi0.data(), b, options.subcell_fix, Real(options.keep_tolerance), sign.data(), dist.data());
   });
   const Real dtau = Real(options.cfl * grid.geometry().spacing);
   for (int it = 0; it < iterations; ++it) {
     check_interrupt(options.interrupter, 100.0 * it / iterations);
-    parallel_for(0, n, 2, [&](std::int64_t b) {
+    parallel_for(0, n, 16, [&](std::int64_t b) {
       iterate_block<Real, S>(grid, values.data(), sign.data(), dist.data(), dtau, b, other.data());
     });
     values.swap(other);

@@ -1,0 +1,215 @@
+// 3D evolution against analytic solutions: a sphere under mean curvature flow
+// (R^2 = R0^2 - 4 b t) and under constant normal speed (R = R0 + a t), with the observed
+// order of accuracy as h halves for every accuracy level; convection; time-step rules;
+// thread-count independence; the StepObserver protocol.
+#include "levelset/analytic_shapes.h"
+#include "levelset/diagnostics.h"
+#include "levelset/evolution.h"
+#include "levelset/parallel.h"
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+using namespace levelset;
+
+namespace {
+
+GridGeometry centred_grid(double h, double extent) {
+  GridGeometry g;
+  g.spacing = h;
+  g.origin = Vec3(-extent);
+  g.dims = Index3(int(std::lround(2 * extent / h)) + 1);
+  return g;
+}
+
+/// |mean radius of the zero crossings - exact radius| after evolving a centred sphere.
+double sphere_error(double h, Accuracy accuracy, double r0, double a, double b, double t_end) {
+  const SphereShape sphere(Vec3(0.0), r0, h);
+  auto phi = LevelSet::from_source(centred_grid(h, 0.75), 3.0, sphere);
+  EvolutionOptions opt;
+  opt.motion.normal_speed = a;
+  opt.motion.curvature_coefficient = b;
+  opt.accuracy = accuracy;
+  Evolution evo(phi, opt);
+  evo.advance_to(t_end);
+  EXPECT_NEAR(evo.time(), t_end, 1e-12);
+  EXPECT_EQ(check_level_set(phi), "");
+  const double exact = b > 0 ? std::sqrt(r0 * r0 - 4 * b * t_end) : r0 + a * t_end;
+  return std::abs(radius_stats(zero_crossings(phi), Vec3(0.0)).mean - exact);
+}
+
+const Accuracy kAllAccuracies[] = {Accuracy::Low, Accuracy::Medium, Accuracy::High, Accuracy::VeryHigh};
+
+} // namespace
+
+TEST(Evolution, SphereUnderCurvatureFlowConvergesToTheAnalyticRadius) {
+  // Curvature is discretised by central differences (second order) and dt ~ h^2, so every
+  // level converges at second order in h; the levels differ in the time integrator only.
+  // Low and Medium share forward Euler, and with no hyperbolic term the spatial scheme is
+  // unused, so their runs are identical: Medium reuses Low's (asserted identical on one grid).
+  const double r0 = 0.5, b = 1.0, t = 0.01;
+  EXPECT_EQ(sphere_error(1.0 / 16, Accuracy::Low, r0, 0.0, b, t), sphere_error(1.0 / 16, Accuracy::Medium, r0, 0.0, b, t));
+  double coarse = 0.0, fine = 0.0;
+  for (Accuracy acc : kAllAccuracies) {
+    if (acc != Accuracy::Medium) {
+      coarse = sphere_error(1.0 / 16, acc, r0, 0.0, b, t);
+      fine = sphere_error(1.0 / 32, acc, r0, 0.0, b, t);
+    }
+    const double order = std::log2(coarse / fine);
+    std::printf("curvature %-10s err(1/16)=%.3e err(1/32)=%.3e order=%.2f\n", to_string(acc), coarse, fine, order);
+    EXPECT_LT(fine, 1e-4) << to_string(acc);
+    EXPECT_GT(order, 1.5) << to_string(acc);
+  }
+}
+
+TEST(Evolution, SphereUnderNormalMotionConvergesAtTheSchemesOrder) {
+  // a = 1: R(t) = R0 + t. Low/Medium use forward Euler (first order in dt ~ h),
+  // High/VeryHigh TVD-RK2/RK3 with ENO3/WENO5 (at least second order).
+  const double r0 = 0.35, a = 1.0, t = 0.15;
+  const double min_order[] = {0.7, 0.7, 1.2, 1.5};
+  int level = 0;
+  for (Accuracy acc : kAllAccuracies) {
+    const double coarse = sphere_error(1.0 / 16, acc, r0, a, 0.0, t);
+    const double fine = sphere_error(1.0 / 32, acc, r0, a, 0.0, t);
+    const double order = std::log2(coarse / fine);
+    std::printf("normal    %-10s err(1/16)=%.3e err(1/32)=%.3e order=%.2f\n", to_string(acc), coarse, fine, order);
+    EXPECT_LT(fine, 0.5 / 32) << to_string(acc);
+    EXPECT_GT(order, min_order[level++]) << to_string(acc);
+  }
+}
+
+TEST(Evolution, ShrinkingSphereWithNegativeNormalSpeed) {
+  const double err = sphere_error(1.0 / 32, Accuracy::VeryHigh, 0.5, -1.0, 0.0, 0.15);
+  EXPECT_LT(err, 0.1 / 32);
+}
+
+TEST(Evolution, ConvectionTranslatesASphere) {
+  const double h = 1.0 / 32;
+  const SphereShape sphere(Vec3(-0.2, 0.0, 0.0), 0.3, h);
+  auto phi = LevelSet::from_source(centred_grid(h, 0.75), 3.0, sphere);
+  EvolutionOptions opt;
+  opt.motion.velocity = [](const Vec3&, double) { return Vec3(1.0, 0.5, 0.0); };
+  opt.accuracy = Accuracy::VeryHigh;
+  Evolution evo(phi, opt);
+  // sum rule: dt = cfl h / (|u| + |v| + |w|)
+  EXPECT_NEAR(evo.stable_dt(), 0.5 * h / 1.5, 1e-12);
+  evo.advance_to(0.3);
+  const RadiusStats s = radius_stats(zero_crossings(phi), Vec3(0.1, 0.15, 0.0));
+  EXPECT_NEAR(s.mean, 0.3, 0.02 * h);
+  EXPECT_LT(s.rms_deviation, 0.05 * h);
+  EXPECT_NEAR(enclosed_volume(phi), sphere.volume(), 0.01 * sphere.volume());
+}
+
+TEST(Evolution, TimeStepRules) {
+  const double h = 1.0 / 16;
+  const SphereShape sphere(Vec3(0.0), 0.5, h);
+  auto phi = LevelSet::from_source(centred_grid(h, 0.75), 3.0, sphere);
+  EvolutionOptions opt;
+  opt.motion.curvature_coefficient = 2.0;
+  Evolution parabolic(phi, opt);
+  EXPECT_NEAR(parabolic.stable_dt(), 0.5 * h * h / (2 * 3 * 2.0), 1e-15);
+  opt.motion.curvature_coefficient = 0.0;
+  opt.motion.normal_speed = -4.0;
+  opt.cfl = 0.25;
+  Evolution hyperbolic(phi, opt);
+  EXPECT_NEAR(hyperbolic.stable_dt(), 0.25 * h / 4.0, 1e-15);
+  opt.motion.curvature_coefficient = 1.0;
+  Evolution both(phi, opt);
+  EXPECT_NEAR(both.stable_dt(), 0.25 / (4.0 / h + 6.0 / (h * h)), 1e-15);
+  opt.max_dt = 1e-5;
+  EXPECT_EQ(Evolution(phi, opt).stable_dt(), 1e-5);
+  EvolutionOptions none;
+  EXPECT_THROW((void)Evolution(phi, none).stable_dt(), std::logic_error);
+  EvolutionOptions bad;
+  bad.cfl = 0.0;
+  EXPECT_THROW(Evolution(phi, bad), std::invalid_argument);
+  bad.cfl = 0.5;
+  bad.motion.curvature_coefficient = -1.0;
+  EXPECT_THROW(Evolution(phi, bad), std::invalid_argument);
+}
+
+TEST(Evolution, ResultsDoNotDependOnTheThreadCount) {
+  auto run = [](int threads) {
+    set_thread_count(threads);
+    const double h = 1.0 / 16;
+    const DumbbellShape shape(Vec3(0.0), 0.3, 0.25, 0.1, h);
+    auto phi = LevelSet::from_source(centred_grid(h, 0.75), 3.0, shape);
+    EvolutionOptions opt;
+    opt.motion.curvature_coefficient = 1.0;
+    opt.motion.normal_speed = 0.1;
+    opt.motion.velocity = [](const Vec3& p, double t) { return Vec3(-p.y, p.x, t); };
+    opt.accuracy = Accuracy::VeryHigh;
+    opt.preserve_topology = true;
+    opt.reinit_every = 3;
+    Evolution evo(phi, opt);
+    for (int i = 0; i < 12; ++i) evo.step();
+    return phi;
+  };
+  const LevelSet one = run(1);
+  const LevelSet two = run(2);
+  set_thread_count(0);
+  EXPECT_EQ(one.block_count(), two.block_count());
+  EXPECT_EQ(one.grid().table(), two.grid().table());
+  EXPECT_EQ(one.grid().values(), two.grid().values());
+}
+
+namespace {
+struct RecordingObserver : StepObserver {
+  std::vector<int> stages;
+  std::vector<double> dts, stage_values, end_times;
+  int ends = 0;
+  void on_stage(const FieldSampler& field, double dt, int stage, int count) override {
+    stages.push_back(stage * 10 + count);
+    dts.push_back(dt);
+    stage_values.push_back(field.value(Vec3(0.4, 0.0, 0.0)));
+  }
+  void on_step_end(const FieldSampler& field, double time, int step) override {
+    ++ends;
+    EXPECT_EQ(step, ends);
+    end_times.push_back(time);
+    (void)field;
+  }
+};
+} // namespace
+
+TEST(Evolution, ObserverSeesEveryStageWithItsInputLevel) {
+  const double h = 1.0 / 16;
+  const SphereShape sphere(Vec3(0.0), 0.4, h);
+  for (Accuracy acc : kAllAccuracies) {
+    auto phi = LevelSet::from_source(centred_grid(h, 0.75), 3.0, sphere);
+    EvolutionOptions opt;
+    opt.motion.normal_speed = 1.0;
+    opt.accuracy = acc;
+    Evolution evo(phi, opt);
+    RecordingObserver obs;
+    const double dt = evo.step(&obs);
+    evo.step(&obs);
+    const int n = stage_count(time_scheme(acc));
+    ASSERT_EQ(int(obs.stages.size()), 2 * n);
+    for (int s = 0; s < n; ++s) EXPECT_EQ(obs.stages[std::size_t(s)], s * 10 + n);
+    EXPECT_EQ(obs.dts[0], dt);
+    // stage 0 sees phi^n: the point on the initial sphere has phi ~ 0
+    EXPECT_NEAR(obs.stage_values[0], 0.0, 1e-3);
+    // the next stage sees the Euler-advanced level: phi(p) ~ -a dt
+    if (n > 1) {
+      EXPECT_NEAR(obs.stage_values[1], -dt, 0.1 * dt);
+    }
+    ASSERT_EQ(obs.ends, 2);
+    EXPECT_NEAR(obs.end_times[1], evo.time(), 1e-15);
+    EXPECT_EQ(evo.steps(), 2);
+    EXPECT_GT(evo.active_voxel_count(), 0);
+    // velocity of the sampler: a n
+    const Vec3 v = evo.sampler().velocity(Vec3(0.0, 0.4 + 2 * dt, 0.0));
+    EXPECT_NEAR(v.y, 1.0, 1e-3);
+  }
+}
+
+TEST(Evolution, AccuracyNamesRoundTrip) {
+  for (Accuracy acc : kAllAccuracies) EXPECT_EQ(accuracy_from_string(to_string(acc)), acc);
+  EXPECT_EQ(accuracy_from_string("very_high"), Accuracy::VeryHigh);
+  EXPECT_THROW((void)accuracy_from_string("ultra"), std::invalid_argument);
+  EXPECT_EQ(std::string(display_name(Accuracy::High)), "High (TVD-RK2 + ENO3)");
+}
