@@ -14,26 +14,8 @@
 namespace levelset {
 namespace {
 
-struct Sample {
-  std::vector<Vec3> positions, normals;
-  std::vector<double> radii;
-};
-
-// Fibonacci sphere: n near-uniform points on the sphere of radius R about c.
-Sample fibonacci_sphere(std::size_t n, double R, const Vec3& c) {
-  Sample s;
-  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
-  const double spacing = std::sqrt(4.0 * std::numbers::pi / double(n)) * R;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double z = 1.0 - 2.0 * (double(i) + 0.5) / double(n);
-    const double r = std::sqrt(1.0 - z * z);
-    const Vec3 dir(r * std::cos(golden * double(i)), r * std::sin(golden * double(i)), z);
-    s.positions.push_back(c + R * dir);
-    s.normals.push_back(dir);
-    s.radii.push_back(1.4 * spacing); // overlapping splats, like the shared models
-  }
-  return s;
-}
+using Sample = testing::XyznModel;
+using testing::fibonacci_sphere;
 
 /// phi sampled on the nodes of a small dense grid with trilinear interpolation (test-local).
 struct DenseField {

@@ -2,6 +2,8 @@
 // curvature / normal motion and a rigidly rotating sphere.
 #include "levelset/surfel_tracker.h"
 
+#include "xyzn_test_io.h"
+
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
@@ -54,14 +56,7 @@ private:
 };
 
 std::vector<Vec3> sphere_points(std::size_t n, double R, const Vec3& c) {
-  std::vector<Vec3> points;
-  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
-  for (std::size_t i = 0; i < n; ++i) {
-    const double z = 1.0 - 2.0 * (double(i) + 0.5) / double(n);
-    const double r = std::sqrt(1.0 - z * z);
-    points.push_back(c + R * Vec3(r * std::cos(golden * double(i)), r * std::sin(golden * double(i)), z));
-  }
-  return points;
+  return testing::fibonacci_sphere(n, R, c).positions;
 }
 
 // Runs `steps` steps of size dt with an RK scheme of `stages` stages; the field's radius
@@ -194,6 +189,31 @@ TEST(SurfelTracker, CoincidentPointsAreDetected) {
   EXPECT_EQ(pairs[1].first, 20u);
   EXPECT_EQ(pairs[1].second, 51u);
   EXPECT_NEAR(pairs[1].distance, 1e-12, 1e-15);
+}
+
+// Gradient lines converge at a rounding tip, so projection alone can make surfels meet:
+// the tracker pushes such pairs apart (in the tangent plane, order kept) and re-projects.
+TEST(SurfelTracker, CloseSurfelsArePushedApartOnTheSurface) {
+  SphereField field(Vec3(0.0), 1.0, 0.0, 0.0);
+  auto points = sphere_points(60, 1.0, Vec3(0.0));
+  const Vec3 a = points[5];
+  points.push_back(a);                                   // 60: on top of 5
+  points.push_back(glm::normalize(a + Vec3(0, 1e-9, 0))); // 61: 1e-9 from 5
+  points.push_back(glm::normalize(a + Vec3(0, 2e-9, 0))); // 62: beyond 61
+  SurfelTracker tracker(points);
+  tracker.on_step_end(field, 0.0, 1);
+  const double h = field.geometry().spacing;
+  const auto& s = tracker.surfels();
+  EXPECT_GE(tracker.separated_total(), 3u);
+  EXPECT_TRUE(find_coincident(tracker.positions(), 0.9e-3 * h).empty());
+  for (const TrackedSurfel& t : s) EXPECT_LT(std::abs(field.value(t.position)), 1e-3 * h);
+  // order along the offset direction is kept: 5 < 61 < 62 in y
+  EXPECT_LT(s[61].position.y, s[62].position.y);
+  EXPECT_LT(s[5].position.y, s[62].position.y);
+  // the others are untouched (they were far apart)
+  EXPECT_EQ(s[0].position, points[0]);
+  // and nobody moved far
+  for (std::size_t i = 0; i < points.size(); ++i) EXPECT_LT(glm::length(s[i].position - points[i]), 0.01 * h);
 }
 
 TEST(SurfelTracker, RejectsBadUse) {

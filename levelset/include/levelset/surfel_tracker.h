@@ -35,6 +35,11 @@ struct SurfelTrackerOptions {
   double projection_tolerance = 1e-3;
   /// Largest single Newton move, in voxels (guards against tiny gradients).
   double max_projection_move = 2.0;
+  /// After each projection, surfels closer than min_separation x h are pushed apart
+  /// within the tangent plane (along their difference, so their order is kept) to that
+  /// distance and re-projected; gradient lines converge at rounding tips, where the
+  /// projection alone would make surfels coincide. 0 disables.
+  double min_separation = 1e-3;
   /// parallel_for grain (0 = serial).
   std::int64_t grain = 256;
 };
@@ -74,8 +79,14 @@ public:
   /// phi of `field` at every tracked position.
   [[nodiscard]] std::vector<double> residuals(const FieldSampler& field) const;
 
-  /// Surfels whose last projection did not converge (cumulative over all steps: max).
+  /// Pushes apart surfels closer than options.min_separation x h (see there) and
+  /// re-projects them. Called by on_step_end after project(). @return pairs separated.
+  std::size_t separate(const FieldSampler& field);
+
+  /// Surfels whose last projection did not converge.
   [[nodiscard]] std::size_t unconverged_last() const { return unconverged_last_; }
+  /// Close pairs pushed apart, summed over all steps.
+  [[nodiscard]] std::size_t separated_total() const { return separated_total_; }
   /// Number of completed steps seen by on_step_end.
   [[nodiscard]] int steps() const { return steps_; }
 
@@ -83,7 +94,10 @@ private:
   std::vector<TrackedSurfel> surfels_;
   std::vector<Vec3> step_start_; ///< x at the start of the step (RK stage 0 input)
   SurfelTrackerOptions options_;
+  std::size_t project_subset(const FieldSampler& field, const std::vector<std::size_t>* subset);
+
   std::size_t unconverged_last_ = 0;
+  std::size_t separated_total_ = 0;
   int steps_ = 0;
 };
 

@@ -76,18 +76,66 @@ void SurfelTracker::on_stage(const FieldSampler& field, double dt, int stage, in
 
 void SurfelTracker::on_step_end(const FieldSampler& field, double /*time*/, int /*step*/) {
   project(field);
+  separate(field);
   ++steps_;
 }
 
 std::size_t SurfelTracker::project(const FieldSampler& field) {
+  unconverged_last_ = project_subset(field, nullptr);
+  return unconverged_last_;
+}
+
+std::size_t SurfelTracker::separate(const FieldSampler& field) {
+  if (!(options_.min_separation > 0.0) || surfels_.size() < 2) return 0;
+  const double s = options_.min_separation * field.geometry().spacing;
+  std::size_t separated = 0;
+  // A few Jacobi sweeps: each close pair moves apart by the missing distance, half each,
+  // in the tangent plane of the pair's mean normal; then the moved surfels are re-projected.
+  for (int sweep = 0; sweep < 4; ++sweep) {
+    const std::vector<Vec3> points = positions();
+    const auto pairs = find_coincident(points, s);
+    if (pairs.empty()) break;
+    separated += pairs.size();
+    std::vector<Vec3> shift(points.size(), Vec3(0.0));
+    std::vector<std::size_t> moved;
+    for (const CoincidentPair& pair : pairs) {
+      const std::size_t i = pair.first, j = pair.second;
+      Vec3 n = surfels_[i].normal + surfels_[j].normal;
+      const double n_len = glm::length(n);
+      n = n_len > 0.0 ? n / n_len : Vec3(0.0, 0.0, 1.0);
+      Vec3 d = points[j] - points[i];
+      d -= glm::dot(d, n) * n;
+      double len = glm::length(d);
+      if (!(len > 0.0)) { // exactly on top of each other: a fixed tangent direction
+        const Vec3 axis = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+        d = glm::cross(n, axis);
+        len = glm::length(d);
+      }
+      const Vec3 push = (0.5 * (s - pair.distance) / len + 1e-3 * s / len) * d;
+      shift[i] -= push;
+      shift[j] += push;
+      moved.push_back(i);
+      moved.push_back(j);
+    }
+    std::sort(moved.begin(), moved.end());
+    moved.erase(std::unique(moved.begin(), moved.end()), moved.end());
+    for (std::size_t i : moved) surfels_[i].position += shift[i];
+    project_subset(field, &moved);
+  }
+  separated_total_ += separated;
+  return separated;
+}
+
+std::size_t SurfelTracker::project_subset(const FieldSampler& field, const std::vector<std::size_t>* subset) {
   const GridGeometry& g = field.geometry();
   const double h = g.spacing;
   const double tol = options_.projection_tolerance * h;
   const double max_move = options_.max_projection_move * h;
   std::atomic<std::size_t> unconverged{0};
-  const auto n = std::int64_t(surfels_.size());
-  parallel_for(0, n, options_.grain, [&](std::int64_t i) {
-    TrackedSurfel& s = surfels_[std::size_t(i)];
+  const auto n = std::int64_t(subset != nullptr ? subset->size() : surfels_.size());
+  parallel_for(0, n, options_.grain, [&](std::int64_t k) {
+    const std::size_t i = subset != nullptr ? (*subset)[std::size_t(k)] : std::size_t(k);
+    TrackedSurfel& s = surfels_[i];
     Vec3 x = s.position;
     double phi = field.value(x);
     for (int it = 0; it < options_.projection_iterations && std::abs(phi) >= tol; ++it) {
@@ -110,8 +158,7 @@ std::size_t SurfelTracker::project(const FieldSampler& field) {
     const double len = glm::length(grad);
     if (len > 1e-12 && std::isfinite(len)) s.normal = grad / len;
   });
-  unconverged_last_ = unconverged.load();
-  return unconverged_last_;
+  return unconverged.load();
 }
 
 std::vector<Vec3> SurfelTracker::positions() const {
