@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <iterator>
+#include <map>
 
 #include "detail.h"
 #include "sfl/error.h"
@@ -190,6 +192,16 @@ class Parser {
       return d;
     }
 
+    /// Strict check that the sibling list is closed by an UPLINK directory.
+    void close() {
+      if (broken_) return;
+      if (static_cast<std::uint64_t>(index_) + 1 != slots_) return;  // more slots than read
+      Dir d = p_.read_dir(next_, what_ + " list closing directory");
+      if (!d.uplink_only)
+        p_.fail(d.offset, what_ + " list: expected a closing UPLINK directory after child " +
+                              std::to_string(index_ ? index_ - 1 : 0));
+    }
+
    private:
     Parser& p_;
     std::uint64_t next_;
@@ -213,6 +225,7 @@ class Parser {
       u.type = e.type;
       u.count = e.count;
       u.data = data(e, &u.out_of_line);
+      if (!u.out_of_line) u.data.assign(e.raw + 8, e.raw + 12);  // all 4 inline bytes, verbatim
       order.unknown.push_back(std::move(u));
     }
   }
@@ -264,6 +277,7 @@ class Parser {
   const Source& src_;
   const std::string& name_;
   std::unordered_set<std::uint64_t> visited_;
+  std::map<std::uint64_t, std::uint64_t> record_blocks_;  // start -> end
   std::uint64_t budget_ = 0;
 };
 
@@ -468,6 +482,17 @@ void parse_resolution(Parser& p, const Dir& d, const RecordPlan& plan, Resolutio
     std::uint64_t avail = info.data_offset < p.size() ? (p.size() - info.data_offset) / rs : 0;
     info.available = std::min<std::uint64_t>(n, avail);
   }
+  if (!tolerant && need > 0) {
+    // Surfel record blocks of different resolutions must not overlap.
+    std::uint64_t lo = info.data_offset, hi = info.data_offset + need;
+    auto it = p.record_blocks_.lower_bound(lo);
+    bool overlap = (it != p.record_blocks_.end() && it->first < hi) ||
+                   (it != p.record_blocks_.begin() && std::prev(it)->second > lo);
+    if (overlap)
+      p.fail(data->pos + 8, what + ": surfel records at offset " + std::to_string(lo) +
+                                " overlap the records of another resolution");
+    p.record_blocks_.emplace(lo, hi);
+  }
   p.budget_ += info.available * rs;
   if (info.available * rs > 0 && p.budget_ > p.size())
     p.fail(data ? data->pos + 8 : d.offset,
@@ -533,6 +558,14 @@ void parse(const Source& src, const std::string& name, Scene& scene, std::vector
     p.fields(*list, scene.header.list_entries, [&](const Entry& e) {
       return e.tag == kNumSurfelSets && p.get_u32(e, num_sets);
     });
+    if (!tolerant) {
+      // The whole tree must be present: closing directories of the root's children
+      // and of the top level (the original library wrote them; a file cut short
+      // loses them first).
+      kids.close();
+      Dir top = p.read_dir(root.next, "top-level closing directory");
+      if (!top.uplink_only) p.fail(top.offset, "expected the top-level closing UPLINK directory");
+    }
   } catch (const Error&) {
     if (!tolerant) throw;
     notes->open_failed = true;
@@ -585,7 +618,9 @@ void parse(const Source& src, const std::string& name, Scene& scene, std::vector
       res.entries = std::move(entries);
       load_records(src, name, *si.plan, ri, 0, n, res, 0);
     }
+    if (!tolerant) kids.close();
   }
+  if (!tolerant) sets.close();
 }
 
 }  // namespace sfl::detail

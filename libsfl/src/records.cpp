@@ -115,7 +115,7 @@ const T* col(const Resolution& r, Property p) {
 
 RecordPlan::RecordPlan(const PropertySet& props, const RecordLayout& layout)
     : size_(layout.surfel_size) {
-  std::vector<bool> covered(layout.surfel_size, false);
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> covered;  // [begin, end) of fields
   std::vector<bool> seen(36, false);
   for (const FieldLayout& f : layout.fields) {
     if (!is_known_property_bit(f.bit) || !props.test_bit(f.bit) || seen[f.bit]) continue;
@@ -127,7 +127,7 @@ RecordPlan::RecordPlan(const PropertySet& props, const RecordLayout& layout)
       overflows_.push_back({p, f.offset, size});
       continue;
     }
-    std::fill(covered.begin() + f.offset, covered.begin() + f.offset + size, true);
+    covered.emplace_back(f.offset, f.offset + size);
     Field fl{Op::F32x1, p, f.offset, 0, ColorModel::None};
     switch (p) {
       case Property::Position: case Property::SamplingDensity: case Property::NormalInfoRayOne:
@@ -157,7 +157,14 @@ RecordPlan::RecordPlan(const PropertySet& props, const RecordLayout& layout)
     fields_.push_back(fl);
     props_.push_back(p);
   }
-  keep_raw_ = std::find(covered.begin(), covered.end(), false) != covered.end();
+  // Keep raw records when some byte of the record belongs to no decoded field.
+  std::sort(covered.begin(), covered.end());
+  std::uint64_t reach = 0;
+  for (const auto& [b, e] : covered) {
+    if (b > reach) break;
+    reach = std::max(reach, e);
+  }
+  keep_raw_ = reach < layout.surfel_size;
 }
 
 void RecordPlan::prepare(Resolution& out, std::size_t n) const {
