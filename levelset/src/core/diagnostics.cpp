@@ -2,6 +2,8 @@
 
 #include "levelset/parallel.h"
 
+#include "edge_root.h"
+
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -36,31 +38,11 @@ std::vector<Vec3> zero_crossings(const LevelSetT<Real>& phi) {
         if (!g.contains(m)) continue;
         const double c = grid.value(m);
         if ((a < 0.0) == (c < 0.0)) continue;
-        double t = a / (a - c);
-        // Refine with the cubic through phi(-1), phi(0), phi(1), phi(2) along the edge (O(h^4)).
         Index3 lo = node, hi = m;
         lo[axis] -= 1;
         hi[axis] += 1;
         const double pm = grid.value(lo), pp = grid.value(hi), bg = grid.background();
-        if (std::abs(pm) < bg && std::abs(pp) < bg) {
-          auto cubic = [&](double x, double& f, double& df) {
-            // Lagrange basis on nodes -1, 0, 1, 2
-            const double l0 = -x * (x - 1) * (x - 2) / 6, l1 = (x + 1) * (x - 1) * (x - 2) / 2,
-                         l2 = -(x + 1) * x * (x - 2) / 2, l3 = (x + 1) * x * (x - 1) / 6;
-            f = pm * l0 + a * l1 + c * l2 + pp * l3;
-            const double d0 = -(3 * x * x - 6 * x + 2) / 6, d1 = (3 * x * x - 4 * x - 1) / 2,
-                         d2 = -(3 * x * x - 2 * x - 2) / 2, d3 = (3 * x * x - 1) / 6;
-            df = pm * d0 + a * d1 + c * d2 + pp * d3;
-          };
-          double x = t;
-          for (int it = 0; it < 4; ++it) {
-            double f, df;
-            cubic(x, f, df);
-            if (df == 0.0) break;
-            x = std::clamp(x - f / df, 0.0, 1.0);
-          }
-          t = x;
-        }
+        const double t = detail::edge_root(pm, a, c, pp, std::abs(pm) < bg && std::abs(pp) < bg);
         Vec3 p = g.node_to_world(node);
         p[axis] += t * g.spacing;
         out.push_back(p);
