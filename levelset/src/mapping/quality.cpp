@@ -191,7 +191,11 @@ QualityReport measure_quality(const std::vector<Vec3>& positions, const std::vec
         const auto i = std::size_t(ii);
         std::vector<Neighbor> nn;
         tree.knn(positions[i], std::size_t(r.neighbours) + 1, nn);
-        const Vec3 ns = glm::normalize(normals[i]);
+        // Tangent plane of the neighbourhood (mean normal), not of the surfel alone: at a sharp
+        // edge the surfel's own plane would fold the other face over and count a false fold.
+        Vec3 mean_normal = normals[i];
+        for (const Neighbor& nb : nn) mean_normal += normals[nb.index];
+        const Vec3 ns = glm::length(mean_normal) > 1e-12 ? glm::normalize(mean_normal) : glm::normalize(normals[i]);
         const Vec3 e1 = orthogonal(ns), e2 = glm::cross(ns, e1);
         const Vec3& d = directions[i];
         const Vec3 f1 = orthogonal(d), f2 = glm::cross(d, f1);

@@ -4,7 +4,8 @@
 ///
 ///  - surfels mapped: surfels with a finite unit direction (must be all);
 ///  - local fold-overs: a surfel whose k nearest neighbours (in 3D) change their cyclic
-///    order around it between the surface (projected on its tangent plane) and the sphere
+///    order around it between the surface (projected on the plane normal to the mean normal of
+///    the neighbourhood, so sharp edges do not count) and the sphere
 ///    (projected on the sphere's tangent plane at its direction). An orientation-preserving
 ///    smooth map keeps that order, a fold reverses it;
 ///  - with a triangle mesh of the same vertices (`.off`, vertex i = surfel i): triangles

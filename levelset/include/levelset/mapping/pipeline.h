@@ -1,0 +1,72 @@
+#pragma once
+/// @file pipeline.h
+/// @brief Whole-model parameterization: first evolution (levelset/evolve_pipeline.h:
+/// curvature flow with surfel tracking) followed by the second evolution to the sphere
+/// (parameterization.h). What `surfeltex parameterize` and the viewer call.
+///
+/// @code
+///   levelset::mapping::SurfelModel model = levelset::mapping::surfels_from_scene(sfl::read_file("bunny.sfl"));
+///   levelset::mapping::PipelineOptions opt;            // auto first evolution, radial projection
+///   auto result = levelset::mapping::parameterize_model(model, opt, &progress);
+///   levelset::mapping::store_parameterization(scene, result.param);
+/// @endcode
+
+#include "levelset/grid_geometry.h"
+#include "levelset/interrupter.h"
+#include "levelset/mapping/parameterization.h"
+#include "levelset/mapping/surfel_model.h"
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+namespace levelset::mapping {
+
+enum class FirstEvolution {
+  Auto,       ///< None if the model is already star-shaped about its centroid, else StarShaped
+  None,       ///< identity: the surfels themselves (convex / star-shaped input)
+  Curvature,  ///< mean curvature flow until mean curvature >= 0 at every tracked surfel (the method's criterion)
+  StarShaped, ///< mean curvature flow until n . (x - c) > 0 at every tracked surfel (radial projection one-to-one)
+};
+[[nodiscard]] std::string_view to_string(FirstEvolution f);             ///< "auto", "none", "curvature", "star"
+[[nodiscard]] FirstEvolution first_evolution_from_string(std::string_view); ///< @throw std::invalid_argument
+
+struct PipelineOptions {
+  FirstEvolution first = FirstEvolution::Auto;
+  ParameterizationOptions sphere;  ///< second evolution and frame (default: radial, +Z pole, +X zero)
+  int resolution = 0;              ///< grid cells along the longest axis; 0: the evolution's heuristic
+  double voxel_size = 0.0;         ///< grid spacing; 0: heuristic (resolution takes precedence)
+  std::int64_t max_steps = 20000;  ///< safety limit of the first evolution
+};
+
+/// Figures of the first evolution (zeros / false when it did not run).
+struct FirstEvolutionStats {
+  bool ran = false;
+  FirstEvolution mode = FirstEvolution::None; ///< what actually ran
+  std::int64_t steps = 0;
+  double time = 0.0;           ///< evolution time reached
+  GridGeometry grid;
+  double seconds_sdf = 0.0;
+  double seconds_evolve = 0.0;
+  bool stop_reached = true;
+  double min_curvature = 0.0;
+  double star_fraction_before = 0.0; ///< of the input surfels about their centroid
+  double star_fraction_after = 0.0;  ///< of the tracked surfels about their centroid
+};
+
+struct ModelParameterization {
+  Parameterization param;
+  TrackedSurface tracked;   ///< the first evolution's output (the input itself for None)
+  FirstEvolutionStats evolution;
+};
+
+/// True if this build has the level-set first evolution (levelset/evolve_pipeline.h).
+[[nodiscard]] bool first_evolution_available();
+
+/// Runs the first and second evolution on a model.
+/// @throw std::invalid_argument on bad input, std::runtime_error if the evolution fails
+///        (or is requested but not available), levelset::Cancelled on cancellation
+[[nodiscard]] ModelParameterization parameterize_model(const SurfelModel& model, const PipelineOptions& options = {},
+                                                       Interrupter* interrupter = nullptr);
+
+} // namespace levelset::mapping

@@ -1,0 +1,31 @@
+// surfeltex import MODEL.ply|.obj|.off|.xyzn... -o MODEL.sfl: meshes / point files to SFL surfels.
+#include "command.h"
+#include "support_batch.h"
+#include "support_model.h"
+
+#include <memory>
+
+namespace surfeltex::cli {
+namespace {
+
+Runner setup(CLI::App& app) {
+  auto batch = std::make_shared<BatchOptions>();
+  batch->add_to(app, "Output SFL [default: MODEL.sfl beside the input]");
+  return usage_guard([batch]() {
+    return run_batch("import", *batch, [batch](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
+      const std::string out = batch->output_for(input, ".sfl");
+      if (out == input) throw std::runtime_error("the output would overwrite the input; give -o");
+      const LoadedModel model = read_model(input, bar);
+      write_model(model, out, bar);
+      stats["output"] = out;
+      stats["surfels"] = model.surfels.size();
+      say(batch->quiet, input + " -> " + out + ": " + std::to_string(model.surfels.size()) + " surfels");
+    });
+  });
+}
+
+} // namespace
+} // namespace surfeltex::cli
+
+SURFELTEX_COMMAND(import, "Convert .ply/.obj/.off/.xyzn models to SFL surfels (normals computed when absent)",
+                  surfeltex::cli::setup);

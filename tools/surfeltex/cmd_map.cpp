@@ -1,0 +1,40 @@
+// surfeltex map IN.sfl... --texture 0=IMG [--texture 1=IMG] [--anchors A.json] -o OUT.sfl:
+// texture coordinates and colours from the stored parameterization and the anchors.
+#include "command.h"
+#include "support_batch.h"
+#include "support_model.h"
+
+#include <memory>
+
+namespace surfeltex::cli {
+namespace {
+
+Runner setup(CLI::App& app) {
+  struct Options {
+    BatchOptions batch;
+    ParameterizeCli param;
+    MapCli map;
+  };
+  auto o = std::make_shared<Options>();
+  o->batch.add_to(app, "Output SFL [default: IN.textured.sfl beside the input]");
+  o->map.add_to(app);
+  o->param.add_to(app);
+  return usage_guard([o]() {
+    if (o->map.textures.empty()) throw UsageError("map: give at least one --texture ID=IMAGE");
+    return run_batch("map", o->batch, [o](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
+      const std::string out = o->batch.output_for(input, ".textured.sfl");
+      LoadedModel model = read_model(input, bar);
+      const auto param = stored_or_new_parameterization(
+          model, o->param, levelset::mapping::uv_layout_from_string(o->map.layout), o->batch.quiet, bar, stats);
+      run_map(model, param, o->map, bar, stats);
+      write_model(model, out, bar);
+      stats["output"] = out;
+      say(o->batch.quiet, input + " -> " + out);
+    });
+  });
+}
+
+} // namespace
+} // namespace surfeltex::cli
+
+SURFELTEX_COMMAND(map, "Texture-map parameterized surfel models from images and anchors", surfeltex::cli::setup);

@@ -1,0 +1,37 @@
+// surfeltex parameterize IN.sfl... [-o OUT.sfl | --out-dir DIR]: first + second evolution, stores
+// each surfel's sphere direction (NORMAL_INFO_THETA_PHI) in the output SFL.
+#include "command.h"
+#include "support_batch.h"
+#include "support_model.h"
+
+#include <memory>
+
+namespace surfeltex::cli {
+namespace {
+
+Runner setup(CLI::App& app) {
+  struct Options {
+    BatchOptions batch;
+    ParameterizeCli param;
+  };
+  auto o = std::make_shared<Options>();
+  o->batch.add_to(app, "Output SFL [default: IN.param.sfl beside the input]");
+  o->param.add_to(app);
+  return usage_guard([o]() {
+    return run_batch("parameterize", o->batch, [o](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
+      const std::string out = o->batch.output_for(input, ".param.sfl");
+      LoadedModel model = read_model(input, bar);
+      const auto param = run_parameterize(model, o->param, bar, stats);
+      const auto q = run_quality(model, param, o->param.mesh, bar, stats);
+      write_model(model, out, bar);
+      stats["output"] = out;
+      say(o->batch.quiet, input + " -> " + out + ": " + quality_summary(q));
+    });
+  });
+}
+
+} // namespace
+} // namespace surfeltex::cli
+
+SURFELTEX_COMMAND(parameterize, "Compute the spherical parameterization of surfel models (stored in the SFL)",
+                  surfeltex::cli::setup);

@@ -1,0 +1,59 @@
+// surfeltex run IN... --texture 0=IMG [...] : parameterize + map (+ optional render) in one go.
+#include "command.h"
+#include "support_batch.h"
+#include "support_model.h"
+
+#include <filesystem>
+#include <memory>
+
+namespace surfeltex::cli {
+namespace {
+
+Runner setup(CLI::App& app) {
+  struct Options {
+    BatchOptions batch;
+    ParameterizeCli param;
+    MapCli map;
+    bool render = false;
+    std::string view = "front";
+    std::string size = "800x800";
+  };
+  auto o = std::make_shared<Options>();
+  o->batch.add_to(app, "Output SFL [default: IN.textured.sfl beside the input]");
+  o->map.add_to(app);
+  o->param.add_to(app);
+  app.add_flag("--render", o->render, "Also render the result to OUT.png");
+  app.add_option("--view", o->view, "View of --render")->capture_default_str();
+  app.add_option("--size", o->size, "Image size of --render, WxH")->capture_default_str();
+  return usage_guard([o]() {
+    if (o->map.textures.empty()) throw UsageError("run: give at least one --texture ID=IMAGE");
+    levelset::mapping::RenderOptions ro;
+    try {
+      ro.view = levelset::mapping::parse_view(o->view);
+      std::tie(ro.width, ro.height) = levelset::mapping::parse_size(o->size);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
+    return run_batch("run", o->batch, [o, ro](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
+      const std::string out = o->batch.output_for(input, ".textured.sfl");
+      LoadedModel model = read_model(input, bar);
+      auto param = run_parameterize(model, o->param, bar, stats);
+      param.layout = levelset::mapping::uv_layout_from_string(o->map.layout);
+      const auto q = run_quality(model, param, o->param.mesh, bar, stats);
+      run_map(model, param, o->map, bar, stats);
+      write_model(model, out, bar);
+      stats["output"] = out;
+      if (o->render) {
+        const std::string png = std::filesystem::path(out).replace_extension(".png").string();
+        run_render(model, ro, png, bar);
+        stats["image"] = png;
+      }
+      say(o->batch.quiet, input + " -> " + out + ": " + quality_summary(q));
+    });
+  });
+}
+
+} // namespace
+} // namespace surfeltex::cli
+
+SURFELTEX_COMMAND(run, "Parameterize and texture-map surfel models in one go", surfeltex::cli::setup);
