@@ -192,6 +192,9 @@ class Parser {
       return d;
     }
 
+    /// True once a child could not be reached (every later one fails too).
+    bool broken() const { return broken_ || static_cast<std::uint64_t>(index_) + 2 > slots_; }
+
     /// Strict check that the sibling list is closed by an UPLINK directory.
     void close() {
       if (broken_) return;
@@ -583,6 +586,10 @@ void parse(const Source& src, const std::string& name, Scene& scene, std::vector
     std::string what = "surfel set " + std::to_string(s);
     std::optional<Dir> sd;
     std::uint32_t num_res = 0;
+    if (tolerant && sets.broken()) {  // no need to throw for each unreachable set
+      notes->sets.back().failed = true;
+      continue;
+    }
     try {
       sd = sets.next();
       parse_set(p, *sd, set, si, num_res, what);
@@ -598,6 +605,10 @@ void parse(const Source& src, const std::string& name, Scene& scene, std::vector
       si.resolutions.emplace_back();
       if (tolerant) notes->sets.back().resolutions.emplace_back();
       std::string rwhat = what + " resolution " + std::to_string(r);
+      if (tolerant && kids.broken()) {
+        notes->sets.back().resolutions.back().failed = true;
+        continue;
+      }
       try {
         Dir rd = kids.next();
         parse_resolution(p, rd, *si.plan, res, si.resolutions.back(), tolerant, rwhat);
