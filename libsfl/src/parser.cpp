@@ -199,7 +199,7 @@ class Parser {
     void close() {
       if (broken_) return;
       if (static_cast<std::uint64_t>(index_) + 1 != slots_) return;  // more slots than read
-      Dir d = p_.read_dir(next_, what_ + " list closing directory");
+      Dir d = p_.read_dir(next_, "closing directory after the last " + what_);
       if (!d.uplink_only)
         p_.fail(d.offset, what_ + " list: expected a closing UPLINK directory after child " +
                               std::to_string(index_ ? index_ - 1 : 0));
@@ -537,6 +537,8 @@ void parse(const Source& src, const std::string& name, Scene& scene, std::vector
   info.clear();
   std::optional<Dir> list;
   std::uint32_t num_sets = 0;
+  std::uint64_t root_next = 0;
+  std::optional<Parser::Children> root_kids;
   try {
     if (src.size() < kHeaderSize)
       p.fail(0, "expected a 20-byte GFF header, file has " + std::to_string(src.size()) + " bytes");
@@ -561,14 +563,8 @@ void parse(const Source& src, const std::string& name, Scene& scene, std::vector
     p.fields(*list, scene.header.list_entries, [&](const Entry& e) {
       return e.tag == kNumSurfelSets && p.get_u32(e, num_sets);
     });
-    if (!tolerant) {
-      // The whole tree must be present: closing directories of the root's children
-      // and of the top level (the original library wrote them; a file cut short
-      // loses them first).
-      kids.close();
-      Dir top = p.read_dir(root.next, "top-level closing directory");
-      if (!top.uplink_only) p.fail(top.offset, "expected the top-level closing UPLINK directory");
-    }
+    root_next = root.next;
+    root_kids.emplace(std::move(kids));
   } catch (const Error&) {
     if (!tolerant) throw;
     notes->open_failed = true;
@@ -631,7 +627,14 @@ void parse(const Source& src, const std::string& name, Scene& scene, std::vector
     }
     if (!tolerant) kids.close();
   }
-  if (!tolerant) sets.close();
+  if (!tolerant) {
+    // The whole tree must be present, including the closing directories of the set
+    // list, of the root's children and of the top level (a file cut short loses them first).
+    sets.close();
+    root_kids->close();
+    Dir top = p.read_dir(root_next, "top-level closing directory");
+    if (!top.uplink_only) p.fail(top.offset, "expected the top-level closing UPLINK directory");
+  }
 }
 
 }  // namespace sfl::detail
