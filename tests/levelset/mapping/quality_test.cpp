@@ -1,0 +1,95 @@
+// Quality measures: identity maps are perfect, mirrored maps fold everywhere, OFF parsing.
+#include "levelset/mapping/quality.h"
+#include "levelset/mapping/surfel_model.h"
+#include "test_models.h"
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+using namespace levelset;
+using namespace levelset::mapping;
+
+namespace {
+std::vector<Vec3> unit(const std::vector<Vec3>& p) {
+  std::vector<Vec3> d;
+  for (const Vec3& x : p) d.push_back(glm::normalize(x));
+  return d;
+}
+std::string write_file(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+} // namespace
+
+TEST(Quality, SphereOnItselfIsPerfect) {
+  const SurfelModel m = read_xyzn(mapping_test::shared_model("sphere.xyzn"));
+  const TriangleMesh mesh = read_off(mapping_test::shared_model("sphere.off"));
+  ASSERT_EQ(mesh.vertices.size(), m.size());
+  ASSERT_EQ(mesh.triangles.size(), 1848u);
+  const auto dirs = unit(m.positions);
+  const QualityReport q = measure_quality(m.positions, m.normals, dirs, &mesh);
+  EXPECT_EQ(q.surfels, m.size());
+  EXPECT_EQ(q.mapped, m.size());
+  EXPECT_EQ(q.local_foldovers, 0u);
+  ASSERT_TRUE(q.mesh.has_value());
+  EXPECT_EQ(q.mesh->flipped, 0u);
+  // A sphere of radius 10 scaled to 1: similar triangles (up to the file's 7-digit coordinates).
+  EXPECT_LT(q.mesh->angle_distortion_mean, 1e-3); // degrees
+  EXPECT_NEAR(q.mesh->area_distortion_mean, 1.0, 1e-5);
+  EXPECT_NEAR(q.mesh->area_distortion_p95, 1.0, 1e-5);
+}
+
+TEST(Quality, MirroredSphereFlipsEverything) {
+  const SurfelModel m = read_xyzn(mapping_test::shared_model("sphere.xyzn"));
+  const TriangleMesh mesh = read_off(mapping_test::shared_model("sphere.off"));
+  std::vector<Vec3> dirs = unit(m.positions);
+  for (Vec3& d : dirs) d.x = -d.x; // a reflection reverses every orientation
+  const QualityReport q = measure_quality(m.positions, m.normals, dirs, &mesh);
+  EXPECT_EQ(q.mesh->flipped, mesh.triangles.size());
+  EXPECT_DOUBLE_EQ(q.mesh->flipped_fraction, 1.0);
+  EXPECT_GT(q.local_foldovers, m.size() * 9 / 10);
+  EXPECT_LT(q.mesh->angle_distortion_mean, 1e-3); // reflections keep angles
+}
+
+TEST(Quality, LocalFoldIsFoundAndUnmappedSurfelsAreCounted) {
+  const SurfelModel m = mapping_test::fibonacci_sphere(3000);
+  std::vector<Vec3> dirs = m.positions;
+  // Fold a cap: reflect the directions with z > 0.9 through the plane x = 0.
+  for (Vec3& d : dirs)
+    if (d.z > 0.9) d.x = -d.x;
+  dirs[5] = Vec3(std::nan(""), 0, 0);
+  const QualityReport q = measure_quality(m.positions, m.normals, dirs);
+  EXPECT_EQ(q.mapped, m.size() - 1);
+  EXPECT_GT(q.local_foldovers, 100u); // the cap (about 150 surfels) folds
+  EXPECT_LT(q.local_foldovers, 400u);
+}
+
+TEST(Quality, AreaDistortionOfAStretch) {
+  // Two triangles of equal area on the surface; on the "sphere" one is 4x the other.
+  TriangleMesh mesh;
+  mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+  mesh.triangles = {{0, 1, 2}, {1, 3, 2}};
+  const std::vector<Vec3> normals(4, Vec3(0, 0, 1));
+  const std::vector<Vec3> dirs = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {3, 3, 0}};
+  const MeshQuality q = measure_mesh_quality(mesh, normals, dirs);
+  EXPECT_EQ(q.flipped, 0u);
+  // shares: surface 1/2, 1/2; image 0.5/3.0 and 2.5/3.0 -> ratios 1/3 and 5/3 -> 3 and 5/3
+  EXPECT_NEAR(q.area_distortion_mean, (3.0 + 5.0 / 3.0) / 2.0, 1e-12);
+}
+
+TEST(Quality, ReadOffParsesAndRejects) {
+  const TriangleMesh quad = read_off(write_file("q.off", "OFF\n# comment\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n"));
+  EXPECT_EQ(quad.triangles.size(), 2u); // fan-triangulated
+  EXPECT_THROW((void)read_off(write_file("b1.off", "PLY\n")), std::runtime_error);
+  EXPECT_THROW((void)read_off(write_file("b2.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n")), std::runtime_error);
+  EXPECT_THROW((void)read_off(write_file("b3.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n")), std::runtime_error);
+  EXPECT_THROW((void)read_off("/nonexistent.off"), std::runtime_error);
+  const TriangleMesh mesh = read_off(mapping_test::shared_model("sphere.off"));
+  const SurfelModel m = read_xyzn(mapping_test::shared_model("sphere.xyzn"));
+  EXPECT_THROW((void)measure_mesh_quality(mesh, {}, std::vector<Vec3>(3)), std::invalid_argument);
+  EXPECT_EQ(mesh.vertices[7], m.positions[7]); // same vertex order as the .xyzn
+}
