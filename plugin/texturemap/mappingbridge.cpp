@@ -1,5 +1,12 @@
 #include "mappingbridge.h"
 
+#if __has_include(<levelset/mapping/pipeline.h>)
+#include <levelset/mapping/pipeline.h>
+#define SURFELTEX_TEXTUREMAP_PIPELINE 1
+#else
+#define SURFELTEX_TEXTUREMAP_PIPELINE 0
+#endif
+
 #include <stdexcept>
 
 namespace surfeltex::texturemap {
@@ -16,14 +23,17 @@ lm::Parameterization computeParameterization(const sfl::Scene& scene,
     if (reused) *reused = true;
     return lm::load_parameterization(scene, model, options);
   }
-  if (interrupter) interrupter->start("first evolution");
-  // First evolution: the library's documented identity for star-shaped / convex models
-  // (see levelset/mapping/parameterization.h). A non-star-shaped model needs the curvature
-  // flow pipeline, which levelset does not export yet.
-  lm::TrackedSurface tracked{model.positions, model.normals};
+#if SURFELTEX_TEXTUREMAP_PIPELINE
+  // First evolution (automatic: none for star-shaped models, else curvature flow until
+  // star-shaped) + second evolution to the sphere, as `surfeltex parameterize` runs it.
+  lm::PipelineOptions pipeline;
+  pipeline.sphere = options;
+  return lm::parameterize_model(model, pipeline, interrupter).param;
+#else
+  // Without the pipeline: the identity first evolution, valid for star-shaped models.
   levelset::check_interrupt(interrupter, 0.0);
-  if (interrupter) interrupter->end();
-  return lm::parameterize(tracked, options, interrupter);
+  return lm::parameterize(lm::TrackedSurface{model.positions, model.normals}, options, interrupter);
+#endif
 }
 
 lm::SurfelMapping applyMapping(sfl::Scene& scene, const lm::Parameterization& param,
@@ -33,6 +43,10 @@ lm::SurfelMapping applyMapping(sfl::Scene& scene, const lm::Parameterization& pa
   if (param.size() != model.size())
     throw std::invalid_argument("the parameterization does not match the model's surfel count");
   const std::vector<lm::ResolvedAnchor> resolved = lm::resolve_anchors(anchors, model.positions);
+  for (const lm::ResolvedAnchor& a : resolved)
+    if (textures[std::size_t(a.texture)].empty())
+      throw lm::TextureError("anchors use texture " + std::to_string(a.texture) +
+                             " but no image is loaded for it");
   lm::SurfelMapping mapping = lm::map_coordinates(param, resolved, &model.positions, interrupter);
   lm::TextureSet set;
   for (int id = 0; id < lm::kMaxTextures; ++id)

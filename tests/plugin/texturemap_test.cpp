@@ -13,6 +13,10 @@
 
 #include <levelset/mapping/anchors.h>
 #include <levelset/mapping/parameterization.h>
+#if __has_include(<levelset/mapping/pipeline.h>)
+#include <levelset/mapping/pipeline.h>
+#define HAVE_PIPELINE 1
+#endif
 #include <levelset/mapping/surfel_model.h>
 #include <levelset/mapping/texture_mapper.h>
 #include <levelset/mapping/textures.h>
@@ -75,6 +79,11 @@ private:
 };
 
 void TextureMapTest::initTestCase() {
+  // SURFELTEX_TEST_KEEP=1 keeps the written files (anchors, textured SFL) for inspection.
+  if (qEnvironmentVariableIsSet("SURFELTEX_TEST_KEEP")) {
+    m_dir.setAutoRemove(false);
+    qInfo("output kept in %s", qPrintable(m_dir.path()));
+  }
   m_window = new MainWindow;
   m_window->loadPlugins({QStringLiteral(SURFELTEX_PLUGIN_DIR)});
   QVERIFY(m_window->openFile(kStarSfl, true));
@@ -305,9 +314,25 @@ void TextureMapTest::parameterizeApplyAndSaveMatchTheLibrary() {
   QVERIFY2(m_model->saveSfl(out, &error), qPrintable(error));
   const sfl::Scene saved = sfl::read_file(out.toStdString());
 
+#ifdef SURFELTEX_CLI_EXE
+  // The CLI itself: surfeltex map IN --texture 0=IMG --anchors A.json -o OUT
+  const QString cliOut = m_dir.filePath(QStringLiteral("cli.sfl"));
+  QProcess cli;
+  cli.start(QStringLiteral(SURFELTEX_CLI_EXE),
+            {QStringLiteral("map"), kStarSfl, QStringLiteral("--texture"), QStringLiteral("0=") + kTexture,
+             QStringLiteral("--anchors"), anchorsPath, QStringLiteral("-o"), cliOut, QStringLiteral("--quiet")});
+  QVERIFY(cli.waitForFinished(120000));
+  QVERIFY2(cli.exitCode() == 0, cli.readAllStandardError().constData());
+  QVERIFY(sceneColours(saved) == sceneColours(sfl::read_file(cliOut.toStdString())));
+#endif
+  // The library calls `surfeltex map` makes (tools/surfeltex/support_model.cpp, run_map).
   sfl::Scene reference = sfl::read_file(kStarSfl.toStdString());
   const lm::SurfelModel model = lm::surfels_from_scene(reference);
+#ifdef HAVE_PIPELINE
+  const lm::Parameterization param = lm::parameterize_model(model).param;
+#else
   const lm::Parameterization param = lm::parameterize(lm::TrackedSurface{model.positions, model.normals});
+#endif
   lm::store_parameterization(reference, param);
   const auto resolved = lm::resolve_anchors(lm::read_anchors(anchorsPath.toStdString()), model.positions);
   const lm::SurfelMapping mapping = lm::map_coordinates(param, resolved, &model.positions);
