@@ -236,7 +236,9 @@ std::string render(const Scene& scene, const detail::ParseNotes* notes) {
               std::to_string(set.feature_relations[i].from) + " -> " +
               std::to_string(set.feature_relations[i].to));
     pr.line("  num_resolutions: " + std::to_string(set.resolutions().size()));
-    pr.line("  res0_index: " + std::to_string(set.res0()) + (set.res0_index ? "" : " (default)"));
+    // The original's default is NUM_RESOLUTIONS - 1, i.e. -1 for a set without resolutions.
+    std::string res0 = set.res0_index || !set.resolutions().empty() ? std::to_string(set.res0()) : "-1";
+    pr.line("  res0_index: " + res0 + (set.res0_index ? "" : " (default)"));
     for (std::size_t r = 0; r < set.resolutions().size(); ++r) {
       const detail::ParseNotes::Res* note = nullptr;
       if (notes && s < notes->sets.size() && r < notes->sets[s].resolutions.size())

@@ -1,5 +1,7 @@
 #include "sfl/io.h"
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <cstring>
 
@@ -42,12 +44,36 @@ Scene read_memory(std::span<const std::uint8_t> bytes, const std::string& name) 
 }
 
 Scene read_file(const std::filesystem::path& path) {
+  detail::FileSource file(path.string());
+  if (file.size() > 0) {
+    // Map the file (pages straight from the page cache, no copy); fall back to read().
+    void* p = ::mmap(nullptr, static_cast<std::size_t>(file.size()), PROT_READ,
+                     MAP_PRIVATE | MAP_POPULATE, file.fd(), 0);
+    if (p != MAP_FAILED) {
+      struct Unmap {
+        void* p;
+        std::size_t n;
+        ~Unmap() { ::munmap(p, n); }
+      } guard{p, static_cast<std::size_t>(file.size())};
+      detail::MemorySource src(static_cast<const std::uint8_t*>(p), guard.n);
+      Scene scene;
+      std::vector<detail::SetInfo> info;
+      detail::parse(src, path.string(), scene, info, true, nullptr);
+      return scene;
+    }
+  }
   std::vector<std::uint8_t> bytes = slurp(path);
   return read_memory(bytes, path.string());
 }
 
 std::vector<std::uint8_t> write_memory(const Scene& scene) {
   detail::MemorySink sink;
+  std::size_t estimate = 4096;  // directories and metadata, grown as needed
+  for (const SurfelSet& set : scene.sets) {
+    std::size_t rs = set.write_layout().surfel_size;
+    for (const Resolution& r : set.resolutions()) estimate += r.size() * rs + 256;
+  }
+  sink.bytes.reserve(estimate);
   detail::WriterCore w(sink, "<memory>", scene.header);
   write_scene(w, scene);
   return std::move(sink.bytes);

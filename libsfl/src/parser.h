@@ -44,6 +44,7 @@ class FileSource final : public Source {
   FileSource& operator=(const FileSource&) = delete;
   std::uint64_t size() const override { return size_; }
   void read(std::uint64_t off, std::size_t n, std::uint8_t* dst) const override;
+  int fd() const { return fd_; }
 
  private:
   std::string path_;

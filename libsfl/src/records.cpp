@@ -11,8 +11,8 @@ namespace sfl::detail {
 
 std::uint32_t encode_cubic(double x, double y, double z, int bits) {
   const int b = bits == 16 ? 6 : 14;
-  const double s = std::ldexp(1.0, b - 1) - 0.5;
-  const double o = std::ldexp(1.0, b - 1);
+  const double o = bits == 16 ? 32.0 : 8192.0;  // 2^(B-1)
+  const double s = o - 0.5;
   const double eps = bits == 16 ? 1e-6 : 1e-12;
   const int face_shift = bits == 16 ? 13 : 29;
   const std::uint32_t zero_code = 6u << face_shift;
@@ -29,7 +29,7 @@ std::uint32_t encode_cubic(double x, double y, double z, int bits) {
   if (axis == 2) { a = x; c = y; face = z > 0 ? 0 : 1; }
   else if (axis == 1) { a = x; c = z; face = y > 0 ? 2 : 3; }
   else { a = y; c = z; face = x > 0 ? 4 : 5; }
-  const double qmax = std::ldexp(1.0, b) - 1;
+  const double qmax = 2 * o - 1;
   auto quant = [&](double v) {
     double q = std::trunc(v * s / d + o);
     q = std::clamp(q, 0.0, qmax);
@@ -40,7 +40,7 @@ std::uint32_t encode_cubic(double x, double y, double z, int bits) {
 
 bool decode_cubic(std::uint32_t code, int bits, double out[3]) {
   const int b = bits == 16 ? 6 : 14;
-  const double s = std::ldexp(1.0, b - 1) - 0.5;
+  const double s = bits == 16 ? 31.5 : 8191.5;  // 2^(B-1) - 0.5
   const int face_shift = bits == 16 ? 13 : 29;
   const std::uint32_t mask = (1u << b) - 1;
   std::uint32_t face = (code >> face_shift) & 7u;

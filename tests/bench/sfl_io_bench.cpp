@@ -3,6 +3,7 @@
 // Argument 0: uncompressed normals + RGB (31-byte records, the ps3d_typical layout);
 // argument 1: cubic-32 normals + RGBA (24-byte records, the models-sfl layout).
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -121,7 +122,13 @@ BENCHMARK(BM_WriteFile)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealT
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Keep freed column and buffer memory in the process between iterations, so the
+  // figures measure libsfl's decoding/encoding and not the kernel handing out fresh
+  // zeroed pages for every 12 MB column (expensive on virtual machines).
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   benchmark::Initialize(&argc, argv);
+  for (bool c : {false, true}) (void)sfl::read_memory(bytes(c));  // build inputs, warm the heap
   benchmark::RunSpecifiedBenchmarks();
   for (bool c : {false, true}) {
     auto p = std::filesystem::temp_directory_path() /
