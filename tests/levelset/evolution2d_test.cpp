@@ -140,8 +140,11 @@ TEST(Evolution2D, StarBecomesConvexUnderCurvatureFlow) {
   opt.motion.curvature_coefficient = 1.0;
   opt.preserve_topology = true;
   Evolution2D evo(phi, opt);
+  const double area0 = enclosed_area(phi);
   while (min_kappa() < 0.0 && evo.time() < 0.05) evo.step();
   EXPECT_GE(min_kappa(), 0.0);
+  // curve shortening flow of a simple closed curve loses area at dA/dt = -2 pi b (Gauss–Bonnet)
+  EXPECT_NEAR((area0 - enclosed_area(phi)) / evo.time(), 2 * M_PI, 0.02 * 2 * M_PI);
   EXPECT_LT(evo.time(), 0.05);
   EXPECT_EQ(count_components(phi, true), 1);
   EXPECT_EQ(count_components(phi, false), 1);

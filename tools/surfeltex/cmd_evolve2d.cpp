@@ -7,6 +7,7 @@
 
 #include <OpenImageIO/imageio.h>
 #include <glm/common.hpp>
+#include <glm/geometric.hpp>
 
 #include <algorithm>
 #include <array>
@@ -133,7 +134,7 @@ struct Raster {
 void draw_curve(const Raster& r, const std::vector<std::pair<Vec2, Vec2>>& segments, const Rgb& colour,
                 std::vector<float>& pixels) {
   for (const auto& [a, b] : segments) {
-    const int n = 2 + int(4.0 * glm::length(b - a) / (r.g.spacing * (r.g.dims.x - 1)) * r.size);
+    const int n = 2 + int(8.0 * glm::length(b - a) / (r.g.spacing * (r.g.dims.x - 1)) * r.size);
     for (int k = 0; k <= n; ++k) {
       const glm::ivec2 p = r.pixel(a + (b - a) * (double(k) / n));
       if (p.x < 0 || p.y < 0 || p.x >= r.size || p.y >= r.size) continue;
@@ -223,7 +224,7 @@ int run(const Evolve2dCli& o) {
 
   const std::filesystem::path dir(o.output);
   std::filesystem::create_directories(dir);
-  const Raster raster{std::max(256, o.resolution), g};
+  const Raster raster{std::max(512, o.resolution), g};
   std::vector<float> overlay(std::size_t(raster.size) * std::size_t(raster.size) * 3, 1.0f);
   std::ostringstream summary;
   summary << "index,time,steps,area,segments\n";

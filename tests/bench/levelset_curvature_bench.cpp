@@ -1,0 +1,170 @@
+// Mean curvature flow of a sphere (R0 = 1): ns per active voxel per step, reinitialisation
+// and band upkeep included, 1 and 2 threads; the shrinking-sphere radius error against
+// R(t)^2 = R0^2 - 4 t; reinitialisation alone; and, with HAVE_OPENVDB, OpenVDB 10's
+// LevelSetFilter::meanCurvature on the same sphere and voxel size, with the ratio.
+//   build-<you>/tests/bench/levelset_curvature_bench [--benchmark_filter=...]
+#include "levelset/analytic_shapes.h"
+#include "levelset/diagnostics.h"
+#include "levelset/evolution.h"
+#include "levelset/parallel.h"
+#include "levelset/reinitialize.h"
+
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#if defined(HAVE_OPENVDB)
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetFilter.h>
+#include <openvdb/tools/LevelSetSphere.h>
+#include <tbb/global_control.h>
+#endif
+
+using namespace levelset;
+
+namespace {
+
+constexpr double kR0 = 1.0;
+constexpr int kSteps = 20; ///< steps per benchmark iteration
+
+/// Results kept for the summary printed at exit: ns/voxel/step and radius error per key.
+std::map<std::string, std::pair<double, double>>& results() {
+  static std::map<std::string, std::pair<double, double>> r;
+  return r;
+}
+
+GridGeometry sphere_domain(double h) {
+  GridGeometry g;
+  g.spacing = h;
+  g.origin = Vec3(-1.25);
+  g.dims = Index3(int(std::ceil(2.5 / h)) + 1);
+  return g;
+}
+
+/// h from the benchmark argument: 64 -> 1/64; 256 / 512 -> a 256^3 / 512^3 domain of edge 2.5.
+double spacing_of(int arg) { return arg == 64 ? 1.0 / 64 : 2.5 / (arg - 1); }
+
+void BM_CurvatureFlow(benchmark::State& state) {
+  const double h = spacing_of(int(state.range(0)));
+  const int threads = int(state.range(1));
+  set_thread_count(threads);
+  const SphereShape sphere(Vec3(0.0), kR0, h);
+  auto phi = LevelSet::from_source(sphere_domain(h), 3.0, sphere);
+  EvolutionOptions opt;
+  opt.motion.curvature_coefficient = 1.0;
+  opt.accuracy = Accuracy::Low; // curvature only: forward Euler, like OpenVDB's filter
+  Evolution evo(phi, opt);
+  double seconds = 0.0, voxel_steps = 0.0;
+  for (auto _ : state) {
+    for (int s = 0; s < kSteps; ++s) {
+      const std::int64_t active = evo.active_voxel_count();
+      const auto t0 = std::chrono::steady_clock::now();
+      evo.step();
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      voxel_steps += double(active);
+    }
+  }
+  const double exact = std::sqrt(kR0 * kR0 - 4.0 * evo.time());
+  const double r = radius_stats(zero_crossings(phi), Vec3(0.0)).mean;
+  const double ns = 1e9 * seconds / voxel_steps;
+  state.counters["ns_per_voxel_step"] = ns;
+  state.counters["active_voxels"] = double(evo.active_voxel_count());
+  state.counters["rel_radius_error"] = std::abs(r - exact) / exact;
+  state.counters["steps"] = double(evo.steps());
+  results()["ours h=" + std::to_string(state.range(0)) + " t=" + std::to_string(threads)] = {ns, std::abs(r - exact) / exact};
+  set_thread_count(0);
+}
+BENCHMARK(BM_CurvatureFlow)
+    ->ArgsProduct({{64}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
+BENCHMARK(BM_CurvatureFlow)->ArgsProduct({{256, 512}, {1, 2}})->Unit(benchmark::kMillisecond)->Iterations(1);
+
+void BM_Reinitialize(benchmark::State& state) {
+  const double h = 1.0 / 64;
+  set_thread_count(int(state.range(0)));
+  const SphereShape sphere(Vec3(0.0), kR0, h);
+  auto phi = LevelSet::from_source(sphere_domain(h), 3.0, sphere);
+  ReinitOptions opt;
+  opt.iterations = 4;
+  for (auto _ : state) reinitialize(phi, opt);
+  state.counters["ns_per_voxel_iteration"] = benchmark::Counter(
+      double(phi.active_voxel_count()) * opt.iterations, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  set_thread_count(0);
+}
+BENCHMARK(BM_Reinitialize)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+#if defined(HAVE_OPENVDB)
+void BM_OpenVdbMeanCurvature(benchmark::State& state) {
+  openvdb::initialize();
+  const double h = spacing_of(int(state.range(0)));
+  const int threads = int(state.range(1));
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+  auto grid = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(float(kR0), openvdb::Vec3f(0.0f), float(h), 3.0f);
+  openvdb::tools::LevelSetFilter<openvdb::FloatGrid> filter(*grid);
+  double seconds = 0.0, voxel_steps = 0.0;
+  std::int64_t steps = 0;
+  for (auto _ : state) {
+    for (int s = 0; s < kSteps; ++s) {
+      const double active = double(grid->activeVoxelCount());
+      const auto t0 = std::chrono::steady_clock::now();
+      filter.meanCurvature();
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      voxel_steps += active;
+      ++steps;
+    }
+  }
+  // Radius from the zero crossings along the grid axes through the centre (linear interpolation).
+  auto acc = grid->getConstAccessor();
+  double sum = 0.0;
+  int n = 0;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int sgn = -1; sgn <= 1; sgn += 2) {
+      openvdb::Coord c(0, 0, 0);
+      for (int k = 0; k < int(2.0 / h); ++k) {
+        openvdb::Coord d = c;
+        d[axis] += sgn;
+        const float a = acc.getValue(c), b = acc.getValue(d);
+        if (a < 0 && b >= 0) {
+          sum += (std::abs(c[axis]) + a / (a - b)) * h;
+          ++n;
+          break;
+        }
+        c = d;
+      }
+    }
+  const double r = n ? sum / n : 0.0;
+  // OpenVDB's step is dt = h^2 / 3 with its mean curvature operator; its time per step in
+  // our units (speed -kappa, kappa = 2/R) is found by matching the two conventions below.
+  const double t_full = double(steps) * h * h / 3.0;
+  const double e_full = std::abs(r - std::sqrt(kR0 * kR0 - 4.0 * t_full)), e_half = std::abs(r - std::sqrt(kR0 * kR0 - 2.0 * t_full));
+  const double exact = e_full < e_half ? std::sqrt(kR0 * kR0 - 4.0 * t_full) : std::sqrt(kR0 * kR0 - 2.0 * t_full);
+  const double ns = 1e9 * seconds / voxel_steps;
+  state.counters["ns_per_voxel_step"] = ns;
+  state.counters["active_voxels"] = double(grid->activeVoxelCount());
+  state.counters["rel_radius_error"] = std::abs(r - exact) / exact;
+  results()["openvdb h=" + std::to_string(state.range(0)) + " t=" + std::to_string(threads)] = {ns, std::abs(r - exact) / exact};
+}
+BENCHMARK(BM_OpenVdbMeanCurvature)->ArgsProduct({{64}, {1, 2}})->Unit(benchmark::kMillisecond)->Iterations(5);
+#endif
+
+} // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  std::printf("\n%-26s %18s %18s\n", "run", "ns/voxel/step", "rel. radius error");
+  for (const auto& [key, v] : results()) std::printf("%-26s %18.1f %18.2e\n", key.c_str(), v.first, v.second);
+  for (int t : {1, 2}) {
+    const auto ours = results().find("ours h=64 t=" + std::to_string(t));
+    const auto vdb = results().find("openvdb h=64 t=" + std::to_string(t));
+    if (ours != results().end() && vdb != results().end())
+      std::printf("h=1/64, %d thread(s): OpenVDB / ours = %.2f\n", t, vdb->second.first / ours->second.first);
+  }
+  return 0;
+}
