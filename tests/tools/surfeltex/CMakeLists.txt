@@ -1,0 +1,21 @@
+# End-to-end tests of the surfeltex executable, one gtest program per <name>_test.cpp
+# (exit codes, outputs, batch behaviour). Each gets the executable's path as SURFELTEX_EXE.
+find_package(nlohmann_json REQUIRED)
+file(GLOB surfeltex_cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(test_source ${surfeltex_cli_tests})
+  get_filename_component(name ${test_source} NAME_WE)
+  set(target surfeltex_${name})
+  if(name STREQUAL "surfeltex_cli_test")
+    set(target surfeltex_cli_test)
+  endif()
+  add_executable(${target} ${test_source})
+  target_link_libraries(${target} PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json sfl::sfl
+                                          levelset::levelset surfeltex_warnings)
+  target_compile_features(${target} PRIVATE cxx_std_20)
+  target_compile_definitions(${target} PRIVATE
+    SURFELTEX_EXE="$<TARGET_FILE:surfeltex>"
+    SURFELTEX_SHARED_DATA_DIR="${SURFELTEX_SHARED_DATA_DIR}"
+    SURFELTEX_DATA_DIR="${SURFELTEX_DATA_DIR}")
+  add_dependencies(${target} surfeltex)
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tools)
+endforeach()

@@ -1,0 +1,151 @@
+// surfeltex end to end: help, exit codes, demo, import -> parameterize -> quality -> map ->
+// render, batch mode with a failing input, error messages.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class SurfeltexCli : public ::testing::Test {
+protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("surfeltex_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+            std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Result run(const std::string& args) const {
+    const std::string cmd = std::string(SURFELTEX_EXE) + " " + args + " >" + (dir_ / "stdout").string() + " 2>" +
+                            (dir_ / "stderr").string();
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(dir_ / "stdout");
+    r.err = slurp(dir_ / "stderr");
+    return r;
+  }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  static std::string model(const std::string& name) { return std::string(SURFELTEX_SHARED_DATA_DIR) + "/models/" + name; }
+  static std::string texture(const std::string& name) {
+    return std::string(SURFELTEX_SHARED_DATA_DIR) + "/textures/" + name;
+  }
+
+  fs::path dir_;
+};
+
+} // namespace
+
+TEST_F(SurfeltexCli, HelpForEverySubcommand) {
+  for (const char* sub : {"parameterize", "map", "run", "quality", "render", "import", "demo"}) {
+    const Result r = run(std::string(sub) + " --help");
+    EXPECT_EQ(r.code, 0) << sub;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << ": " << r.out;
+  }
+}
+
+TEST_F(SurfeltexCli, UsageErrorsExitTwo) {
+  EXPECT_EQ(run("parameterize --no-such-option x").code, 2);
+  EXPECT_EQ(run("render " + model("sphere.xyzn") + " --view sideways").code, 2);
+  const Result two = run("parameterize " + model("sphere.xyzn") + " " + model("star.xyzn") + " -o " + path("x.sfl"));
+  EXPECT_EQ(two.code, 2);
+  EXPECT_NE(two.err.find("--out-dir"), std::string::npos) << two.err;
+  EXPECT_EQ(run("map " + model("sphere.xyzn") + " -o " + path("m.sfl")).code, 2); // no --texture
+}
+
+TEST_F(SurfeltexCli, DemoWritesTexturedModelAndRenders) {
+  const Result r = run("demo -q --size 200x200 --out-dir " + path("out"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"star_textured.sfl", "star.param.sfl", "star_front.png", "star_35_20.png", "anchors.json",
+                        "stats.json"})
+    EXPECT_TRUE(fs::exists(dir_ / "out" / f)) << f;
+  EXPECT_NE(r.out.find("star_front.png"), std::string::npos); // says where the outputs are
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "out" / "stats.json"));
+  EXPECT_EQ(stats["succeeded"], 1);
+  EXPECT_EQ(stats["inputs"][0]["quality"]["mapped"], stats["inputs"][0]["quality"]["surfels"]);
+  EXPECT_GT(stats["inputs"][0]["mapping"]["surfels_per_texture"][1].get<int>(), 0); // the anchored patch
+}
+
+TEST_F(SurfeltexCli, ImportParameterizeQualityMapRender) {
+  ASSERT_EQ(run("import -q " + model("sphere.off") + " -o " + path("sphere.sfl")).code, 0);
+  ASSERT_EQ(run("parameterize -q --first-evolution none " + path("sphere.sfl") + " -o " + path("sphere.param.sfl")).code,
+            0);
+  const Result q = run("quality --strict --mesh " + model("sphere.off") + " " + path("sphere.param.sfl"));
+  ASSERT_EQ(q.code, 0) << q.err;
+  EXPECT_NE(q.out.find("mapped 926/926"), std::string::npos) << q.out;
+  EXPECT_NE(q.out.find("0/1848 triangles flipped"), std::string::npos) << q.out;
+  const Result m = run("map -q " + path("sphere.param.sfl") + " --texture 0=" + texture("uv_grid_numbered.png") +
+                       " -o " + path("sphere.tex.sfl"));
+  ASSERT_EQ(m.code, 0) << m.err;
+  const Result img = run("render -q " + path("sphere.tex.sfl") + " -o " + path("v.png") + " --view 30,20 --size 64x48");
+  ASSERT_EQ(img.code, 0) << img.err;
+  EXPECT_TRUE(fs::exists(path("v.png")));
+  // Without a stored parameterization, quality is an input error.
+  const Result none = run("quality " + path("sphere.sfl"));
+  EXPECT_EQ(none.code, 1);
+  EXPECT_NE(none.err.find("surfeltex: error: " + path("sphere.sfl") + ": "), std::string::npos) << none.err;
+}
+
+TEST_F(SurfeltexCli, BadInputsGiveClearErrorsAndExitOne) {
+  const Result missing = run("map -q " + model("sphere.xyzn") + " --texture 0=" + path("nope.png") + " -o " +
+                             path("o.sfl") + " --first-evolution none");
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_NE(missing.err.find("nope.png"), std::string::npos) << missing.err;
+  EXPECT_NE(missing.err.find("surfeltex: error: "), std::string::npos);
+  EXPECT_FALSE(fs::exists(path("o.sfl")));
+
+  std::ofstream(path("two.json")) << R"({"anchors": [{"surfel": 0, "texture": 1, "uv": [0, 0]},
+                                                     {"surfel": 5, "texture": 1, "uv": [1, 0]}]})";
+  const Result few = run("map -q " + model("sphere.xyzn") + " --texture 0=" + texture("bricks.png") + " --texture 1=" +
+                         texture("eye_retina.jpg") + " --anchors " + path("two.json") + " -o " + path("o.sfl") +
+                         " --first-evolution none");
+  EXPECT_EQ(few.code, 1);
+  EXPECT_NE(few.err.find("at least 3"), std::string::npos) << few.err;
+
+  std::ofstream(path("badid.json")) << R"([{"surfel": 0, "texture": 9, "uv": [0, 0]}])";
+  const Result id = run("map -q " + model("sphere.xyzn") + " --texture 0=" + texture("bricks.png") + " --anchors " +
+                        path("badid.json") + " -o " + path("o.sfl") + " --first-evolution none");
+  EXPECT_EQ(id.code, 1);
+  EXPECT_NE(id.err.find("outside 0-7"), std::string::npos) << id.err;
+}
+
+TEST_F(SurfeltexCli, BatchGoesOnAfterAFailure) {
+  std::ofstream(path("broken.sfl")) << "this is not an SFL file";
+  const Result r = run("parameterize -q --first-evolution none -j 2 " + path("broken.sfl") + " " + model("sphere.xyzn") +
+                       " " + model("star.xyzn") + " --out-dir " + path("batch") + " --stats " + path("stats.json"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("surfeltex: error: " + path("broken.sfl")), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "batch" / "sphere.param.sfl"));
+  EXPECT_TRUE(fs::exists(dir_ / "batch" / "star.param.sfl"));
+  EXPECT_FALSE(fs::exists(dir_ / "batch" / "broken.param.sfl"));
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "stats.json"));
+  EXPECT_EQ(stats["succeeded"], 2);
+  EXPECT_EQ(stats["failed"], 1);
+  EXPECT_EQ(stats["inputs"][0]["ok"], false);
+  EXPECT_EQ(stats["inputs"][1]["ok"], true);
+  EXPECT_TRUE(stats["inputs"][1]["seconds"].contains("sphere projection"));
+  EXPECT_EQ(stats["inputs"][1]["quality"]["mapped"], 926);
+}
