@@ -138,8 +138,13 @@ int main(int argc, char** argv) {
     camera.fit(scene.boundsMin(), scene.boundsMax());
     if (bench) {
       const double fps = renderer.benchmark(camera, size, frames);
-      std::printf("%d surfels, %dx%d, %d frames: %.2f fps (%s)\n", scene.surfelCount(),
+      std::printf("%d surfels, %dx%d, %d frames: %.2f fps full detail (%s)\n", scene.surfelCount(),
                   size.width(), size.height(), frames, fps, qPrintable(renderer.glInfo()));
+      if (scene.surfelCount() > ViewerWidget::kInteractiveSplats) {
+        const double lod = renderer.benchmark(camera, size, frames, ViewerWidget::kInteractiveSplats);
+        std::printf("%d of them while dragging (level of detail): %.2f fps\n",
+                    ViewerWidget::kInteractiveSplats, lod);
+      }
     }
     if (screenshot) {
       const QString out = parser.value(screenshotOption);

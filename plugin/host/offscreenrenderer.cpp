@@ -87,7 +87,7 @@ QImage OffscreenRenderer::render(Camera camera, const QSize& size) {
   return image.convertToFormat(QImage::Format_RGB32);
 }
 
-double OffscreenRenderer::benchmark(Camera camera, const QSize& size, int frames) {
+double OffscreenRenderer::benchmark(Camera camera, const QSize& size, int frames, int maxSplats) {
   m_impl->context.makeCurrent(&m_impl->surface);
   m_impl->ensureFbo(size);
   camera.setViewportSize(size);
@@ -99,7 +99,7 @@ double OffscreenRenderer::benchmark(Camera camera, const QSize& size, int frames
   timer.start();
   for (int i = 0; i < frames; ++i) {
     camera.orbit(4.0f, 0.0f);
-    m_impl->renderer.render(camera, size, QColor(40, 44, 52));
+    m_impl->renderer.render(camera, size, QColor(40, 44, 52), maxSplats);
     f->glFinish();
   }
   const double seconds = double(timer.nsecsElapsed()) * 1e-9;

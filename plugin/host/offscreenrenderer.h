@@ -32,8 +32,9 @@ public:
   /// Renders one frame of `size` pixels seen by `camera` (its viewport is set to size).
   QImage render(Camera camera, const QSize& size);
   /// Renders `frames` frames (orbiting the camera a little each time) and returns frames
-  /// per second, measured with glFinish after every frame.
-  double benchmark(Camera camera, const QSize& size, int frames);
+  /// per second, measured with glFinish after every frame. `maxSplats` as in
+  /// SplatRenderer::render (0: every surfel).
+  double benchmark(Camera camera, const QSize& size, int frames, int maxSplats = 0);
   QString glInfo() const;
 
 private:

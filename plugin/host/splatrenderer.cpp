@@ -4,7 +4,11 @@
 #include <QOpenGLFunctions>
 #include <QtMath>
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
+#include <random>
+#include <vector>
 
 namespace surfeltex {
 
@@ -19,6 +23,7 @@ uniform mat4 uModelView;
 uniform mat4 uProjection;
 uniform float uPixelScale;   // pixels per unit length at distance 1
 uniform float uMaxPointSize;
+uniform float uRadiusScale;  // > 1 when only a subset of the surfels is drawn
 out vec3 vCenter;            // eye space
 out vec3 vNormal;            // eye space, facing the eye
 out float vRadius;
@@ -26,14 +31,15 @@ out vec3 vColor;
 void main() {
   vec4 eye = uModelView * vec4(aPosition, 1.0);
   vec3 n = normalize(mat3(uModelView) * aNormal);
+  float radius = aRadius * uRadiusScale;
   vCenter = eye.xyz;
   vNormal = n;
-  vRadius = aRadius;
+  vRadius = radius;
   vColor = aColor;
   gl_Position = uProjection * eye;
-  float depth = max(-eye.z - aRadius, 1e-6);
-  gl_PointSize = clamp(2.0 * aRadius * uPixelScale / depth + 2.0, 1.0, uMaxPointSize);
-  if (dot(n, eye.xyz) > 0.0 && -eye.z > aRadius) gl_Position = vec4(2.0, 2.0, 2.0, 1.0); // back face
+  float depth = max(-eye.z - radius, 1e-6);
+  gl_PointSize = clamp(2.0 * radius * uPixelScale / depth + 2.0, 1.0, uMaxPointSize);
+  if (dot(n, eye.xyz) > 0.0 && -eye.z > radius) gl_Position = vec4(2.0, 2.0, 2.0, 1.0); // back face
 }
 )";
 
@@ -99,7 +105,7 @@ bool SplatRenderer::initialize(QString* error) {
     return false;
   }
   m_vao.create();
-  for (QOpenGLBuffer* buffer : {&m_positions, &m_normals, &m_radii, &m_colors}) {
+  for (QOpenGLBuffer* buffer : {&m_positions, &m_normals, &m_radii, &m_colors, &m_order}) {
     buffer->create();
     buffer->setUsagePattern(QOpenGLBuffer::StaticDraw);
   }
@@ -126,6 +132,12 @@ void SplatRenderer::upload(const SurfelData& data) {
   fill(m_radii, data.radii.data(), data.radii.size() * sizeof(float), 2, 1, GL_FLOAT, false);
   fill(m_colors, data.colors.data(), data.colors.size() * sizeof(Rgb), 3, 3, GL_UNSIGNED_BYTE,
        true);
+  // A fixed random order: any prefix is an evenly spread subset (level of detail).
+  std::vector<GLuint> order(data.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::shuffle(order.begin(), order.end(), std::mt19937(12345u));
+  m_order.bind(); // element buffer binding is VAO state
+  m_order.allocate(order.data(), static_cast<int>(order.size() * sizeof(GLuint)));
 }
 
 void SplatRenderer::uploadColors(const SurfelData& data) {
@@ -136,7 +148,7 @@ void SplatRenderer::uploadColors(const SurfelData& data) {
 }
 
 void SplatRenderer::render(const Camera& camera, const QSize& viewportPixels,
-                           const QColor& background) {
+                           const QColor& background, int maxSplats) {
   if (!m_initialized) return;
   glViewport(0, 0, viewportPixels.width(), viewportPixels.height());
   glClearColor(background.redF(), background.greenF(), background.blueF(), 1.0f);
@@ -159,16 +171,23 @@ void SplatRenderer::render(const Camera& camera, const QSize& viewportPixels,
   m_program->setUniformValue("uMaxPointSize", sizeRange[1]);
   m_program->setUniformValue("uViewport", QVector2D(viewportPixels.width(), viewportPixels.height()));
   m_program->setUniformValue("uTanHalfFov", QVector2D(tanY * aspect, tanY));
+  const bool subset = maxSplats > 0 && m_count > maxSplats;
+  m_program->setUniformValue("uRadiusScale",
+                             subset ? std::sqrt(float(m_count) / float(maxSplats)) : 1.0f);
   {
     QOpenGLVertexArrayObject::Binder binder(&m_vao);
-    glDrawArrays(GL_POINTS, 0, m_count);
+    if (subset)
+      glDrawElements(GL_POINTS, maxSplats, GL_UNSIGNED_INT, nullptr);
+    else
+      glDrawArrays(GL_POINTS, 0, m_count);
   }
   m_program->release();
 }
 
 void SplatRenderer::release() {
   if (!m_initialized) return;
-  for (QOpenGLBuffer* buffer : {&m_positions, &m_normals, &m_radii, &m_colors}) buffer->destroy();
+  for (QOpenGLBuffer* buffer : {&m_positions, &m_normals, &m_radii, &m_colors, &m_order})
+    buffer->destroy();
   m_vao.destroy();
   m_program.reset();
   m_initialized = false;

@@ -35,8 +35,12 @@ public:
   void upload(const SurfelData& data);
   /// Uploads the colours only (same surfel count as the last upload()).
   void uploadColors(const SurfelData& data);
-  /// Draws into the bound framebuffer; `viewportPixels` in device pixels.
-  void render(const Camera& camera, const QSize& viewportPixels, const QColor& background);
+  /// Draws into the bound framebuffer; `viewportPixels` in device pixels. With
+  /// `maxSplats` > 0 and more surfels than that, draws a fixed random subset of
+  /// `maxSplats` surfels with radii scaled by sqrt(count / maxSplats) (level of detail
+  /// while the user drags, so large models stay interactive).
+  void render(const Camera& camera, const QSize& viewportPixels, const QColor& background,
+              int maxSplats = 0);
   /// Frees the GL objects (the context must be current).
   void release();
   /// "OpenGL <version> (<renderer>)" of the current context.
@@ -51,6 +55,7 @@ private:
   QOpenGLBuffer m_normals{QOpenGLBuffer::VertexBuffer};
   QOpenGLBuffer m_radii{QOpenGLBuffer::VertexBuffer};
   QOpenGLBuffer m_colors{QOpenGLBuffer::VertexBuffer};
+  QOpenGLBuffer m_order{QOpenGLBuffer::IndexBuffer}; ///< random permutation for the LOD subset
 };
 
 } // namespace surfeltex

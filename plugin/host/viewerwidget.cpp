@@ -22,10 +22,26 @@ ViewerWidget::ViewerWidget(SurfelScene* scene, QWidget* parent)
   connect(m_scene, &SurfelScene::colorsChanged, this, &ViewerWidget::onColorsChanged);
   m_camera.setViewportSize(size());
   m_camera.setPreset(ViewPreset::Front);
+  m_settle.setSingleShot(true);
+  m_settle.setInterval(250);
+  connect(&m_settle, &QTimer::timeout, this, [this] {
+    m_interacting = false;
+    update();
+  });
   fitToView();
 }
 
-ViewerWidget::~ViewerWidget() { cleanup(); }
+void ViewerWidget::markInteracting() {
+  m_interacting = true;
+  m_settle.start();
+}
+
+ViewerWidget::~ViewerWidget() {
+  // The context outlives this destructor: stop it from calling back into a half-destroyed
+  // object, then free the GL objects now.
+  if (context() != nullptr) disconnect(context(), nullptr, this, nullptr);
+  cleanup();
+}
 
 void ViewerWidget::cleanup() {
   if (!m_renderer.isInitialized() || context() == nullptr) return;
@@ -86,7 +102,7 @@ void ViewerWidget::paintGL() {
   }
   const qreal ratio = devicePixelRatioF();
   m_renderer.render(m_camera, QSize(int(width() * ratio), int(height() * ratio)),
-                    QColor(40, 44, 52));
+                    QColor(40, 44, 52), m_interacting ? kInteractiveSplats : 0);
   QPainter painter(this);
   painter.setRenderHint(QPainter::Antialiasing);
   if (!m_glError.isEmpty()) {
@@ -135,6 +151,7 @@ void ViewerWidget::mouseMoveEvent(QMouseEvent* event) {
     m_camera.pan(float(delta.x()), float(delta.y()));
   else if (event->buttons() & Qt::LeftButton)
     m_camera.orbit(float(delta.x()), float(delta.y()));
+  markInteracting();
   update();
   emit cameraChanged();
 }
@@ -160,6 +177,7 @@ void ViewerWidget::mouseReleaseEvent(QMouseEvent* event) {
 void ViewerWidget::wheelEvent(QWheelEvent* event) {
   const float steps = float(event->angleDelta().y()) / 120.0f;
   m_camera.zoom(std::pow(0.85f, steps));
+  markInteracting();
   update();
   emit cameraChanged();
 }

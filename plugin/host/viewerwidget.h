@@ -12,6 +12,7 @@
 #include <QElapsedTimer>
 #include <QOpenGLWidget>
 #include <QPointer>
+#include <QTimer>
 
 #include <vector>
 
@@ -45,6 +46,10 @@ public:
 
   QSize sizeHint() const override { return {800, 600}; }
 
+  /// While the user drags or zooms, at most this many splats are drawn (level of detail);
+  /// the full model is drawn once the view has been still for a moment.
+  static constexpr int kInteractiveSplats = 150000;
+
 public slots:
   void fitToView();
   void setViewPreset(ViewPreset preset);
@@ -68,6 +73,7 @@ private:
   void onGeometryChanged();
   void onColorsChanged();
   void cleanup();
+  void markInteracting();
 
   SurfelScene* m_scene;
   Camera m_camera;
@@ -80,6 +86,8 @@ private:
   bool m_dragging = false;
   bool m_toolHasMouse = false;
   int m_picked = -1;
+  bool m_interacting = false;
+  QTimer m_settle;
   QString m_glError, m_glInfo;
 };
 
