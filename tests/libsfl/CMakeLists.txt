@@ -21,5 +21,6 @@ add_test(NAME sfl_install_consumer
     -DSAMPLE=${SURFELTEX_SHARED_DATA_DIR}/sfl/ps3d_typical.sfl
     -DCXX=${CMAKE_CXX_COMPILER}
     -DGENERATOR=${CMAKE_GENERATOR}
+    -DSANITIZE=${SURFELTEX_SANITIZE}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer_test.cmake)
 set_tests_properties(sfl_install_consumer PROPERTIES LABELS libsfl)

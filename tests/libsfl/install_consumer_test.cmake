@@ -12,9 +12,14 @@ file(GLOB_RECURSE pc ${prefix}/*/sfl.pc)
 if(NOT pc)
   message(FATAL_ERROR "sfl.pc not installed")
 endif()
+set(extra)
+if(SANITIZE)  # the installed library was built with ASan + UBSan: the consumer must link them too
+  list(APPEND extra "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined"
+                    "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined")
+endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${EXAMPLE_DIR} -B ${WORK_DIR}/build -G ${GENERATOR}
                 -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_CXX_COMPILER=${CXX}
-                -DCMAKE_BUILD_TYPE=Release RESULT_VARIABLE rc)
+                -DCMAKE_BUILD_TYPE=Release ${extra} RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "configuring the consumer failed (${rc})")
 endif()

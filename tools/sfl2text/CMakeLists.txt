@@ -1,4 +1,5 @@
 # sfl2text (SFL -> text: columns, info, canonical dump, JSON) and text2sfl (xyzn text -> SFL).
+include(GNUInstallDirs)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 
