@@ -75,8 +75,9 @@ void ParameterizeCli::add_to(CLI::App& app) {
   app.add_option("--pole-surfel", pole_surfel, "Pole axis through this surfel (index)");
   app.add_option("--zero-surfel", zero_surfel, "phi = 0 direction through this surfel (index)");
   app.add_option("--center", center, "Sphere centre x,y,z [default: centroid]")->delimiter(',')->expected(3);
-  app.add_option("--resolution", resolution, "Grid cells along the longest axis (0: automatic)")
-      ->check(CLI::NonNegativeNumber);
+  app.add_option("--resolution", resolution, "First-evolution grid cells along the longest axis (0: heuristic from the surfel radii)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--mesh", mesh, "Triangle mesh (.off, same vertex order) for flip and distortion figures")
       ->check(CLI::ExistingFile);
 }

@@ -40,7 +40,7 @@ struct ParameterizeCli {
   std::string projection = "radial";
   std::vector<double> pole, zero, center;
   std::optional<std::size_t> pole_surfel, zero_surfel;
-  int resolution = 0;
+  int resolution = 64; ///< first-evolution grid cells along the longest axis (0: the evolution's heuristic)
   std::string mesh; ///< --mesh M.off: quality with triangle flips and distortion
 
   void add_to(CLI::App& app);
