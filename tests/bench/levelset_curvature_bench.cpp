@@ -13,6 +13,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <map>
 
@@ -28,6 +29,13 @@ using namespace levelset;
 namespace {
 
 constexpr double kR0 = 1.0;
+
+/// Process CPU time (all threads), for figures on a machine shared with other jobs.
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
 constexpr int kSteps = 20; ///< steps per benchmark iteration
 
 /// Results kept for the summary printed at exit: ns/voxel/step and radius error per key.
@@ -57,12 +65,14 @@ void BM_CurvatureFlow(benchmark::State& state) {
   opt.motion.curvature_coefficient = 1.0;
   opt.accuracy = Accuracy::Low; // curvature only: forward Euler, like OpenVDB's filter
   Evolution evo(phi, opt);
-  double seconds = 0.0, voxel_steps = 0.0;
+  double seconds = 0.0, voxel_steps = 0.0, cpu = 0.0;
   for (auto _ : state) {
     for (int s = 0; s < kSteps; ++s) {
       const std::int64_t active = evo.active_voxel_count();
       const auto t0 = std::chrono::steady_clock::now();
+      const double c0 = cpu_seconds();
       evo.step();
+      cpu += cpu_seconds() - c0;
       seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       voxel_steps += double(active);
     }
@@ -71,6 +81,7 @@ void BM_CurvatureFlow(benchmark::State& state) {
   const double r = radius_stats(zero_crossings(phi), Vec3(0.0)).mean;
   const double ns = 1e9 * seconds / voxel_steps;
   state.counters["ns_per_voxel_step"] = ns;
+  state.counters["cpu_ns_per_voxel_step"] = 1e9 * cpu / voxel_steps;
   state.counters["active_voxels"] = double(evo.active_voxel_count());
   state.counters["rel_radius_error"] = std::abs(r - exact) / exact;
   state.counters["steps"] = double(evo.steps());
@@ -105,13 +116,15 @@ void BM_OpenVdbMeanCurvature(benchmark::State& state) {
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
   auto grid = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(float(kR0), openvdb::Vec3f(0.0f), float(h), 3.0f);
   openvdb::tools::LevelSetFilter<openvdb::FloatGrid> filter(*grid);
-  double seconds = 0.0, voxel_steps = 0.0;
+  double seconds = 0.0, voxel_steps = 0.0, cpu = 0.0;
   std::int64_t steps = 0;
   for (auto _ : state) {
     for (int s = 0; s < kSteps; ++s) {
       const double active = double(grid->activeVoxelCount());
       const auto t0 = std::chrono::steady_clock::now();
+      const double c0 = cpu_seconds();
       filter.meanCurvature();
+      cpu += cpu_seconds() - c0;
       seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       voxel_steps += active;
       ++steps;
@@ -144,6 +157,7 @@ void BM_OpenVdbMeanCurvature(benchmark::State& state) {
   const double exact = e_full < e_half ? std::sqrt(kR0 * kR0 - 4.0 * t_full) : std::sqrt(kR0 * kR0 - 2.0 * t_full);
   const double ns = 1e9 * seconds / voxel_steps;
   state.counters["ns_per_voxel_step"] = ns;
+  state.counters["cpu_ns_per_voxel_step"] = 1e9 * cpu / voxel_steps;
   state.counters["active_voxels"] = double(grid->activeVoxelCount());
   state.counters["rel_radius_error"] = std::abs(r - exact) / exact;
   results()["openvdb h=" + std::to_string(state.range(0)) + " t=" + std::to_string(threads)] = {ns, std::abs(r - exact) / exact};

@@ -94,6 +94,14 @@ void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const Sub
       const int base = local_index(0, y, z);
       for (int x = 0; x < kBlockSize; ++x) {
         const Real* c = row + x;
+        if (!(std::abs(c[0]) < p.bg) && !(std::abs(c[sx]) < p.bg) && !(std::abs(c[-sx]) < p.bg) &&
+            !(std::abs(c[sy]) < p.bg) && !(std::abs(c[-sy]) < p.bg) && !(std::abs(c[sz]) < p.bg) &&
+            !(std::abs(c[-sz]) < p.bg)) {
+          // Far field: the node and its 6 neighbours are clamped, so grad phi = 0 (central) and
+          // nothing moves here; only the RK combination applies.
+          o[base + x] = p.alpha == Real(0) ? c[0] : std::clamp(p.alpha * p0[base + x] + p.beta * c[0], -p.bg, p.bg);
+          continue;
+        }
         Real rhs = Real(0);
         if constexpr (Curv) {
           const Real px = (c[sx] - c[-sx]) * half_inv_h, py = (c[sy] - c[-sy]) * half_inv_h,

@@ -68,6 +68,13 @@ void iterate_block(const SparseGrid<Real>& grid, const Real* in, const Real* sig
       for (int x = 0; x < kBlockSize; ++x) {
         const Real* c = tile + tile_index(x, y, z);
         const int i = local_index(x, y, z);
+        // Far field (the node and its 6 neighbours clamped): its distance is >= the band, keep it.
+        if (!(std::abs(c[0]) < bg) && !(std::abs(c[1]) < bg) && !(std::abs(c[-1]) < bg) &&
+            !(std::abs(c[kTileStrideY]) < bg) && !(std::abs(c[-kTileStrideY]) < bg) &&
+            !(std::abs(c[kTileStrideZ]) < bg) && !(std::abs(c[-kTileStrideZ]) < bg)) {
+          o[i] = c[0];
+          continue;
+        }
         Real next;
         if (!std::isnan(d[i])) {
           // subcell fix: relax towards the distance estimated from phi0
