@@ -1,0 +1,159 @@
+// `surfeltex evolve` end to end on the shared sphere model: output SFL (same surfels and
+// attributes, moved onto the evolved surface), STATS.json, state reuse, error handling.
+#include "levelset/evolved_state.h"
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sfl/sfl.h>
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kSphere = std::string(SURFELTEX_SHARED_DATA_DIR) + "/models-sfl/sphere.sfl";
+
+struct Outcome {
+  int code = -1;
+  std::string err;
+};
+
+class EvolveCli : public ::testing::Test {
+protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("surfeltex_evolve_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  Outcome run(const std::string& args) const {
+    const std::string err = path("stderr.txt");
+    const std::string cmd = std::string("'") + SURFELTEX_EXE + "' evolve " + args + " >/dev/null 2>'" + err + "'";
+    const int status = std::system(cmd.c_str());
+    Outcome r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::ifstream in(err);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    r.err = ss.str();
+    return r;
+  }
+
+  fs::path dir_;
+};
+
+double mean_radius(const sfl::Resolution& r) {
+  double sum = 0.0;
+  for (const sfl::Vec3f& p : r.positions()) sum += std::sqrt(double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z);
+  return sum / double(r.size());
+}
+
+TEST_F(EvolveCli, MovesEverySurfelOntoTheEvolvedSurface) {
+  const Outcome r = run("'" + kSphere + "' -o '" + path("out.sfl") + "' --steps 8 --stats '" + path("stats.json") +
+                    "' --state '" + path("state.bin") + "' --tracked-text '" + path("tracked.txt") + "' -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const sfl::Scene in = sfl::read_file(kSphere);
+  const sfl::Scene out = sfl::read_file(path("out.sfl"));
+  ASSERT_EQ(out.sets.size(), in.sets.size());
+  const sfl::Resolution& a = in.sets[0].default_resolution();
+  const sfl::Resolution& b = out.sets[0].default_resolution();
+  ASSERT_EQ(b.size(), a.size());
+  EXPECT_EQ(out.sets[0].properties(), in.sets[0].properties());
+  EXPECT_EQ(b.columns(), a.columns());
+  EXPECT_EQ(out.header, in.header);
+  for (std::size_t i = 0; i < a.size(); ++i) { // attributes other than position / normal unchanged
+    EXPECT_EQ(b.radii()[i], a.radii()[i]);
+    EXPECT_EQ(b.diffuse_colors()[i], a.diffuse_colors()[i]);
+  }
+
+  // STATS.json has the documented keys and agrees with the output
+  std::ifstream stats_file(path("stats.json"));
+  const nlohmann::json stats = nlohmann::json::parse(stats_file);
+  for (const char* key : {"steps", "time", "dt_last", "grid", "active_voxels_mean", "seconds_sdf", "seconds_evolve",
+                          "ns_per_voxel_step", "surfels_in", "surfels_out", "peak_rss_mb"})
+    EXPECT_TRUE(stats.contains(key)) << key;
+  EXPECT_EQ(stats["steps"], 8);
+  EXPECT_EQ(stats["surfels_in"], a.size());
+  EXPECT_EQ(stats["surfels_out"], a.size());
+  EXPECT_EQ(stats["resumed_from_state"], false);
+
+  // On the evolved surface: |phi| < 0.1 h at every output position (float-rounded),
+  // and the sphere shrank by the curvature-flow law R^2 = R0^2 - 4 t.
+  const levelset::EvolvedState state = levelset::load_state(path("state.bin"));
+  ASSERT_TRUE(state.level_set.has_value());
+  const auto field = state.level_set->sampler();
+  const double h = state.level_set->geometry().spacing;
+  EXPECT_DOUBLE_EQ(double(stats["grid"]["spacing"]), h);
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    const levelset::Vec3 p(b.positions()[i].x, b.positions()[i].y, b.positions()[i].z);
+    EXPECT_LT(std::abs(field.value(p)), 0.1 * h) << "surfel " << i;
+    const levelset::Vec3 q(a.positions()[i].x, a.positions()[i].y, a.positions()[i].z);
+    if (glm::length(p - q) > 1e-3 * h) ++moved;
+  }
+  EXPECT_EQ(moved, b.size());
+  const double t = stats["time"];
+  EXPECT_GT(t, 0.0);
+  EXPECT_NEAR(mean_radius(b), std::sqrt(mean_radius(a) * mean_radius(a) - 4.0 * t), 0.25 * h);
+
+  std::ifstream tracked(path("tracked.txt"));
+  std::string line;
+  std::size_t lines = 0;
+  while (std::getline(tracked, line)) lines += line.empty() || line[0] == '#' ? 0 : 1;
+  EXPECT_EQ(lines, a.size());
+
+  // A second run with the same state evolves nothing and writes the same surfels.
+  const Outcome again = run("'" + kSphere + "' -o '" + path("out2.sfl") + "' --steps 8 --stats '" + path("stats2.json") +
+                        "' --state '" + path("state.bin") + "' -q");
+  ASSERT_EQ(again.code, 0) << again.err;
+  std::ifstream stats2_file(path("stats2.json"));
+  const nlohmann::json stats2 = nlohmann::json::parse(stats2_file);
+  EXPECT_EQ(stats2["resumed_from_state"], true);
+  EXPECT_EQ(stats2["steps"], 8);
+  const sfl::Scene out2 = sfl::read_file(path("out2.sfl"));
+  const auto p1 = b.positions();
+  const auto p2 = out2.sets[0].default_resolution().positions();
+  ASSERT_EQ(p2.size(), p1.size());
+  for (std::size_t i = 0; i < p1.size(); ++i) EXPECT_EQ(p2[i], p1[i]);
+}
+
+TEST_F(EvolveCli, UsageErrorsExitTwo) {
+  const std::string out = " -o '" + path("out.sfl") + "'";
+  EXPECT_EQ(run("'" + kSphere + "'" + out + " --time 1 --steps 2").code, 2);
+  EXPECT_EQ(run("'" + kSphere + "'" + out + " --motion normal").code, 2); // no stop criterion
+  EXPECT_EQ(run("'" + kSphere + "'" + out + " --motion sideways").code, 2);
+  EXPECT_EQ(run("'" + kSphere + "'" + out + " --voxel-size 0.5 --resolution 10").code, 2);
+  EXPECT_EQ(run("'" + kSphere + "'").code, 2); // no -o
+  EXPECT_FALSE(fs::exists(path("out.sfl")));
+}
+
+TEST_F(EvolveCli, BadInputExitsOneAndWritesNothing) {
+  { std::ofstream(path("bad.sfl")) << "not an SFL file"; }
+  Outcome r = run("'" + path("bad.sfl") + "' -o '" + path("out.sfl") + "' --steps 1");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err.rfind("surfeltex: error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("bad.sfl"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("out.sfl")));
+
+  // a corrupt state file is an error, and the output is not written
+  { std::ofstream(path("state.bin")) << "SLTXEVST garbage"; }
+  r = run("'" + kSphere + "' -o '" + path("out.sfl") + "' --steps 1 --state '" + path("state.bin") + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("state.bin"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("out.sfl")));
+}
+
+} // namespace
