@@ -1,6 +1,5 @@
-# One folder per program; each is optional while the tree grows.
-foreach(tool sfl2text surfeltex)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}/CMakeLists.txt)
-    add_subdirectory(${tool})
-  endif()
-endforeach()
+# One folder per program. sfl2text needs libsfl only; surfeltex needs the level-set libraries.
+add_subdirectory(sfl2text)
+if(TARGET levelset::levelset)
+  add_subdirectory(surfeltex)
+endif()
