@@ -64,6 +64,9 @@ void BM_CurvatureFlow(benchmark::State& state) {
   EvolutionOptions opt;
   opt.motion.curvature_coefficient = 1.0;
   opt.accuracy = Accuracy::Low; // curvature only: forward Euler, like OpenVDB's filter
+  // Third argument: reinit_every (5 = the default; 20 is more accurate and cheaper at 64+
+  // voxels of radius, docs/numerics.md).
+  opt.reinit_every = int(state.range(2));
   Evolution evo(phi, opt);
   double seconds = 0.0, voxel_steps = 0.0, cpu = 0.0;
   for (auto _ : state) {
@@ -85,14 +88,15 @@ void BM_CurvatureFlow(benchmark::State& state) {
   state.counters["active_voxels"] = double(evo.active_voxel_count());
   state.counters["rel_radius_error"] = std::abs(r - exact) / exact;
   state.counters["steps"] = double(evo.steps());
-  results()["ours h=" + std::to_string(state.range(0)) + " t=" + std::to_string(threads)] = {ns, std::abs(r - exact) / exact};
+  results()["ours h=" + std::to_string(state.range(0)) + " t=" + std::to_string(threads) + " reinit=" +
+            std::to_string(state.range(2))] = {ns, std::abs(r - exact) / exact};
   set_thread_count(0);
 }
 BENCHMARK(BM_CurvatureFlow)
-    ->ArgsProduct({{64}, {1, 2}})
+    ->ArgsProduct({{64}, {1, 2}, {5, 20}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(5);
-BENCHMARK(BM_CurvatureFlow)->ArgsProduct({{256, 512}, {1, 2}})->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_CurvatureFlow)->ArgsProduct({{256, 512}, {1, 2}, {20}})->Unit(benchmark::kMillisecond)->Iterations(1);
 
 void BM_Reinitialize(benchmark::State& state) {
   const double h = 1.0 / 64;
@@ -175,7 +179,7 @@ int main(int argc, char** argv) {
   std::printf("\n%-26s %18s %18s\n", "run", "ns/voxel/step", "rel. radius error");
   for (const auto& [key, v] : results()) std::printf("%-26s %18.1f %18.2e\n", key.c_str(), v.first, v.second);
   for (int t : {1, 2}) {
-    const auto ours = results().find("ours h=64 t=" + std::to_string(t));
+    const auto ours = results().find("ours h=64 t=" + std::to_string(t) + " reinit=20");
     const auto vdb = results().find("openvdb h=64 t=" + std::to_string(t));
     if (ours != results().end() && vdb != results().end())
       std::printf("h=1/64, %d thread(s): OpenVDB / ours = %.2f\n", t, vdb->second.first / ours->second.first);
