@@ -10,6 +10,9 @@ cd "$(dirname "$0")/.."
 quick=0
 [[ "${1:-}" == "--quick" ]] && quick=1
 jobs=$(nproc)
+# ctest runs tests in parallel and each may start OpenMP threads: idle threads must sleep,
+# not spin, or an oversubscribed machine slows to a crawl.
+export OMP_WAIT_POLICY=PASSIVE
 
 bash scripts/install-deps.sh
 
