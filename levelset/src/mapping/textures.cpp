@@ -48,11 +48,14 @@ struct TextureSet::Impl {
   OIIO::TextureSystem* ts = nullptr;
   std::array<Slot, 8> slots;
   Impl() {
-    ts = OIIO::TextureSystem::create(/*shared=*/false);
+    // The process-wide shared texture system: OIIO 2.4's TextureSystem::destroy() of a
+    // private one deletes through the wrong type (ASan new-delete-type-mismatch), and the
+    // shared one lives until exit. Lookups are per call (TextureOpt), so sharing is safe.
+    ts = OIIO::TextureSystem::create(/*shared=*/true);
     ts->attribute("automip", 1);      // MIP-map untiled files on the fly
     ts->attribute("max_memory_MB", 1024.0f);
   }
-  ~Impl() { OIIO::TextureSystem::destroy(ts); }
+  ~Impl() = default;
   Impl(const Impl&) = delete;
   Impl& operator=(const Impl&) = delete;
 };
@@ -80,6 +83,7 @@ void TextureSet::load(int id, const std::string& path) {
   const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
   const bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF;
   slot.linear = cs == "Linear" || cs == "linear" || (cs.empty() && is_float);
+  impl_->ts->invalidate(slot.name); // the file may have changed since another TextureSet read it
   // Touch the file through the texture system now, so errors surface here and not per lookup.
   const OIIO::ImageSpec* ts_spec = impl_->ts->imagespec(slot.name);
   if (ts_spec == nullptr) throw TextureError(path + ": texture system cannot open image: " + impl_->ts->geterror());
