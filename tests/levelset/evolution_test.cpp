@@ -2,6 +2,7 @@
 // (R^2 = R0^2 - 4 b t) and under constant normal speed (R = R0 + a t), with the observed
 // order of accuracy as h halves for every accuracy level; convection; time-step rules;
 // thread-count independence; the StepObserver protocol.
+#include "test_grids.h"
 #include "levelset/analytic_shapes.h"
 #include "levelset/diagnostics.h"
 #include "levelset/evolution.h"
@@ -14,16 +15,9 @@
 #include <cstdio>
 
 using namespace levelset;
+using levelset::test::centred_grid;
 
 namespace {
-
-GridGeometry centred_grid(double h, double extent) {
-  GridGeometry g;
-  g.spacing = h;
-  g.origin = Vec3(-extent);
-  g.dims = Index3(int(std::lround(2 * extent / h)) + 1);
-  return g;
-}
 
 /// |mean radius of the zero crossings - exact radius| after evolving a centred sphere.
 double sphere_error(double h, Accuracy accuracy, double r0, double a, double b, double t_end) {

@@ -1,5 +1,6 @@
 // Reinitialisation: a distorted SDF becomes a distance function (| |grad phi| - 1 | small
 // in the band) while the zero level set stays within a fraction of a voxel.
+#include "test_grids.h"
 #include "levelset/analytic_shapes.h"
 #include "levelset/diagnostics.h"
 #include "levelset/reinitialize.h"
@@ -11,6 +12,7 @@
 #include <cstdio>
 
 using namespace levelset;
+using levelset::test::centred_grid;
 
 namespace {
 
@@ -28,14 +30,6 @@ public:
 private:
   SphereShape sphere_;
 };
-
-GridGeometry centred_grid(double h, double extent) {
-  GridGeometry g;
-  g.spacing = h;
-  g.origin = Vec3(-extent);
-  g.dims = Index3(int(std::lround(2 * extent / h)) + 1);
-  return g;
-}
 
 struct Outcome {
   GradientError before, after;

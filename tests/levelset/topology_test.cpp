@@ -1,6 +1,7 @@
 // Topology preservation: the simple-point test, and curvature flow of shapes whose
 // topology would change (a dumbbell's neck pinching off) or whose concave parts must
 // vanish (3D star, dumbbell) without splitting or merging.
+#include "test_grids.h"
 #include "levelset/analytic_shapes.h"
 #include "levelset/diagnostics.h"
 #include "levelset/evolution.h"
@@ -12,18 +13,11 @@
 #include <cstdio>
 
 using namespace levelset;
+using levelset::test::centred_grid;
 
 namespace {
 
 Neighborhood27 bit(int dx, int dy, int dz) { return 1u << neighbor_index(dx, dy, dz); }
-
-GridGeometry centred_grid(double h, double extent) {
-  GridGeometry g;
-  g.spacing = h;
-  g.origin = Vec3(-extent);
-  g.dims = Index3(int(std::lround(2 * extent / h)) + 1);
-  return g;
-}
 
 } // namespace
 
