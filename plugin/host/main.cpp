@@ -3,6 +3,8 @@
 //   surfeltex-viewer FILE --screenshot OUT.png [--size WxH] [--view front|back|left|right|top|bottom]
 //   surfeltex-viewer --list-plugins [--plugin-dir DIR]...
 //   surfeltex-viewer FILE --benchmark-frames N [--size WxH]
+//   surfeltex-viewer --sphere N (--screenshot OUT.png | --benchmark-frames N) ...  (generated model)
+//   surfeltex-viewer FILE --screenshot OUT.png --splats blended|exact|fast [--level L]
 // Exit codes: 0 success, 1 bad or unreadable input, 2 usage error.
 #include "camera.h"
 #include "mainwindow.h"
@@ -15,6 +17,7 @@
 #include <QCommandLineParser>
 #include <QRegularExpression>
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 
@@ -77,8 +80,20 @@ int main(int argc, char** argv) {
       QStringLiteral("benchmark-frames"),
       QStringLiteral("Render N frames of FILE off screen, print frames per second and exit."),
       QStringLiteral("N"));
+  const QCommandLineOption sphereOption(
+      QStringLiteral("sphere"),
+      QStringLiteral("Instead of FILE, a generated unit sphere of N surfels (benchmarks)."),
+      QStringLiteral("N"));
+  const QCommandLineOption splatsOption(
+      QStringLiteral("splats"),
+      QStringLiteral("Splats of --screenshot: blended (default), exact or fast."),
+      QStringLiteral("MODE"), QStringLiteral("blended"));
+  const QCommandLineOption levelOption(
+      QStringLiteral("level"),
+      QStringLiteral("Level of detail of --screenshot: 0 is the coarsest (default: all surfels)."),
+      QStringLiteral("L"), QStringLiteral("-1"));
   parser.addOptions({screenshotOption, sizeOption, viewOption, pluginDirOption, listOption,
-                     benchOption});
+                     benchOption, sphereOption, splatsOption, levelOption});
   if (!parser.parse(QCoreApplication::arguments())) return usageError(parser.errorText());
   if (parser.isSet(QStringLiteral("help"))) {
     std::printf("%s", qPrintable(parser.helpText()));
@@ -92,6 +107,24 @@ int main(int argc, char** argv) {
   const QStringList positional = parser.positionalArguments();
   if (positional.size() > 1) return usageError(QStringLiteral("more than one FILE given"));
   const QString file = positional.value(0);
+  int sphere = 0;
+  if (parser.isSet(sphereOption)) {
+    bool ok = false;
+    sphere = parser.value(sphereOption).toInt(&ok);
+    if (!ok || sphere < 1 || sphere > 50000000)
+      return usageError(QStringLiteral("--sphere wants N in 1..50000000"));
+    if (!file.isEmpty()) return usageError(QStringLiteral("--sphere and FILE exclude each other"));
+  }
+  const QString splats = parser.value(splatsOption);
+  if (splats != QLatin1String("blended") && splats != QLatin1String("exact") &&
+      splats != QLatin1String("fast"))
+    return usageError(QStringLiteral("unknown --splats '%1'").arg(splats));
+  bool levelOk = false;
+  const int level = parser.value(levelOption).toInt(&levelOk);
+  if (!levelOk || level < -1) return usageError(QStringLiteral("--level wants L >= 0"));
+  const SplatMode splatMode = splats == QLatin1String("fast")    ? SplatMode::Fast
+                              : splats == QLatin1String("exact") ? SplatMode::Exact
+                                                                 : SplatMode::Blended;
   QSize size;
   if (!parseSize(parser.value(sizeOption), &size))
     return usageError(QStringLiteral("--size wants WxH with 16..8192 pixels each, got '%1'")
@@ -113,7 +146,8 @@ int main(int argc, char** argv) {
   const bool screenshot = parser.isSet(screenshotOption);
   const bool bench = parser.isSet(benchOption);
   if (screenshot || bench) {
-    if (file.isEmpty()) return usageError(QStringLiteral("--screenshot / --benchmark-frames need FILE"));
+    if (file.isEmpty() && sphere == 0)
+      return usageError(QStringLiteral("--screenshot / --benchmark-frames need FILE or --sphere"));
     int frames = 0;
     if (bench) {
       bool ok = false;
@@ -122,7 +156,7 @@ int main(int argc, char** argv) {
     }
     SurfelData data;
     try {
-      data = readSurfelFile(file);
+      data = sphere > 0 ? makeSphere(sphere) : readSurfelFile(file);
     } catch (const std::exception& e) {
       return inputError(QString::fromUtf8(e.what()));
     }
@@ -137,18 +171,30 @@ int main(int argc, char** argv) {
     camera.setPreset(*preset);
     camera.fit(scene.boundsMin(), scene.boundsMax());
     if (bench) {
-      const double fps = renderer.benchmark(camera, size, frames);
-      std::printf("%d surfels, %dx%d, %d frames: %.2f fps full detail (%s)\n", scene.surfelCount(),
-                  size.width(), size.height(), frames, fps, qPrintable(renderer.glInfo()));
-      if (scene.surfelCount() > ViewerWidget::kInteractiveSplats) {
-        const double lod = renderer.benchmark(camera, size, frames, ViewerWidget::kInteractiveSplats);
-        std::printf("%d of them while dragging (level of detail): %.2f fps\n",
-                    ViewerWidget::kInteractiveSplats, lod);
+      std::printf("%d surfels, %dx%d, %d frames, median frames per second (%s):\n",
+                  scene.surfelCount(), size.width(), size.height(), frames,
+                  qPrintable(renderer.glInfo()));
+      const std::pair<const char*, SplatMode> modes[] = {
+          {"blended", SplatMode::Blended}, {"exact", SplatMode::Exact}, {"fast", SplatMode::Fast}};
+      for (const auto& [name, mode] : modes) {
+        const auto r = renderer.benchmark(camera, size, frames, mode);
+        std::printf("  %-8s %9d splats  %7.2f fps\n", name, r.splats, r.medianFps);
       }
+      const std::vector<int>& ends = renderer.levels().ends;
+      for (std::size_t l = 0; l + 1 < ends.size(); ++l) {
+        const auto r = renderer.benchmark(camera, size, frames, SplatMode::Fast, int(l));
+        std::printf("  fast LOD %d %7d splats  %7.2f fps\n", int(l), r.splats, r.medianFps);
+      }
+      FrameBudget budget(ViewerWidget::kFrameBudget);
+      // Dragging: the first frames learn the cost, the median is the steady state.
+      const auto drag = renderer.benchmark(camera, size, std::max(frames, 10), SplatMode::Fast, -1,
+                                           &budget);
+      std::printf("  dragging (budget %.0f ms): %d splats  %7.2f fps\n",
+                  1e3 * ViewerWidget::kFrameBudget, drag.splats, drag.medianFps);
     }
     if (screenshot) {
       const QString out = parser.value(screenshotOption);
-      const QImage image = renderer.render(camera, size);
+      const QImage image = renderer.render(camera, size, splatMode, level);
       if (!image.save(out, "PNG")) return inputError(QStringLiteral("%1: cannot write").arg(out));
     }
     return 0;
@@ -159,6 +205,7 @@ int main(int argc, char** argv) {
   window.resize(size);
   window.show();
   if (!file.isEmpty() && !window.openFile(file, true)) return inputError(window.lastError());
+  if (sphere > 0) window.scene()->setData(makeSphere(sphere), QString());
   window.view()->setViewPreset(*preset);
   return app.exec();
 }

@@ -92,6 +92,14 @@ void MainWindow::createActions() {
     QAction* action = viewMenu->addAction(label, m_view, [this, p = preset] { m_view->setViewPreset(p); });
     action->setShortcut(key);
   }
+  viewMenu->addSeparator();
+  QAction* blend = viewMenu->addAction(tr("&Blend Splats"));
+  blend->setCheckable(true);
+  blend->setChecked(m_view->blending());
+  blend->setShortcut(Qt::Key_B);
+  blend->setToolTip(tr("Still views blend overlapping splats smoothly (three passes); off: "
+                       "every pixel shows the nearest splat"));
+  connect(blend, &QAction::toggled, m_view, &ViewerWidget::setBlending);
 
   m_toolsMenu = menuBar()->addMenu(tr("&Tools"));
   m_toolGroup = new QActionGroup(this);

@@ -1,7 +1,5 @@
 #include "offscreenrenderer.h"
 
-#include "splatrenderer.h"
-
 #include <QElapsedTimer>
 #include <QOffscreenSurface>
 #include <QOpenGLContext>
@@ -9,7 +7,14 @@
 #include <QOpenGLFunctions>
 #include <QSurfaceFormat>
 
+#include <algorithm>
+#include <vector>
+
 namespace surfeltex {
+
+namespace {
+const QColor kBackground(40, 44, 52);
+}
 
 void setDefaultSurfaceFormat() {
   QSurfaceFormat format;
@@ -76,36 +81,48 @@ void OffscreenRenderer::updateColors(const SurfelData& data) {
   m_impl->renderer.uploadColors(data);
 }
 
-QImage OffscreenRenderer::render(Camera camera, const QSize& size) {
+QImage OffscreenRenderer::render(Camera camera, const QSize& size, SplatMode mode, int level) {
   m_impl->context.makeCurrent(&m_impl->surface);
   m_impl->ensureFbo(size);
   camera.setViewportSize(size);
   m_impl->fbo->bind();
-  m_impl->renderer.render(camera, size, QColor(40, 44, 52));
+  m_impl->renderer.render(camera, size, kBackground, mode, level);
   QImage image = m_impl->fbo->toImage(false);
   m_impl->fbo->release();
   return image.convertToFormat(QImage::Format_RGB32);
 }
 
-double OffscreenRenderer::benchmark(Camera camera, const QSize& size, int frames, int maxSplats) {
+OffscreenRenderer::BenchmarkResult OffscreenRenderer::benchmark(Camera camera, const QSize& size,
+                                                                int frames, SplatMode mode,
+                                                                int level, FrameBudget* budget) {
   m_impl->context.makeCurrent(&m_impl->surface);
   m_impl->ensureFbo(size);
   camera.setViewportSize(size);
   m_impl->fbo->bind();
   auto* f = m_impl->context.functions();
-  m_impl->renderer.render(camera, size, QColor(40, 44, 52)); // warm-up
+  m_impl->renderer.render(camera, size, kBackground, mode, level); // warm-up
   f->glFinish();
-  QElapsedTimer timer;
-  timer.start();
+  BenchmarkResult result;
+  std::vector<double> seconds;
   for (int i = 0; i < frames; ++i) {
     camera.orbit(4.0f, 0.0f);
-    m_impl->renderer.render(camera, size, QColor(40, 44, 52), maxSplats);
+    QElapsedTimer timer;
+    timer.start();
+    const int drawLevel = budget ? budget->chooseLevel(m_impl->renderer.levels()) : level;
+    result.splats = m_impl->renderer.render(camera, size, kBackground, mode, drawLevel);
     f->glFinish();
+    seconds.push_back(double(timer.nsecsElapsed()) * 1e-9);
+    if (budget) budget->record(result.splats, seconds.back());
   }
-  const double seconds = double(timer.nsecsElapsed()) * 1e-9;
   m_impl->fbo->release();
-  return seconds > 0 ? frames / seconds : 0.0;
+  std::nth_element(seconds.begin(), seconds.begin() + std::ptrdiff_t(seconds.size() / 2),
+                   seconds.end());
+  const double median = seconds.empty() ? 0.0 : seconds[seconds.size() / 2];
+  result.medianFps = median > 0.0 ? 1.0 / median : 0.0;
+  return result;
 }
+
+const SplatLevels& OffscreenRenderer::levels() const { return m_impl->renderer.levels(); }
 
 QString OffscreenRenderer::glInfo() const { return m_impl->info; }
 

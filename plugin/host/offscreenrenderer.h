@@ -4,6 +4,8 @@
 /// a QOffscreenSurface, framebuffer object): `--screenshot`, `--benchmark-frames`, tests.
 
 #include "camera.h"
+#include "splatlod.h"
+#include "splatrenderer.h"
 #include "surfelscene.h"
 
 #include <QImage>
@@ -30,11 +32,21 @@ public:
   void setScene(const SurfelData& data);
   void updateColors(const SurfelData& data);
   /// Renders one frame of `size` pixels seen by `camera` (its viewport is set to size).
-  QImage render(Camera camera, const QSize& size);
-  /// Renders `frames` frames (orbiting the camera a little each time) and returns frames
-  /// per second, measured with glFinish after every frame. `maxSplats` as in
-  /// SplatRenderer::render (0: every surfel).
-  double benchmark(Camera camera, const QSize& size, int frames, int maxSplats = 0);
+  /// `level` as in SplatRenderer::render (< 0: every surfel).
+  QImage render(Camera camera, const QSize& size, SplatMode mode = SplatMode::Blended,
+                int level = -1);
+
+  struct BenchmarkResult {
+    double medianFps = 0.0; ///< 1 / median frame time
+    int splats = 0;         ///< splats drawn in the last frame
+  };
+  /// Renders `frames` frames (orbiting the camera a little each time), timing each with
+  /// glFinish. With `budget`, every frame draws the level the budget chooses and reports
+  /// its time to it (what the view does while the user drags); else `level`.
+  BenchmarkResult benchmark(Camera camera, const QSize& size, int frames, SplatMode mode,
+                            int level = -1, FrameBudget* budget = nullptr);
+  /// The levels of detail of the scene.
+  const SplatLevels& levels() const;
   QString glInfo() const;
 
 private:

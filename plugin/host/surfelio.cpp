@@ -7,6 +7,7 @@
 #include <QSaveFile>
 #include <QTextStream>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -106,5 +107,25 @@ void writeSurfelFile(const QString& path, const SurfelData& data) {
 }
 
 bool sflSupported() { return sflBridgeAvailable(); }
+
+SurfelData makeSphere(int count) {
+  SurfelData data;
+  const std::size_t n = std::size_t(std::max(count, 1));
+  data.positions.resize(n);
+  data.normals.resize(n);
+  data.radii.assign(n, float(1.25 * std::sqrt(4.0 * 3.14159265358979 / double(n))));
+  data.colors.assign(n, Rgb{200, 200, 200});
+  const double golden = 3.14159265358979 * (3.0 - std::sqrt(5.0));
+  for (std::size_t i = 0; i < n; ++i) {
+    const double z = 1.0 - 2.0 * (double(i) + 0.5) / double(n);
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    const double a = golden * double(i);
+    const QVector3D p(float(r * std::cos(a)), float(r * std::sin(a)), float(z));
+    data.positions[i] = p;
+    data.normals[i] = p.normalized();
+  }
+  data.title = QStringLiteral("sphere");
+  return data;
+}
 
 } // namespace surfeltex

@@ -21,6 +21,11 @@ SurfelData readSurfelFile(const QString& path);
 /// Writes an SFL or xyzn file (chosen by suffix), through a temporary file and a rename.
 void writeSurfelFile(const QString& path, const SurfelData& data);
 
+/// A unit sphere of `count` surfels on a Fibonacci spiral (evenly spread, in order of
+/// height, so the order is spatially clustered), radii so neighbouring discs overlap:
+/// a model of any size for benchmarks and tests. `count` >= 1.
+SurfelData makeSphere(int count);
+
 /// Whether this build can read and write SFL (libsfl is linked).
 bool sflSupported();
 

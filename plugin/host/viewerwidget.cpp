@@ -6,6 +6,7 @@
 #include <QKeyEvent>
 #include <QMouseEvent>
 #include <QOpenGLContext>
+#include <QOpenGLFunctions>
 #include <QPainter>
 #include <QWheelEvent>
 
@@ -87,6 +88,12 @@ void ViewerWidget::initializeGL() {
   m_geometryDirty = true;
 }
 
+void ViewerWidget::setBlending(bool on) {
+  if (on == m_blending) return;
+  m_blending = on;
+  update();
+}
+
 void ViewerWidget::resizeGL(int w, int h) {
   m_camera.setViewportSize(QSize(w, h));
   emit cameraChanged();
@@ -101,8 +108,29 @@ void ViewerWidget::paintGL() {
     m_colorsDirty = false;
   }
   const qreal ratio = devicePixelRatioF();
-  m_renderer.render(m_camera, QSize(int(width() * ratio), int(height() * ratio)),
-                    QColor(40, 44, 52), m_interacting ? kInteractiveSplats : 0);
+  const QSize pixels(int(width() * ratio), int(height() * ratio));
+  SplatMode mode = m_blending ? SplatMode::Blended : SplatMode::Exact;
+  int level = -1;
+  if (m_interacting) {
+    mode = SplatMode::Exact;
+    if (m_exactTooSlow) {
+      mode = SplatMode::Fast;
+      level = m_budget.chooseLevel(m_renderer.levels());
+    }
+  }
+  QElapsedTimer timer;
+  timer.start();
+  m_lastSplats = m_renderer.render(m_camera, pixels, QColor(40, 44, 52), mode, level);
+  m_lastMode = mode;
+  // Frame times steer the level of detail; glFinish makes them the real cost.
+  context()->functions()->glFinish();
+  const double seconds = double(timer.nsecsElapsed()) * 1e-9;
+  if (mode == SplatMode::Fast) m_budget.record(m_lastSplats, seconds);
+  if (mode != SplatMode::Fast && level < 0) {
+    // A blended frame is about three exact ones (two splat passes and a cheap one).
+    const double exactSeconds = mode == SplatMode::Blended ? seconds / 2.0 : seconds;
+    m_exactTooSlow = exactSeconds > kFrameBudget;
+  }
   QPainter painter(this);
   painter.setRenderHint(QPainter::Antialiasing);
   if (!m_glError.isEmpty()) {

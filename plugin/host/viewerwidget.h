@@ -3,7 +3,10 @@
 /// @brief The 3D view: renders a SurfelScene with the SplatRenderer, orbit (left drag),
 /// pan (right or middle drag, or Shift + left drag), zoom (wheel), pick (left click).
 /// The active tool plug-in sees mouse and key events first; every plug-in may paint an
-/// overlay.
+/// overlay. A still view is drawn in full (blended splats, or exact ones); while the user
+/// drags or zooms, a model too big for the frame budget is drawn with fast splats at the
+/// finest level of detail that fits it, and in full again a quarter second after the view
+/// stops.
 
 #include "camera.h"
 #include "splatrenderer.h"
@@ -46,13 +49,18 @@ public:
 
   QSize sizeHint() const override { return {800, 600}; }
 
-  /// While the user drags or zooms, at most this many splats are drawn (level of detail);
-  /// the full model is drawn once the view has been still for a moment.
-  static constexpr int kInteractiveSplats = 150000;
+  /// Still views blend the splats (SplatMode::Blended; default) or draw them exactly.
+  bool blending() const { return m_blending; }
+  /// What the last frame drew (tests, status).
+  SplatMode lastMode() const { return m_lastMode; }
+  int lastSplatCount() const { return m_lastSplats; }
+  /// Frame time the view aims at while it moves (seconds).
+  static constexpr double kFrameBudget = 1.0 / 15.0;
 
 public slots:
   void fitToView();
   void setViewPreset(ViewPreset preset);
+  void setBlending(bool on);
 
 signals:
   /// A left click (press and release without dragging) picked a surfel (or -1).
@@ -87,6 +95,11 @@ private:
   bool m_toolHasMouse = false;
   int m_picked = -1;
   bool m_interacting = false;
+  bool m_blending = true;
+  bool m_exactTooSlow = false; ///< a full exact frame does not fit the frame budget
+  FrameBudget m_budget{kFrameBudget};
+  SplatMode m_lastMode = SplatMode::Exact;
+  int m_lastSplats = 0;
   QTimer m_settle;
   QString m_glError, m_glInfo;
 };
