@@ -12,8 +12,10 @@ namespace surfeltex {
 
 namespace {
 
-/// A level of detail draws its splats with radii of at least this many grid spacings.
-constexpr float kLodCover = 1.0f;
+/// A level of detail draws its splats with radii of at least this many grid spacings
+/// (discs; fast splats are squares of the disc's diameter and need less).
+constexpr float kLodCoverDisc = 1.25f;
+constexpr float kLodCoverSquare = 1.0f;
 /// Blended mode: splats closer than this many of their radii behind the front surface
 /// belong to it and are blended.
 constexpr float kBlendEpsilon = 1.0f;
@@ -262,7 +264,8 @@ void SplatRenderer::drawSplats(QOpenGLShaderProgram& program, const Camera& came
   program.setUniformValue("uProjection", camera.projectionMatrix());
   program.setUniformValue("uPixelScale", float(viewport.height()) * 0.5f / tanY);
   program.setUniformValue("uMaxPointSize", sizeRange[1]);
-  program.setUniformValue("uMinRadius", kLodCover * m_levels.cell[std::size_t(level)]);
+  const float cover = &program == m_fast.get() ? kLodCoverSquare : kLodCoverDisc;
+  program.setUniformValue("uMinRadius", cover * m_levels.cell[std::size_t(level)]);
   program.setUniformValue("uViewport", QVector2D(viewport.width(), viewport.height()));
   program.setUniformValue("uTanHalfFov", QVector2D(tanY * aspect, tanY));
   program.setUniformValue("uEpsilon", kBlendEpsilon);

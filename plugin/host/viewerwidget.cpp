@@ -94,6 +94,11 @@ void ViewerWidget::setBlending(bool on) {
   update();
 }
 
+void ViewerWidget::setFrameBudget(double seconds) {
+  m_budget = FrameBudget(seconds);
+  m_exactTooSlow = false;
+}
+
 void ViewerWidget::resizeGL(int w, int h) {
   m_camera.setViewportSize(QSize(w, h));
   emit cameraChanged();
@@ -129,7 +134,7 @@ void ViewerWidget::paintGL() {
   if (mode != SplatMode::Fast && level < 0) {
     // A blended frame is about three exact ones (two splat passes and a cheap one).
     const double exactSeconds = mode == SplatMode::Blended ? seconds / 2.0 : seconds;
-    m_exactTooSlow = exactSeconds > kFrameBudget;
+    m_exactTooSlow = exactSeconds > m_budget.budget();
   }
   QPainter painter(this);
   painter.setRenderHint(QPainter::Antialiasing);

@@ -54,8 +54,10 @@ public:
   /// What the last frame drew (tests, status).
   SplatMode lastMode() const { return m_lastMode; }
   int lastSplatCount() const { return m_lastSplats; }
-  /// Frame time the view aims at while it moves (seconds).
+  /// Frame time the view aims at while it moves (seconds; default kFrameBudget).
   static constexpr double kFrameBudget = 1.0 / 15.0;
+  void setFrameBudget(double seconds);
+  double frameBudget() const { return m_budget.budget(); }
 
 public slots:
   void fitToView();

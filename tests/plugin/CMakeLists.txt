@@ -23,6 +23,7 @@ function(surfeltex_gui_test name)
 endfunction()
 
 surfeltex_gui_test(viewer_test viewer_test.cpp)
+surfeltex_gui_test(splat_test splat_test.cpp)
 if(TARGET surfeltex_texturemap)
   add_dependencies(viewer_test surfeltex_texturemap)
   target_compile_definitions(viewer_test PRIVATE SURFELTEX_HAVE_TEXTUREMAP=1)

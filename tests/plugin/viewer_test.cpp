@@ -60,6 +60,7 @@ private slots:
   void offscreenRenderShowsTheModel();
   void brokenPluginIsReportedNotFatal();
   void mainWindowOpensAndPicksWithAClick();
+  void viewDrawsALevelOfDetailWhileDragging();
   void commandLineScreenshotAndListPlugins();
   void commandLineErrors();
 };
@@ -269,6 +270,36 @@ void ViewerTest::mainWindowOpensAndPicksWithAClick() {
   QCOMPARE(window.scene()->surfelCount(), 12290);
 }
 
+void ViewerTest::viewDrawsALevelOfDetailWhileDragging() {
+  MainWindow window;
+  window.scene()->setData(makeSphere(50000), QString());
+  window.resize(640, 480);
+  window.show();
+  QVERIFY(QTest::qWaitForWindowExposed(&window));
+  ViewerWidget* view = window.view();
+  QVERIFY2(view->glError().isEmpty(), qPrintable(view->glError()));
+  view->setFrameBudget(1e-9); // no full frame fits: dragging must draw the coarsest level
+  QTRY_VERIFY(view->lastSplatCount() == 50000);
+  QCOMPARE(view->lastMode(), SplatMode::Blended);
+  QTest::mousePress(view, Qt::LeftButton, Qt::NoModifier, QPoint(100, 100));
+  for (int k = 1; k <= 4; ++k) {
+    QMouseEvent move(QEvent::MouseMove, QPointF(100 + 8 * k, 100), Qt::NoButton, Qt::LeftButton,
+                     Qt::NoModifier);
+    QApplication::sendEvent(view, &move);
+    QTest::qWait(20);
+  }
+  QTRY_VERIFY(view->lastMode() == SplatMode::Fast);
+  QVERIFY2(view->lastSplatCount() > 1000 && view->lastSplatCount() < 20000,
+           qPrintable(QString::number(view->lastSplatCount())));
+  QTest::mouseRelease(view, Qt::LeftButton, Qt::NoModifier, QPoint(132, 100));
+  // A moment after the view stops, the whole model is drawn again.
+  QTRY_VERIFY(view->lastMode() == SplatMode::Blended);
+  QCOMPARE(view->lastSplatCount(), 50000);
+  view->setBlending(false);
+  QTRY_VERIFY(view->lastMode() == SplatMode::Exact);
+  QCOMPARE(view->lastSplatCount(), 50000);
+}
+
 void ViewerTest::commandLineScreenshotAndListPlugins() {
   QTemporaryDir dir;
   const QString png = dir.filePath(QStringLiteral("shot.png"));
@@ -282,6 +313,16 @@ void ViewerTest::commandLineScreenshotAndListPlugins() {
   QCOMPARE(image.size(), QSize(320, 240));
   const double covered = coverage(image);
   QVERIFY2(covered > 0.05 && covered < 0.8, qPrintable(QString::number(covered)));
+  // A generated model, fast splats at the coarsest level of detail: still the whole sphere.
+  process.start(QStringLiteral(SURFELTEX_VIEWER_EXE),
+                {QStringLiteral("--sphere"), QStringLiteral("40000"), QStringLiteral("--screenshot"),
+                 png, QStringLiteral("--size"), QStringLiteral("320x240"), QStringLiteral("--splats"),
+                 QStringLiteral("fast"), QStringLiteral("--level"), QStringLiteral("0")});
+  QVERIFY(process.waitForFinished(60000));
+  QCOMPARE(process.exitCode(), 0);
+  const double sphereCovered = coverage(QImage(png));
+  // fitted sphere: a disc of about 0.4 of the image height in radius
+  QVERIFY2(sphereCovered > 0.1 && sphereCovered < 0.5, qPrintable(QString::number(sphereCovered)));
 
   QFile broken(dir.filePath(QStringLiteral("libbroken_tool.so")));
   QVERIFY(broken.open(QIODevice::WriteOnly));
@@ -316,6 +357,21 @@ void ViewerTest::commandLineErrors() {
                  QStringLiteral("--view"), QStringLiteral("sideways")});
   QVERIFY(process.waitForFinished(60000));
   QCOMPARE(process.exitCode(), 2);
+  const QStringList usageErrors[] = {
+      {kStarSfl, QStringLiteral("--screenshot"), QStringLiteral("/tmp/never.png"),
+       QStringLiteral("--splats"), QStringLiteral("pretty")},
+      {kStarSfl, QStringLiteral("--sphere"), QStringLiteral("100"), QStringLiteral("--screenshot"),
+       QStringLiteral("/tmp/never.png")},
+      {QStringLiteral("--sphere"), QStringLiteral("0"), QStringLiteral("--screenshot"),
+       QStringLiteral("/tmp/never.png")},
+      {kStarSfl, QStringLiteral("--screenshot"), QStringLiteral("/tmp/never.png"),
+       QStringLiteral("--level"), QStringLiteral("-3")}};
+  for (const QStringList& arguments : usageErrors) {
+    process.start(QStringLiteral(SURFELTEX_VIEWER_EXE), arguments);
+    QVERIFY(process.waitForFinished(60000));
+    QVERIFY2(process.exitCode() == 2, qPrintable(arguments.join(' ')));
+  }
+  QVERIFY(!QFile::exists(QStringLiteral("/tmp/never.png")));
 }
 
 int main(int argc, char** argv) {
