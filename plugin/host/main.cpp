@@ -15,11 +15,14 @@
 
 #include <QApplication>
 #include <QCommandLineParser>
+#include <QElapsedTimer>
+#include <QMouseEvent>
 #include <QRegularExpression>
 
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <vector>
 
 using namespace surfeltex;
 
@@ -43,6 +46,51 @@ bool parseSize(const QString& text, QSize* size) {
   *size = QSize(m.captured(1).toInt(), m.captured(2).toInt());
   return size->width() >= 16 && size->height() >= 16 && size->width() <= 8192 &&
          size->height() <= 8192;
+}
+
+/// Orbits a shown main window's view with synthetic mouse drags, repainting after each
+/// move, and prints the median frames per second while dragging and the time of the still
+/// frame after it.
+void benchmarkWindow(const SurfelData& data, const QSize& size, int frames, ViewPreset preset) {
+  MainWindow window;
+  window.resize(size);
+  window.show();
+  window.scene()->setData(data, QString());
+  ViewerWidget* view = window.view();
+  view->setViewPreset(preset);
+  QElapsedTimer wait;
+  wait.start();
+  while (view->lastSplatCount() != int(data.size()) && wait.elapsed() < 60000)
+    QCoreApplication::processEvents(QEventLoop::AllEvents, 50);
+  auto send = [view](QEvent::Type type, int x, Qt::MouseButton button, Qt::MouseButtons buttons) {
+    QMouseEvent event(type, QPointF(x, view->height() / 2), button, buttons, Qt::NoModifier);
+    QCoreApplication::sendEvent(view, &event);
+  };
+  send(QEvent::MouseButtonPress, 10, Qt::LeftButton, Qt::LeftButton);
+  std::vector<double> seconds;
+  int splats = 0;
+  for (int i = 0; i < std::max(frames, 10) + 5; ++i) {
+    QElapsedTimer timer;
+    timer.start();
+    send(QEvent::MouseMove, 20 + 4 * i, Qt::NoButton, Qt::LeftButton);
+    view->repaint();
+    QCoreApplication::processEvents();
+    if (i >= 5) seconds.push_back(double(timer.nsecsElapsed()) * 1e-9); // after learning
+    splats = view->lastSplatCount();
+  }
+  send(QEvent::MouseButtonRelease, 20 + 4 * frames, Qt::LeftButton, Qt::NoButton);
+  std::nth_element(seconds.begin(), seconds.begin() + std::ptrdiff_t(seconds.size() / 2),
+                   seconds.end());
+  const double median = seconds[seconds.size() / 2];
+  QElapsedTimer still;
+  wait.restart();
+  while (view->lastMode() == SplatMode::Fast && wait.elapsed() < 60000) {
+    still.start();
+    QCoreApplication::processEvents(QEventLoop::AllEvents, 5);
+  }
+  std::printf("  window %dx%d (view %dx%d): dragging %d splats %7.2f fps; still frame %.0f ms\n",
+              size.width(), size.height(), view->width(), view->height(), splats,
+              median > 0 ? 1.0 / median : 0.0, double(still.nsecsElapsed()) * 1e-6);
 }
 
 } // namespace
@@ -88,12 +136,16 @@ int main(int argc, char** argv) {
       QStringLiteral("splats"),
       QStringLiteral("Splats of --screenshot: blended (default), exact or fast."),
       QStringLiteral("MODE"), QStringLiteral("blended"));
+  const QCommandLineOption benchWindowOption(
+      QStringLiteral("benchmark-window"),
+      QStringLiteral("With --benchmark-frames: also drag in a real window of --size N times and "
+                     "print its frames per second (everything the screen shows included)."));
   const QCommandLineOption levelOption(
       QStringLiteral("level"),
       QStringLiteral("Level of detail of --screenshot: 0 is the coarsest (default: all surfels)."),
       QStringLiteral("L"), QStringLiteral("-1"));
   parser.addOptions({screenshotOption, sizeOption, viewOption, pluginDirOption, listOption,
-                     benchOption, sphereOption, splatsOption, levelOption});
+                     benchOption, sphereOption, splatsOption, levelOption, benchWindowOption});
   if (!parser.parse(QCoreApplication::arguments())) return usageError(parser.errorText());
   if (parser.isSet(QStringLiteral("help"))) {
     std::printf("%s", qPrintable(parser.helpText()));
@@ -191,6 +243,7 @@ int main(int argc, char** argv) {
                                            &budget);
       std::printf("  dragging (budget %.0f ms): %d splats  %7.2f fps\n",
                   1e3 * ViewerWidget::kFrameBudget, drag.splats, drag.medianFps);
+      if (parser.isSet(benchWindowOption)) benchmarkWindow(data, size, frames, *preset);
     }
     if (screenshot) {
       const QString out = parser.value(screenshotOption);

@@ -10,6 +10,7 @@
 #include <QPainter>
 #include <QWheelEvent>
 
+#include <algorithm>
 #include <cmath>
 
 namespace surfeltex {
@@ -135,6 +136,8 @@ void ViewerWidget::paintGL() {
     // A blended frame is about three exact ones (two splat passes and a cheap one).
     const double exactSeconds = mode == SplatMode::Blended ? seconds / 2.0 : seconds;
     m_exactTooSlow = exactSeconds > m_budget.budget();
+    // A full frame that takes long blocks the next drag: wait longer before drawing it.
+    m_settle.setInterval(std::clamp(int(2000.0 * seconds), 250, 1500));
   }
   QPainter painter(this);
   painter.setRenderHint(QPainter::Antialiasing);

@@ -5,8 +5,8 @@
 /// The active tool plug-in sees mouse and key events first; every plug-in may paint an
 /// overlay. A still view is drawn in full (blended splats, or exact ones); while the user
 /// drags or zooms, a model too big for the frame budget is drawn with fast splats at the
-/// finest level of detail that fits it, and in full again a quarter second after the view
-/// stops.
+/// finest level of detail that fits it, and in full again once the view has been still for
+/// a quarter second (longer when a full frame is slow: twice its time, at most 1.5 s).
 
 #include "camera.h"
 #include "splatrenderer.h"
