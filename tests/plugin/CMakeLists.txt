@@ -15,10 +15,8 @@ function(surfeltex_gui_test name)
     SURFELTEX_VIEWER_EXE="$<TARGET_FILE:surfeltex-viewer>")
   add_test(NAME plugin_${name} COMMAND ${name})
   # Mesa keeps driver allocations until exit: leak checking is off for GUI tests only.
-  # Debian's OpenImageIO 2.4 frees its TextureSystem with a sized delete of the wrong
-  # size (inside libOpenImageIO, TextureSystem::destroy): that check is off as well.
   set_tests_properties(plugin_${name} PROPERTIES LABELS plugin TIMEOUT 300
-    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:new_delete_type_mismatch=0;QT_LOGGING_RULES=qt.qpa.*=false")
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0;QT_LOGGING_RULES=qt.qpa.*=false")
   add_dependencies(${name} surfeltex-viewer)
 endfunction()
 

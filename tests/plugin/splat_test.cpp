@@ -64,13 +64,22 @@ Camera fittedCamera(const SurfelData& data, const QSize& size, ViewPreset preset
 class SplatTest : public QObject {
   Q_OBJECT
 private slots:
+  void initTestCase();
   void levelsAreSpatiallyEvenPrefixes();
   void smallModelsHaveOneLevel();
   void frameBudgetPicksTheFinestLevelThatFits();
   void blendingSmoothsAndKeepsTheSilhouette();
   void blendingHidesOccludedSurfaces();
   void coarseLevelLeavesNoHoles();
+
+private:
+  OffscreenRenderer m_renderer;
 };
+
+void SplatTest::initTestCase() {
+  QString error;
+  QVERIFY2(m_renderer.initialize(&error), qPrintable(error));
+}
 
 void SplatTest::levelsAreSpatiallyEvenPrefixes() {
   // The generated sphere is stored in order of height: a prefix of the file is a cap.
@@ -144,14 +153,11 @@ void SplatTest::blendingSmoothsAndKeepsTheSilhouette() {
     const auto g = std::uint8_t(grey(random));
     c = {g, g, g};
   }
-  OffscreenRenderer renderer;
-  QString error;
-  QVERIFY2(renderer.initialize(&error), qPrintable(error));
-  renderer.setScene(data);
+  m_renderer.setScene(data);
   const QSize size(400, 300);
   const Camera camera = fittedCamera(data, size, ViewPreset::Front);
-  const QImage exact = renderer.render(camera, size, SplatMode::Exact);
-  const QImage blended = renderer.render(camera, size, SplatMode::Blended);
+  const QImage exact = m_renderer.render(camera, size, SplatMode::Exact);
+  const QImage blended = m_renderer.render(camera, size, SplatMode::Blended);
   const double exactCoverage = coverage(exact), blendedCoverage = coverage(blended);
   QVERIFY2(exactCoverage > 0.05 && std::abs(blendedCoverage - exactCoverage) < 0.03 * exactCoverage,
            qPrintable(QStringLiteral("%1 vs %2").arg(blendedCoverage).arg(exactCoverage)));
@@ -183,14 +189,11 @@ void SplatTest::blendingHidesOccludedSurfaces() {
     outer.radii.push_back(0.6f * inner.radii[i]);
     outer.colors.push_back({20, 230, 20});
   }
-  OffscreenRenderer renderer;
-  QString error;
-  QVERIFY2(renderer.initialize(&error), qPrintable(error));
-  renderer.setScene(outer);
+  m_renderer.setScene(outer);
   const QSize size(320, 240);
   const Camera camera = fittedCamera(outer, size, ViewPreset::Front);
   for (SplatMode mode : {SplatMode::Blended, SplatMode::Exact, SplatMode::Fast}) {
-    const QImage image = renderer.render(camera, size, mode);
+    const QImage image = m_renderer.render(camera, size, mode);
     QVERIFY(coverage(image) > 0.1);
     int greenish = 0;
     for (int y = 0; y < size.height(); ++y)
@@ -204,17 +207,14 @@ void SplatTest::blendingHidesOccludedSurfaces() {
 
 void SplatTest::coarseLevelLeavesNoHoles() {
   const SurfelData data = makeSphere(100000);
-  OffscreenRenderer renderer;
-  QString error;
-  QVERIFY2(renderer.initialize(&error), qPrintable(error));
-  renderer.setScene(data);
-  QVERIFY(renderer.levels().ends.size() >= 3);
-  QVERIFY(renderer.levels().ends[0] < 20000);
+  m_renderer.setScene(data);
+  QVERIFY(m_renderer.levels().ends.size() >= 3);
+  QVERIFY(m_renderer.levels().ends[0] < 20000);
   const QSize size(400, 300);
   const Camera camera = fittedCamera(data, size, ViewPreset::Front);
-  const QImage full = renderer.render(camera, size, SplatMode::Exact);
+  const QImage full = m_renderer.render(camera, size, SplatMode::Exact);
   for (SplatMode mode : {SplatMode::Fast, SplatMode::Exact, SplatMode::Blended}) {
-    const QImage coarse = renderer.render(camera, size, mode, 0);
+    const QImage coarse = m_renderer.render(camera, size, mode, 0);
     // Inside the silhouette of the full model (3 pixels in from its edge) every pixel is
     // covered at the coarsest level too.
     int holes = 0;
