@@ -88,10 +88,16 @@ SplatLevels buildSplatLevels(const SurfelData& data, int coarsest) {
 int FrameBudget::chooseLevel(const SplatLevels& levels) const {
   const int last = static_cast<int>(levels.ends.size()) - 1;
   if (m_secondsPerSplat <= 0.0) return 0; // nothing known yet: start coarse
+  const double splatBudget = std::max(m_budget - m_overhead, 0.25 * m_budget);
   int best = 0;
   for (int l = 0; l <= last; ++l)
-    if (double(levels.ends[std::size_t(l)]) * m_secondsPerSplat <= m_budget) best = l;
+    if (double(levels.ends[std::size_t(l)]) * m_secondsPerSplat <= splatBudget) best = l;
   return best;
+}
+
+void FrameBudget::recordOverhead(double seconds) {
+  if (seconds < 0.0) return;
+  m_overhead = seconds > m_overhead ? seconds : 0.7 * m_overhead + 0.3 * seconds;
 }
 
 void FrameBudget::record(int splats, double seconds) {

@@ -38,12 +38,17 @@ public:
   int chooseLevel(const SplatLevels& levels) const;
   /// A frame of `splats` splats took `seconds`.
   void record(int splats, double seconds);
+  /// Time a frame costs besides the splats (e.g. the window system showing it); the splats
+  /// get the rest of the budget, at least a quarter of it.
+  void recordOverhead(double seconds);
   double secondsPerSplat() const { return m_secondsPerSplat; }
+  double overhead() const { return m_overhead; }
   double budget() const { return m_budget; }
 
 private:
   double m_budget;
   double m_secondsPerSplat = 0.0; ///< 0: nothing measured yet
+  double m_overhead = 0.0;
 };
 
 } // namespace surfeltex

@@ -26,6 +26,13 @@ ViewerWidget::ViewerWidget(SurfelScene* scene, QWidget* parent)
   m_camera.setPreset(ViewPreset::Front);
   m_settle.setSingleShot(true);
   m_settle.setInterval(250);
+  // What showing a frame costs after paintGL (Qt composes the window, the window system
+  // copies it): the level of detail leaves that much of the frame budget free.
+  connect(this, &QOpenGLWidget::frameSwapped, this, [this] {
+    if (m_lastMode == SplatMode::Fast && m_sincePaint.isValid())
+      m_budget.recordOverhead(double(m_sincePaint.nsecsElapsed()) * 1e-9);
+    m_sincePaint.invalidate();
+  });
   connect(&m_settle, &QTimer::timeout, this, [this] {
     m_interacting = false;
     update();
@@ -146,6 +153,8 @@ void ViewerWidget::paintGL() {
     painter.drawText(rect(), Qt::AlignCenter, m_glError);
   }
   for (ToolPlugin* tool : m_overlayPainters) tool->paintOverlay(painter);
+  painter.end();
+  m_sincePaint.start();
 }
 
 void ViewerWidget::onGeometryChanged() {

@@ -102,6 +102,7 @@ private:
   FrameBudget m_budget{kFrameBudget};
   SplatMode m_lastMode = SplatMode::Exact;
   int m_lastSplats = 0;
+  QElapsedTimer m_sincePaint; ///< from the end of paintGL to frameSwapped: the overhead
   QTimer m_settle;
   QString m_glError, m_glInfo;
 };

@@ -141,6 +141,11 @@ void SplatTest::frameBudgetPicksTheFinestLevelThatFits() {
   QCOMPARE(budget.chooseLevel(levels), 3);
   budget.record(0, 1.0); // ignored
   QCOMPARE(budget.chooseLevel(levels), 3);
+  // Showing a frame costs 5 ms besides the splats: 4000 of them fit, not 8000.
+  budget.recordOverhead(0.005);
+  QCOMPARE(budget.chooseLevel(levels), 2);
+  budget.recordOverhead(0.5); // the splats keep a quarter of the budget: 2500 fit
+  QCOMPARE(budget.chooseLevel(levels), 1);
 }
 
 void SplatTest::blendingSmoothsAndKeepsTheSilhouette() {
