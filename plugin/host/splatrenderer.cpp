@@ -342,7 +342,7 @@ void SplatRenderer::ensureBlendTargets(const QSize& size) {
   m_blendSize = size;
   glGenTextures(1, &m_accumTexture);
   glBindTexture(GL_TEXTURE_2D, m_accumTexture);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA16F, size.width(), size.height(), 0, GL_RGBA, GL_FLOAT,
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, size.width(), size.height(), 0, GL_RGBA, GL_FLOAT,
                nullptr);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);

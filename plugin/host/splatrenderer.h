@@ -9,7 +9,7 @@
 ///    "High-quality surface splatting on today's GPUs", 2005): (1) depth of the ray-cast
 ///    discs pushed back by epsilon (a fraction of each splat's radius), (2) every splat
 ///    within epsilon of the front surface adds weight * lit colour and weight (smooth
-///    radial falloff) into an RGBA16F target, (3) a full-screen pass divides by the weight.
+///    radial falloff) into an RGBA32F target, (3) a full-screen pass divides by the weight.
 ///    Overlapping splats of one surface blend smoothly; hidden ones never show through.
 ///  - Fast: a screen-aligned square point of the splat's projected size with the centre's
 ///    depth and per-splat lighting, no ray casting: the cheap mode while the view moves.

@@ -36,7 +36,8 @@ double cpu_seconds() {
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
   return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
-constexpr int kSteps = 20; ///< steps per benchmark iteration
+/// Steps per benchmark iteration: 20 at h = 1/64, 10 on the 256^3 / 512^3 domains.
+int steps_of(int arg) { return arg == 64 ? 20 : 10; }
 
 /// Results kept for the summary printed at exit: ns/voxel/step and radius error per key.
 std::map<std::string, std::pair<double, double>>& results() {
@@ -65,12 +66,13 @@ void BM_CurvatureFlow(benchmark::State& state) {
   opt.motion.curvature_coefficient = 1.0;
   opt.accuracy = Accuracy::Low; // curvature only: forward Euler, like OpenVDB's filter
   // Third argument: reinit_every (5 = the default; 20 is more accurate and cheaper at 64+
-  // voxels of radius, docs/numerics.md).
+  // voxels of radius, docs/numerics.md; 0 = only when needed: front moved a voxel or band thin).
   opt.reinit_every = int(state.range(2));
   Evolution evo(phi, opt);
   double seconds = 0.0, voxel_steps = 0.0, cpu = 0.0;
+  const int steps = steps_of(int(state.range(0)));
   for (auto _ : state) {
-    for (int s = 0; s < kSteps; ++s) {
+    for (int s = 0; s < steps; ++s) {
       const std::int64_t active = evo.active_voxel_count();
       const auto t0 = std::chrono::steady_clock::now();
       const double c0 = cpu_seconds();
@@ -88,15 +90,17 @@ void BM_CurvatureFlow(benchmark::State& state) {
   state.counters["active_voxels"] = double(evo.active_voxel_count());
   state.counters["rel_radius_error"] = std::abs(r - exact) / exact;
   state.counters["steps"] = double(evo.steps());
+  state.counters["reinits"] = double(evo.stats().reinitializations);
+  state.counters["ms_per_step"] = 1e3 * seconds / double(evo.steps());
   results()["ours h=" + std::to_string(state.range(0)) + " t=" + std::to_string(threads) + " reinit=" +
             std::to_string(state.range(2))] = {ns, std::abs(r - exact) / exact};
   set_thread_count(0);
 }
 BENCHMARK(BM_CurvatureFlow)
-    ->ArgsProduct({{64}, {1, 2}, {5, 20}})
+    ->ArgsProduct({{64}, {1, 2}, {5, 20, 0}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(5);
-BENCHMARK(BM_CurvatureFlow)->ArgsProduct({{256, 512}, {1, 2}, {20}})->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_CurvatureFlow)->ArgsProduct({{256, 512}, {2}, {0}})->Unit(benchmark::kMillisecond)->Iterations(1);
 
 void BM_Reinitialize(benchmark::State& state) {
   const double h = 1.0 / 64;
@@ -122,8 +126,9 @@ void BM_OpenVdbMeanCurvature(benchmark::State& state) {
   openvdb::tools::LevelSetFilter<openvdb::FloatGrid> filter(*grid);
   double seconds = 0.0, voxel_steps = 0.0, cpu = 0.0;
   std::int64_t steps = 0;
+  const int nsteps = steps_of(int(state.range(0)));
   for (auto _ : state) {
-    for (int s = 0; s < kSteps; ++s) {
+    for (int s = 0; s < nsteps; ++s) {
       const double active = double(grid->activeVoxelCount());
       const auto t0 = std::chrono::steady_clock::now();
       const double c0 = cpu_seconds();
@@ -163,10 +168,12 @@ void BM_OpenVdbMeanCurvature(benchmark::State& state) {
   state.counters["ns_per_voxel_step"] = ns;
   state.counters["cpu_ns_per_voxel_step"] = 1e9 * cpu / voxel_steps;
   state.counters["active_voxels"] = double(grid->activeVoxelCount());
+  state.counters["ms_per_step"] = 1e3 * seconds / double(steps);
   state.counters["rel_radius_error"] = std::abs(r - exact) / exact;
   results()["openvdb h=" + std::to_string(state.range(0)) + " t=" + std::to_string(threads)] = {ns, std::abs(r - exact) / exact};
 }
 BENCHMARK(BM_OpenVdbMeanCurvature)->ArgsProduct({{64}, {1, 2}})->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_OpenVdbMeanCurvature)->ArgsProduct({{256, 512}, {2}})->Unit(benchmark::kMillisecond)->Iterations(1);
 #endif
 
 } // namespace
@@ -178,11 +185,16 @@ int main(int argc, char** argv) {
   benchmark::Shutdown();
   std::printf("\n%-26s %18s %18s\n", "run", "ns/voxel/step", "rel. radius error");
   for (const auto& [key, v] : results()) std::printf("%-26s %18.1f %18.2e\n", key.c_str(), v.first, v.second);
-  for (int t : {1, 2}) {
-    const auto ours = results().find("ours h=64 t=" + std::to_string(t) + " reinit=20");
-    const auto vdb = results().find("openvdb h=64 t=" + std::to_string(t));
-    if (ours != results().end() && vdb != results().end())
-      std::printf("h=1/64, %d thread(s): OpenVDB / ours = %.2f\n", t, vdb->second.first / ours->second.first);
-  }
+  for (const char* size : {"64", "256", "512"})
+    for (int t : {1, 2})
+      for (int reinit : {0, 5, 20}) {
+        const auto ours = results().find(std::string("ours h=") + size + " t=" + std::to_string(t) +
+                                         " reinit=" + std::to_string(reinit));
+        const auto vdb = results().find(std::string("openvdb h=") + size + " t=" + std::to_string(t));
+        if (ours != results().end() && vdb != results().end())
+          std::printf("%s, %d thread(s), reinit_every %d: OpenVDB / ours = %.2f (time), %.2f (error)\n",
+                      std::string(size) == "64" ? "h=1/64" : (std::string(size) + "^3").c_str(), t, reinit,
+                      vdb->second.first / ours->second.first, vdb->second.second / ours->second.second);
+      }
   return 0;
 }

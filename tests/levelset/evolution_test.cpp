@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 using namespace levelset;
 using levelset::test::centred_grid;
@@ -148,6 +149,97 @@ TEST(Evolution, ResultsDoNotDependOnTheThreadCount) {
   EXPECT_EQ(one.block_count(), two.block_count());
   EXPECT_EQ(one.grid().table(), two.grid().table());
   EXPECT_EQ(one.grid().values(), two.grid().values());
+}
+
+namespace {
+struct DemandRun {
+  double error = 0.0; ///< |mean zero-crossing radius - exact|, in voxels
+  std::int64_t steps = 0, reinits = 0, thin_reinits = 0;
+  std::string validity;
+};
+/// A sphere (R0 = 0.4, h = 1/32) under speed a - b kappa to t_end with the given triggers.
+DemandRun demand_run(double a, double b, double t_end, int reinit_every, double reinit_distance, bool when_thin) {
+  const double h = 1.0 / 32, r0 = 0.4;
+  const SphereShape sphere(Vec3(0.0), r0, h);
+  auto phi = LevelSet::from_source(centred_grid(h, 0.75), 3.0, sphere);
+  EvolutionOptions opt;
+  opt.motion.normal_speed = a;
+  opt.motion.curvature_coefficient = b;
+  opt.accuracy = b > 0 && a == 0 ? Accuracy::Low : Accuracy::High;
+  opt.reinit_every = reinit_every;
+  opt.reinit_distance = reinit_distance;
+  opt.reinit_when_thin = when_thin;
+  Evolution evo(phi, opt);
+  evo.advance_to(t_end);
+  DemandRun r;
+  const double exact = b > 0 ? std::sqrt(r0 * r0 - 4 * b * t_end) : r0 + a * t_end;
+  r.error = std::abs(radius_stats(zero_crossings(phi), Vec3(0.0)).mean - exact) / h;
+  r.steps = evo.steps();
+  r.reinits = evo.stats().reinitializations;
+  r.thin_reinits = evo.stats().thin_band_reinitializations;
+  r.validity = check_level_set(phi);
+  return r;
+}
+} // namespace
+
+TEST(Evolution, CurvatureFlowReinitialisesOnlyWhenTheFrontHasMovedAVoxel) {
+  // R shrinks from 0.4 by ~3 voxels; with reinit_every = 0 the distance bound (which counts
+  // the curvature speed b max|kappa| at the front) must trigger a few reinitialisations,
+  // far fewer than every 5 steps.
+  const double t_end = (0.4 * 0.4 - 0.306 * 0.306) / 4.0;
+  const DemandRun demand = demand_run(0.0, 1.0, t_end, 0, 1.0, true);
+  const DemandRun every5 = demand_run(0.0, 1.0, t_end, 5, 1.0, true);
+  const DemandRun never = demand_run(0.0, 1.0, t_end, 0, 0.0, false);
+  EXPECT_EQ(demand.validity, "");
+  EXPECT_EQ(never.reinits, 0);
+  EXPECT_GE(demand.reinits, 2);
+  EXPECT_LE(demand.reinits, demand.steps / 20);
+  EXPECT_GE(every5.reinits, every5.steps / 5);
+  // At 13 voxels of radius the level sets drift enough between reinitialisations that every
+  // 5 steps is more accurate here (at 64 voxels it is the other way round, docs/numerics.md);
+  // both stay well below a hundredth of a voxel.
+  EXPECT_LT(demand.error, 0.01);
+  EXPECT_LT(every5.error, 0.01);
+  std::printf("on demand: %lld of %lld steps reinitialised, error %.2e voxel; every 5: %.2e; never: %.2e\n",
+              static_cast<long long>(demand.reinits), static_cast<long long>(demand.steps), demand.error,
+              every5.error, never.error);
+}
+
+TEST(Evolution, ThinBandTriggersAReinitialisation) {
+  // phi = 2.5 x the distance to a sphere: the band (|phi| < 3h) is 1.2 voxels wide on each
+  // side, too thin for the stencils. With the count and distance triggers off, the thin-band
+  // check must reinitialise at the first step and restore |grad phi| = 1 around the front.
+  const double h = 1.0 / 32, r0 = 0.4;
+  auto run = [&](bool when_thin, DemandRun& r) {
+    const SphereShape sphere(Vec3(0.0), r0, h);
+    auto phi = LevelSet::from_source(centred_grid(h, 0.75), 3.0, sphere);
+    for (float& v : phi.grid().values()) v *= 2.5f;
+    phi.clamp_values();
+    phi.update_band();
+    EvolutionOptions opt;
+    opt.motion.curvature_coefficient = 1.0;
+    opt.accuracy = Accuracy::Low;
+    opt.reinit_every = 0;
+    opt.reinit_distance = 0.0;
+    opt.reinit_when_thin = when_thin;
+    Evolution evo(phi, opt);
+    for (int i = 0; i < 3; ++i) evo.step();
+    r.reinits = evo.stats().reinitializations;
+    r.thin_reinits = evo.stats().thin_band_reinitializations;
+    r.validity = check_level_set(phi);
+    return gradient_error(phi, 1.5 * h).max_error;
+  };
+  DemandRun thin, off;
+  const double thin_gradient_error = run(true, thin);
+  const double off_gradient_error = run(false, off);
+  EXPECT_EQ(off.reinits, 0);
+  EXPECT_GE(thin.thin_reinits, 1);
+  EXPECT_EQ(thin.thin_reinits, thin.reinits);
+  EXPECT_EQ(thin.validity, "");
+  EXPECT_LT(thin_gradient_error, 0.25 * off_gradient_error); // one 4-iteration reinitialisation
+  EXPECT_GT(off_gradient_error, 1.0);
+  std::printf("thin-band trigger: %lld reinitialisations, max ||grad phi| - 1| %.3f; without: %.3f\n",
+              static_cast<long long>(thin.reinits), thin_gradient_error, off_gradient_error);
 }
 
 namespace {

@@ -84,6 +84,40 @@ TEST(LevelSet, SamplerValueGradientCurvatureOnASphere) {
   EXPECT_NEAR(s.value(Vec3(0.99, 0.99, 0.99)), 3 * h, 1e-9);
 }
 
+TYPED_TEST(LevelSetTyped, PrecomputedNodeFieldsGiveTheSameQueriesAsTheStencils) {
+  // A star (curvatures of both signs) with queries everywhere in and beyond the band: the
+  // sampler on compute_node_fields() must return exactly what the per-query stencils return,
+  // also next to unallocated blocks and beyond the domain.
+  const double h = 1.0 / 16;
+  const StarShape star(Vec3(0.02, -0.01, 0.0), 0.35, 0.12, 0.7, h);
+  const auto phi = LevelSetT<TypeParam>::from_source(unit_grid(h, 1.0), 3.0, star);
+  NodeFields fields;
+  compute_node_fields(phi.grid(), phi.grid().values().data(), fields);
+  ASSERT_EQ(fields.curvature.size(), phi.grid().values().size());
+  Motion motion;
+  motion.normal_speed = 0.2;
+  motion.curvature_coefficient = 1.0;
+  const auto direct = phi.sampler(&motion);
+  const LevelSetSampler<TypeParam> cached(phi.grid(), phi.grid().values().data(), &motion, 0.0, &fields);
+  int band_points = 0;
+  for (int i = 0; i < 4000; ++i) {
+    // deterministic quasi-random points covering [-1.1, 1.1]^3 (a little beyond the grid)
+    const Vec3 p(std::fmod(i * 0.618034, 1.0), std::fmod(i * 0.754878, 1.0), std::fmod(i * 0.569840, 1.0));
+    const Vec3 x = 2.2 * p - Vec3(1.1);
+    EXPECT_EQ(cached.value(x), direct.value(x));
+    EXPECT_EQ(cached.gradient(x), direct.gradient(x)) << x.x << " " << x.y << " " << x.z;
+    EXPECT_EQ(cached.curvature(x), direct.curvature(x)) << x.x << " " << x.y << " " << x.z;
+    EXPECT_EQ(cached.velocity(x), direct.velocity(x));
+    if (std::abs(direct.value(x)) < 2 * h) ++band_points;
+  }
+  EXPECT_GT(band_points, 100); // the comparison covered the band, not only the far field
+  for (int k = 0; k < 20; ++k) {
+    const Index3 n(k, 2 * k, 31 - k);
+    EXPECT_EQ(cached.node_curvature(n), direct.node_curvature(n));
+    EXPECT_EQ(cached.node_gradient(n), direct.node_gradient(n));
+  }
+}
+
 TEST(LevelSet, FloodFillSignsATorusHoleOutside) {
   const double h = 1.0 / 16;
   const TorusShape torus(Vec3(0.0), 0.8, 0.3, h);

@@ -53,6 +53,12 @@ struct EvolutionOptions {
   /// reinitialisation (bound: elapsed time x max hyperbolic speed); 0 = off. Keeps the band
   /// valid under fast hyperbolic motion, where a CFL-0.5 step moves the front half a voxel.
   double reinit_distance = 1.0;
+  /// Also reinitialise when the band has become too thin for the stencils: some node within
+  /// half a voxel of the front has a far-field (clamped) node two nodes away along an axis
+  /// (the front moved towards the band's edge, or the level sets bunched up). Detected in
+  /// the update kernel itself, so it costs no extra pass; independent of the thread count.
+  /// With reinit_every = 0 the level set is reinitialised only when needed.
+  bool reinit_when_thin = true;
   int reinit_iterations = 0;       ///< pseudo-time iterations per reinitialisation; 0 = auto (2 x band)
   bool preserve_topology = false;  ///< Han–Xu–Prince simple-point constraint on sign changes
   int threads = 0;                 ///< > 0: set_thread_count(threads) on construction; 0: keep
@@ -70,6 +76,13 @@ struct EvolutionStats {
   std::int64_t reinitializations = 0;  ///< reinitialisations run (every N steps or by distance)
   std::int64_t topology_rejections = 0; ///< sign changes refused as non-simple (total)
   std::int64_t band_changes = 0;        ///< blocks added + removed (total)
+  std::int64_t thin_band_reinitializations = 0; ///< of which triggered by reinit_when_thin
+};
+
+/// What the update kernel saw in one block's input (for the reinitialisation triggers).
+struct SubstepReport {
+  double front_curvature = 0.0; ///< max |kappa| over nodes with |phi| < h
+  bool thin = false;            ///< a node with |phi| < h/2 has a clamped node 2 nodes away along an axis
 };
 
 /// Time stepping of a LevelSetT<Real>; the level set is borrowed and must outlive this.
@@ -95,10 +108,16 @@ public:
   [[nodiscard]] std::int64_t active_voxel_count() const { return stats_.active_voxels; }
   [[nodiscard]] const EvolutionStats& stats() const { return stats_; }
   [[nodiscard]] const EvolutionOptions& options() const { return options_; }
-  [[nodiscard]] LevelSetT<Real>& level_set() { return *ls_; }
+  /// The level set; write access marks the cached node fields stale.
+  [[nodiscard]] LevelSetT<Real>& level_set() {
+    fields_valid_ = false;
+    return *ls_;
+  }
   [[nodiscard]] const LevelSetT<Real>& level_set() const { return *ls_; }
-  /// Sampler of the current time level, with this evolution's motion (for velocity()).
-  [[nodiscard]] LevelSetSampler<Real> sampler() const { return ls_->sampler(&options_.motion, stats_.time); }
+  /// Sampler of the current time level, with this evolution's motion (for velocity()). It
+  /// interpolates node gradients and curvatures computed once per time level (NodeFields,
+  /// shared with the observer's end-of-step sampler); valid until the next step.
+  [[nodiscard]] LevelSetSampler<Real> sampler() const;
 
 private:
   double take_step(double dt, StepObserver* observer);
@@ -108,7 +127,10 @@ private:
   EvolutionOptions options_;
   EvolutionStats stats_;
   std::vector<Real> stage_a_, stage_b_, start_;
+  mutable NodeFields fields_;        ///< node gradients / curvatures of one time level
+  mutable bool fields_valid_ = false; ///< fields_ match the current values
   double moved_since_reinit_ = 0.0; ///< voxels the front may have moved since the last reinitialisation
+  std::vector<SubstepReport> reports_; ///< per block, from the update kernel
   mutable double hyperbolic_speed_ = 0.0; ///< max |V|_1 + |a_eff| from the last stable_dt()
 };
 
@@ -124,5 +146,9 @@ extern template class EvolutionT<double>;
 template <typename Real>
 void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialScheme scheme, double t, double dt,
                    const Real* in, const Real* phi0, double alpha, double beta, Real* out);
+/// The same, also filling report[b] for every block b (report has block_count() entries).
+template <typename Real>
+void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialScheme scheme, double t, double dt,
+                   const Real* in, const Real* phi0, double alpha, double beta, Real* out, SubstepReport* report);
 
 } // namespace levelset

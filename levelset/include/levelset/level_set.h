@@ -25,6 +25,7 @@
 #include <iosfwd>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace levelset {
 
@@ -50,6 +51,22 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+/// Node quantities of one time level, laid out like SparseGrid::values() (slot * 512 +
+/// local index): the central-difference gradient and the mean curvature (clamped to
+/// |kappa| <= 1/h) of every node of every allocated block. Computed once per time level
+/// by compute_node_fields() so that point queries interpolate 8 stored nodes instead of
+/// evaluating a 27-point stencil at each of the 8 corners; the values are exactly those
+/// LevelSetSampler::node_gradient() / node_curvature() compute on the fly.
+struct NodeFields {
+  std::vector<Vec3> gradient;
+  std::vector<double> curvature;
+};
+
+/// Fills `out` (resized to the grid's node count) from `values` (laid out like grid.values()),
+/// block by block in parallel.
+template <typename Real>
+void compute_node_fields(const SparseGrid<Real>& grid, const Real* values, NodeFields& out);
+
 /// FieldSampler over one time level of a narrow-band level set: trilinear interpolation
 /// of node values, of central-difference node gradients and of node curvatures.
 /// Holds pointers to the grid and the value array, which must outlive it. Thread-safe.
@@ -58,8 +75,11 @@ class LevelSetSampler final : public FieldSampler {
 public:
   /// @param values array laid out like grid.values() (the current values or an RK stage buffer)
   /// @param motion optional motion terms for velocity(); null = velocity is zero
-  LevelSetSampler(const SparseGrid<Real>& grid, const Real* values, const Motion* motion, double time)
-      : grid_(&grid), values_(values), motion_(motion), time_(time) {}
+  /// @param fields optional precomputed node gradients and curvatures of `values`
+  ///        (compute_node_fields(); must outlive the sampler); null = computed per query
+  LevelSetSampler(const SparseGrid<Real>& grid, const Real* values, const Motion* motion, double time,
+                  const NodeFields* fields = nullptr)
+      : grid_(&grid), values_(values), motion_(motion), time_(time), fields_(fields) {}
 
   [[nodiscard]] double value(const Vec3& p) const override;
   [[nodiscard]] Vec3 gradient(const Vec3& p) const override;
@@ -79,6 +99,7 @@ private:
   const Real* values_;
   const Motion* motion_;
   double time_;
+  const NodeFields* fields_;
 };
 
 /// Narrow-band signed distance field on a block-sparse grid.

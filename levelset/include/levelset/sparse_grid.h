@@ -100,6 +100,17 @@ public:
     return data[std::int64_t(e) * kBlockVoxels + local_index(ijk.x & m, ijk.y & m, ijk.z & m)];
   }
   [[nodiscard]] Real value(const Index3& ijk) const { return value(values_.data(), ijk); }
+  /// Position of node ijk in an array laid out like values(), or -1 if its block is
+  /// unallocated or beyond the grid.
+  [[nodiscard]] std::int64_t node_offset(const Index3& ijk) const {
+    if (ijk.x < 0 || ijk.y < 0 || ijk.z < 0) return -1;
+    const Index3 bc(ijk.x >> kBlockLog2, ijk.y >> kBlockLog2, ijk.z >> kBlockLog2);
+    if (bc.x >= block_dims_.x || bc.y >= block_dims_.y || bc.z >= block_dims_.z) return -1;
+    const std::int32_t e = table_[table_index(bc)];
+    if (e < 0) return -1;
+    const int m = kBlockSize - 1;
+    return std::int64_t(e) * kBlockVoxels + local_index(ijk.x & m, ijk.y & m, ijk.z & m);
+  }
 
   /// Allocates block bc (must be in range and unallocated), filled with `fill`; returns its slot.
   /// Neighbour tables are stale until update_neighbors().

@@ -72,12 +72,13 @@ template <typename Real>
 struct SubstepParams {
   Real dt, alpha, beta, inv_h, a, b, bg;
   double t;
+  Real h, snap;
 };
 
 /// The per-block kernel. Conv/Normal/Curv switch the three terms at compile time.
 template <typename Real, SpatialScheme S, bool Conv, bool Normal, bool Curv>
 void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const SubstepParams<Real>& p,
-                   const Real* in, const Real* phi0, Real* out, std::int64_t b) {
+                   const Real* in, const Real* phi0, Real* out, std::int64_t b, SubstepReport* report) {
   alignas(64) Real tile[kTileVoxels];
   gather_tile(grid, in, b, tile);
   const Real* p0 = phi0 + b * kBlockVoxels;
@@ -88,6 +89,9 @@ void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const Sub
   const Real half_inv_h = Real(0.5) * p.inv_h, inv_h2 = p.inv_h * p.inv_h, quarter_inv_h2 = Real(0.25) * inv_h2;
   const Real tiny = Real(1e-12);
   const bool positive_speed = p.a > Real(0);
+  const Real half_h = Real(0.5) * p.h;
+  Real front_kappa = Real(0);
+  bool thin = false;
   for (int z = 0; z < kBlockSize; ++z)
     for (int y = 0; y < kBlockSize; ++y) {
       const Real* row = tile + tile_index(0, y, z);
@@ -112,7 +116,17 @@ void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const Sub
           const Real pxy = (c[sx + sy] - c[sx - sy] - c[-sx + sy] + c[-sx - sy]) * quarter_inv_h2;
           const Real pxz = (c[sx + sz] - c[sx - sz] - c[-sx + sz] + c[-sx - sz]) * quarter_inv_h2;
           const Real pyz = (c[sy + sz] - c[sy - sz] - c[-sy + sz] + c[-sy - sz]) * quarter_inv_h2;
-          rhs += p.b * curvature_times_gradient(px, py, pz, pxx, pyy, pzz, pxy, pxz, pyz, tiny);
+          const Real kg = curvature_times_gradient(px, py, pz, pxx, pyy, pzz, pxy, pxz, pyz, tiny);
+          rhs += p.b * kg;
+          if (std::abs(c[0]) < p.h) {
+            const Real g = std::sqrt(px * px + py * py + pz * pz);
+            front_kappa = std::max(front_kappa, std::min(std::abs(kg) / (g + Real(1e-6)), p.inv_h));
+          }
+        }
+        if (std::abs(c[0]) < half_h) {
+          constexpr std::ptrdiff_t s2x = 2 * sx, s2y = 2 * sy, s2z = 2 * sz;
+          thin = thin || !(std::abs(c[s2x]) < p.bg) || !(std::abs(c[-s2x]) < p.bg) || !(std::abs(c[s2y]) < p.bg) ||
+                 !(std::abs(c[-s2y]) < p.bg) || !(std::abs(c[s2z]) < p.bg) || !(std::abs(c[-s2z]) < p.bg);
         }
         if constexpr (Conv || Normal) {
           Real v[7], dmx, dpx, dmy, dpy, dmz, dpz;
@@ -135,7 +149,11 @@ void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const Sub
         }
         const Real stepped = c[0] + p.dt * rhs;
         const Real combined = p.alpha == Real(0) ? stepped : p.alpha * p0[base + x] + p.beta * stepped;
-        o[base + x] = std::clamp(combined, -p.bg, p.bg);
+        // Values within snap of the band edge count as far field: otherwise the curvature
+        // term, which is not zero across the clamp's kink, would creep the band outwards by
+        // a node per step with ever tinier departures from +-bg.
+        const Real clamped = std::clamp(combined, -p.bg, p.bg);
+        o[base + x] = std::abs(clamped) > p.bg - p.snap ? std::copysign(p.bg, clamped) : clamped;
       }
     }
   const Index3 dims = g.dims;
@@ -146,29 +164,31 @@ void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const Sub
           if (origin.x + x >= dims.x || origin.y + y >= dims.y || origin.z + z >= dims.z)
             o[local_index(x, y, z)] = p.bg;
   }
+  if (report != nullptr) report[b] = SubstepReport{double(front_kappa), thin};
 }
 
 template <typename Real, SpatialScheme S, bool Conv, bool Normal, bool Curv>
 void run_substep(const SparseGrid<Real>& grid, const Motion& motion, const SubstepParams<Real>& p, const Real* in,
-                 const Real* phi0, Real* out) {
-  parallel_for(0, grid.block_count(), 16,
-               [&](std::int64_t b) { substep_block<Real, S, Conv, Normal, Curv>(grid, motion, p, in, phi0, out, b); });
+                 const Real* phi0, Real* out, SubstepReport* report) {
+  parallel_for(0, grid.block_count(), 16, [&](std::int64_t b) {
+    substep_block<Real, S, Conv, Normal, Curv>(grid, motion, p, in, phi0, out, b, report);
+  });
 }
 
 template <typename Real, SpatialScheme S>
 void dispatch_terms(const SparseGrid<Real>& grid, const Motion& motion, const SubstepParams<Real>& p, const Real* in,
-                    const Real* phi0, Real* out) {
+                    const Real* phi0, Real* out, SubstepReport* r) {
   const bool conv = motion.has_convection(), normal = p.a != Real(0), curv = p.b != Real(0);
   const int key = (conv ? 4 : 0) | (normal ? 2 : 0) | (curv ? 1 : 0);
   switch (key) {
-  case 0: run_substep<Real, S, false, false, false>(grid, motion, p, in, phi0, out); break;
-  case 1: run_substep<Real, S, false, false, true>(grid, motion, p, in, phi0, out); break;
-  case 2: run_substep<Real, S, false, true, false>(grid, motion, p, in, phi0, out); break;
-  case 3: run_substep<Real, S, false, true, true>(grid, motion, p, in, phi0, out); break;
-  case 4: run_substep<Real, S, true, false, false>(grid, motion, p, in, phi0, out); break;
-  case 5: run_substep<Real, S, true, false, true>(grid, motion, p, in, phi0, out); break;
-  case 6: run_substep<Real, S, true, true, false>(grid, motion, p, in, phi0, out); break;
-  default: run_substep<Real, S, true, true, true>(grid, motion, p, in, phi0, out); break;
+  case 0: run_substep<Real, S, false, false, false>(grid, motion, p, in, phi0, out, r); break;
+  case 1: run_substep<Real, S, false, false, true>(grid, motion, p, in, phi0, out, r); break;
+  case 2: run_substep<Real, S, false, true, false>(grid, motion, p, in, phi0, out, r); break;
+  case 3: run_substep<Real, S, false, true, true>(grid, motion, p, in, phi0, out, r); break;
+  case 4: run_substep<Real, S, true, false, false>(grid, motion, p, in, phi0, out, r); break;
+  case 5: run_substep<Real, S, true, false, true>(grid, motion, p, in, phi0, out, r); break;
+  case 6: run_substep<Real, S, true, true, false>(grid, motion, p, in, phi0, out, r); break;
+  default: run_substep<Real, S, true, true, true>(grid, motion, p, in, phi0, out, r); break;
   }
 }
 
@@ -177,6 +197,12 @@ void dispatch_terms(const SparseGrid<Real>& grid, const Motion& motion, const Su
 template <typename Real>
 void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialScheme scheme, double t, double dt,
                    const Real* in, const Real* phi0, double alpha, double beta, Real* out) {
+  euler_substep(grid, motion, scheme, t, dt, in, phi0, alpha, beta, out, nullptr);
+}
+
+template <typename Real>
+void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialScheme scheme, double t, double dt,
+                   const Real* in, const Real* phi0, double alpha, double beta, Real* out, SubstepReport* r) {
   SubstepParams<Real> p{Real(dt),
                         Real(alpha),
                         Real(beta),
@@ -184,17 +210,19 @@ void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialSc
                         Real(effective_normal_speed(motion)),
                         Real(motion.curvature_coefficient),
                         grid.background(),
-                        t};
+                        t,
+                        Real(grid.geometry().spacing),
+                        Real(1e-2 * grid.geometry().spacing)};
   if (motion.curvature_coefficient < 0.0)
     throw std::invalid_argument("evolution: curvature coefficient b must be >= 0 (backward heat flow is ill-posed)");
   if (alpha == 0.0) phi0 = in; // not read
   const bool hyperbolic = motion.has_convection() || p.a != Real(0);
   if (!hyperbolic) scheme = SpatialScheme::Upwind1; // curvature only: the scheme is irrelevant
   switch (scheme) {
-  case SpatialScheme::Upwind1: dispatch_terms<Real, SpatialScheme::Upwind1>(grid, motion, p, in, phi0, out); break;
-  case SpatialScheme::Eno2: dispatch_terms<Real, SpatialScheme::Eno2>(grid, motion, p, in, phi0, out); break;
-  case SpatialScheme::Eno3: dispatch_terms<Real, SpatialScheme::Eno3>(grid, motion, p, in, phi0, out); break;
-  case SpatialScheme::Weno5: dispatch_terms<Real, SpatialScheme::Weno5>(grid, motion, p, in, phi0, out); break;
+  case SpatialScheme::Upwind1: dispatch_terms<Real, SpatialScheme::Upwind1>(grid, motion, p, in, phi0, out, r); break;
+  case SpatialScheme::Eno2: dispatch_terms<Real, SpatialScheme::Eno2>(grid, motion, p, in, phi0, out, r); break;
+  case SpatialScheme::Eno3: dispatch_terms<Real, SpatialScheme::Eno3>(grid, motion, p, in, phi0, out, r); break;
+  case SpatialScheme::Weno5: dispatch_terms<Real, SpatialScheme::Weno5>(grid, motion, p, in, phi0, out, r); break;
   }
 }
 
@@ -297,16 +325,33 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
   if (stages > 1) stage_a_.resize(values.size());
   if (stages > 2) stage_b_.resize(values.size());
   const Real* in = start_.data();
+  reports_.assign(std::size_t(grid.block_count()), SubstepReport{});
+  std::vector<SubstepReport> stage_reports(reports_.size());
   for (int s = 0; s < stages; ++s) {
     const RkStage rk = rk_stage(ts, s);
     const double t_stage = stats_.time + rk.time_offset * dt;
     if (observer != nullptr) {
-      const LevelSetSampler<Real> field(grid, in, &options_.motion, t_stage);
+      // Stage 0 reads phi^n, whose fields the previous step's end (or sampler()) may hold.
+      if (s > 0 || !fields_valid_) compute_node_fields(grid, in, fields_);
+      fields_valid_ = false; // the values are about to change
+      const LevelSetSampler<Real> field(grid, in, &options_.motion, t_stage, &fields_);
       observer->on_stage(field, dt, s, stages);
     }
+    fields_valid_ = false;
     Real* out = s == stages - 1 ? values.data() : (s == 0 ? stage_a_.data() : stage_b_.data());
-    euler_substep(grid, options_.motion, ss, t_stage, dt, in, start_.data(), rk.alpha, rk.beta, out);
+    euler_substep(grid, options_.motion, ss, t_stage, dt, in, start_.data(), rk.alpha, rk.beta, out,
+                  stage_reports.data());
+    for (std::size_t b = 0; b < reports_.size(); ++b) {
+      reports_[b].front_curvature = std::max(reports_[b].front_curvature, stage_reports[b].front_curvature);
+      reports_[b].thin = reports_[b].thin || stage_reports[b].thin;
+    }
     in = out;
+  }
+  double front_curvature = 0.0;
+  bool thin = false;
+  for (const SubstepReport& r : reports_) {
+    front_curvature = std::max(front_curvature, r.front_curvature);
+    thin = thin || r.thin;
   }
   if (options_.preserve_topology) {
     const Real eps = Real(1e-3 * grid.geometry().spacing);
@@ -315,10 +360,14 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
   stats_.steps += 1;
   stats_.time += dt;
   stats_.last_dt = dt;
-  moved_since_reinit_ += dt * hyperbolic_speed_ / grid.geometry().spacing;
+  // The front moves at most |V|_1 + |a_eff| + b max|kappa| (kappa over the nodes next to it).
+  const double front_speed = hyperbolic_speed_ + options_.motion.curvature_coefficient * front_curvature;
+  moved_since_reinit_ += dt * front_speed / grid.geometry().spacing;
   const bool by_count = options_.reinit_every > 0 && stats_.steps % options_.reinit_every == 0;
   const bool by_distance = options_.reinit_distance > 0.0 && moved_since_reinit_ >= options_.reinit_distance;
-  if (by_count || by_distance) {
+  const bool by_thinning = options_.reinit_when_thin && thin;
+  if (by_thinning && !by_count && !by_distance) stats_.thin_band_reinitializations += 1;
+  if (by_count || by_distance || by_thinning) {
     moved_since_reinit_ = 0.0;
     ReinitOptions ro;
     ro.iterations = options_.reinit_iterations > 0 ? options_.reinit_iterations
@@ -330,9 +379,18 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
   stats_.active_voxels = ls_->active_voxel_count();
   stats_.blocks = ls_->block_count();
   update_mean_curvature();
-  if (observer != nullptr) observer->on_step_end(ls_->sampler(&options_.motion, stats_.time), stats_.time,
-                                                 int(stats_.steps));
+  if (observer != nullptr) observer->on_step_end(sampler(), stats_.time, int(stats_.steps));
   return dt;
+}
+
+template <typename Real>
+LevelSetSampler<Real> EvolutionT<Real>::sampler() const {
+  const SparseGrid<Real>& grid = ls_->grid();
+  if (!fields_valid_) {
+    compute_node_fields(grid, grid.values().data(), fields_);
+    fields_valid_ = true;
+  }
+  return LevelSetSampler<Real>(grid, grid.values().data(), &options_.motion, stats_.time, &fields_);
 }
 
 template <typename Real>
@@ -358,5 +416,9 @@ template void euler_substep<float>(const SparseGrid<float>&, const Motion&, Spat
                                    const float*, const float*, double, double, float*);
 template void euler_substep<double>(const SparseGrid<double>&, const Motion&, SpatialScheme, double, double,
                                     const double*, const double*, double, double, double*);
+template void euler_substep<float>(const SparseGrid<float>&, const Motion&, SpatialScheme, double, double,
+                                   const float*, const float*, double, double, float*, SubstepReport*);
+template void euler_substep<double>(const SparseGrid<double>&, const Motion&, SpatialScheme, double, double,
+                                    const double*, const double*, double, double, double*, SubstepReport*);
 
 } // namespace levelset

@@ -151,7 +151,7 @@ void run(LevelSet& level_set, SurfelTracker& tracker, std::int64_t steps_done, d
   if (interrupter != nullptr) interrupter->end();
   result.stats.seconds_evolve = seconds_since(t0);
 
-  const auto field = level_set.sampler(&evo_options.motion, time);
+  const auto field = evolution.sampler(); // node fields of the final level, shared with the last check
   const SurfaceCheck check = check_surface(field, tracker.surfels(), options.star_center);
   EvolveStats& st = result.stats;
   st.steps = steps_done + evolution.steps();

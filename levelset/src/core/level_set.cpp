@@ -49,6 +49,10 @@ double LevelSetSampler<Real>::value(const Vec3& p) const {
 
 template <typename Real>
 Vec3 LevelSetSampler<Real>::node_gradient(const Index3& n) const {
+  if (fields_ != nullptr) {
+    const std::int64_t o = grid_->node_offset(n);
+    return o < 0 ? Vec3(0.0) : fields_->gradient[std::size_t(o)];
+  }
   const double s = 0.5 / grid_->geometry().spacing;
   return Vec3(node_value(n + Index3(1, 0, 0)) - node_value(n - Index3(1, 0, 0)),
               node_value(n + Index3(0, 1, 0)) - node_value(n - Index3(0, 1, 0)),
@@ -62,20 +66,64 @@ Vec3 LevelSetSampler<Real>::gradient(const Vec3& p) const {
   return trilinear<Vec3>(q, [this](const Index3& n) { return node_gradient(n); });
 }
 
-template <typename Real>
-double LevelSetSampler<Real>::node_curvature(const Index3& n) const {
+namespace {
+
+/// Mean curvature of node n from its 3x3x3 neighbourhood (node_fn: Index3 -> double),
+/// clamped to |kappa| <= 1/h.
+template <typename NodeFn>
+double clamped_box_curvature(NodeFn&& node_fn, const Index3& n, double inv_h) {
   double box[27];
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) box[neighbor_index(dx, dy, dz)] = node_value(n + Index3(dx, dy, dz));
-  const double inv_h = 1.0 / grid_->geometry().spacing;
+      for (int dx = -1; dx <= 1; ++dx) box[neighbor_index(dx, dy, dz)] = node_fn(n + Index3(dx, dy, dz));
   return std::clamp(box_curvature(box, inv_h), -inv_h, inv_h);
+}
+
+} // namespace
+
+template <typename Real>
+double LevelSetSampler<Real>::node_curvature(const Index3& n) const {
+  if (fields_ != nullptr) {
+    const std::int64_t o = grid_->node_offset(n);
+    return o < 0 ? 0.0 : fields_->curvature[std::size_t(o)];
+  }
+  return clamped_box_curvature([this](const Index3& m) { return node_value(m); }, n,
+                               1.0 / grid_->geometry().spacing);
 }
 
 template <typename Real>
 double LevelSetSampler<Real>::curvature(const Vec3& p) const {
   const Vec3 q = grid_->geometry().world_to_index(p);
   return trilinear<double>(q, [this](const Index3& n) { return node_curvature(n); });
+}
+
+template <typename Real>
+void compute_node_fields(const SparseGrid<Real>& grid, const Real* values, NodeFields& out) {
+  const std::size_t nodes = std::size_t(grid.block_count()) * kBlockVoxels;
+  out.gradient.resize(nodes);
+  out.curvature.resize(nodes);
+  const double inv_h = 1.0 / grid.geometry().spacing, s = 0.5 * inv_h;
+  parallel_for(0, grid.block_count(), 4, [&](std::int64_t b) {
+    alignas(64) Real tile[kTileVoxels];
+    gather_tile(grid, values, b, tile);
+    Vec3* g = out.gradient.data() + b * kBlockVoxels;
+    double* k = out.curvature.data() + b * kBlockVoxels;
+    for (int z = 0; z < kBlockSize; ++z)
+      for (int y = 0; y < kBlockSize; ++y)
+        for (int x = 0; x < kBlockSize; ++x) {
+          const Real* c = tile + tile_index(x, y, z);
+          const int i = local_index(x, y, z);
+          g[i] = Vec3(double(c[1]) - double(c[-1]), double(c[kTileStrideY]) - double(c[-kTileStrideY]),
+                      double(c[kTileStrideZ]) - double(c[-kTileStrideZ])) *
+                 s;
+          const Index3 at(x, y, z);
+          k[i] = clamped_box_curvature(
+              [c, &at](const Index3& m) {
+                return double(c[(m.x - at.x) + (m.y - at.y) * kTileStrideY + (m.z - at.z) * kTileStrideZ]);
+              },
+              at, inv_h);
+        }
+  });
 }
 
 template <typename Real>
@@ -479,6 +527,8 @@ void LevelSetT<Real>::write_slice_csv(std::ostream& out, int axis, int index) co
 
 template class LevelSetSampler<float>;
 template class LevelSetSampler<double>;
+template void compute_node_fields<float>(const SparseGrid<float>&, const float*, NodeFields&);
+template void compute_node_fields<double>(const SparseGrid<double>&, const double*, NodeFields&);
 template class LevelSetT<float>;
 template class LevelSetT<double>;
 
