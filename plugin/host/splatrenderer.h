@@ -7,7 +7,7 @@
 ///    splats resolve per pixel by the depth test.
 ///  - Blended: visibility-correct splat blending in three passes (after Botsch et al.,
 ///    "High-quality surface splatting on today's GPUs", 2005): (1) depth of the ray-cast
-///    discs pushed back by epsilon (a fraction of each splat's radius), (2) every splat
+///    discs pushed back by epsilon (one radius of the splat), (2) every splat
 ///    within epsilon of the front surface adds weight * lit colour and weight (smooth
 ///    radial falloff) into an RGBA32F target, (3) a full-screen pass divides by the weight.
 ///    Overlapping splats of one surface blend smoothly; hidden ones never show through.
