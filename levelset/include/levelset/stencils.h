@@ -26,14 +26,16 @@ constexpr std::ptrdiff_t tile_index(int x, int y, int z) {
 }
 
 /// Copies block b of `data` (laid out like grid.values()) and its halo into `tile`
-/// (kTileVoxels values, indexed with tile_index()).
-template <typename Real>
+/// (kTileVoxels values, indexed with tile_index()). With Halo < kHalo only the inner
+/// (8 + 2 Halo)^3 nodes of the tile are written (kernels with narrower stencils copy less).
+template <int Halo = kHalo, typename Real>
 void gather_tile(const SparseGrid<Real>& grid, const Real* data, std::int64_t b, Real* tile) {
+  static_assert(Halo >= 1 && Halo <= kHalo, "gather_tile: halo out of range");
   const auto& nb = grid.neighbors(b);
   // Per axis, the three source ranges: halo from the previous block, the block, halo from the next.
-  constexpr int tile_begin[3] = {0, kHalo, kHalo + kBlockSize};
-  constexpr int src_begin[3] = {kBlockSize - kHalo, 0, 0};
-  constexpr int length[3] = {kHalo, kBlockSize, kHalo};
+  constexpr int tile_begin[3] = {kHalo - Halo, kHalo, kHalo + kBlockSize};
+  constexpr int src_begin[3] = {kBlockSize - Halo, 0, 0};
+  constexpr int length[3] = {Halo, kBlockSize, Halo};
   for (int dz = 0; dz < 3; ++dz)
     for (int dy = 0; dy < 3; ++dy)
       for (int dx = 0; dx < 3; ++dx) {

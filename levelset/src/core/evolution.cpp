@@ -80,7 +80,9 @@ template <typename Real, SpatialScheme S, bool Conv, bool Normal, bool Curv>
 void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const SubstepParams<Real>& p,
                    const Real* in, const Real* phi0, Real* out, std::int64_t b, SubstepReport* report) {
   alignas(64) Real tile[kTileVoxels];
-  gather_tile(grid, in, b, tile);
+  // The curvature term reads +-1 node, the thin-band check +-2, the one-sided schemes +-3.
+  if constexpr (Conv || Normal) gather_tile<kHalo>(grid, in, b, tile);
+  else gather_tile<2>(grid, in, b, tile);
   const Real* p0 = phi0 + b * kBlockVoxels;
   Real* o = out + b * kBlockVoxels;
   const Index3 origin = grid.block_origin(b);

@@ -105,7 +105,8 @@ void compute_node_fields(const SparseGrid<Real>& grid, const Real* values, NodeF
   const double inv_h = 1.0 / grid.geometry().spacing, s = 0.5 * inv_h;
   parallel_for(0, grid.block_count(), 4, [&](std::int64_t b) {
     alignas(64) Real tile[kTileVoxels];
-    gather_tile(grid, values, b, tile);
+    gather_tile<1>(grid, values, b, tile);
+    const Real bg = grid.background();
     Vec3* g = out.gradient.data() + b * kBlockVoxels;
     double* k = out.curvature.data() + b * kBlockVoxels;
     for (int z = 0; z < kBlockSize; ++z)
@@ -113,6 +114,15 @@ void compute_node_fields(const SparseGrid<Real>& grid, const Real* values, NodeF
         for (int x = 0; x < kBlockSize; ++x) {
           const Real* c = tile + tile_index(x, y, z);
           const int i = local_index(x, y, z);
+          // Far field: the node and its 6 neighbours clamped, opposite neighbours equal, so the
+          // central gradient is exactly 0 and so is the curvature (what the stencils give).
+          if (!(std::abs(c[0]) < bg) && c[1] == c[-1] && c[kTileStrideY] == c[-kTileStrideY] &&
+              c[kTileStrideZ] == c[-kTileStrideZ] && !(std::abs(c[1]) < bg) && !(std::abs(c[kTileStrideY]) < bg) &&
+              !(std::abs(c[kTileStrideZ]) < bg)) {
+            g[i] = Vec3(0.0);
+            k[i] = 0.0;
+            continue;
+          }
           g[i] = Vec3(double(c[1]) - double(c[-1]), double(c[kTileStrideY]) - double(c[-kTileStrideY]),
                       double(c[kTileStrideZ]) - double(c[-kTileStrideZ])) *
                  s;

@@ -18,7 +18,7 @@ template <typename Real>
 void prepare_block(const SparseGrid<Real>& grid, const Real* phi0, std::int64_t b, bool subcell_fix,
                    Real keep_tolerance, Real* sign, Real* dist) {
   alignas(64) Real tile[kTileVoxels];
-  gather_tile(grid, phi0, b, tile);
+  gather_tile<1>(grid, phi0, b, tile); // reads +-1 node only
   const Real h = Real(grid.geometry().spacing);
   const std::ptrdiff_t strides[3] = {1, kTileStrideY, kTileStrideZ};
   const bool central_gradient = true;
