@@ -1,8 +1,7 @@
 // surfeltex map IN.sfl... --texture 0=IMG [--texture 1=IMG] [--anchors A.json] -o OUT.sfl:
 // texture coordinates and colours from the stored parameterization and the anchors.
 #include "command.h"
-#include "support_batch.h"
-#include "support_model.h"
+#include "support_options.h"
 
 #include <memory>
 
@@ -10,17 +9,10 @@ namespace surfeltex::cli {
 namespace {
 
 Runner setup(CLI::App& app) {
-  struct Options {
-    BatchOptions batch;
-    ParameterizeCli param;
-    MapCli map;
-  };
-  auto o = std::make_shared<Options>();
-  o->batch.add_to(app, "Output SFL [default: IN.textured.sfl beside the input]");
-  o->map.add_to(app);
-  o->param.add_to(app);
+  auto o = std::make_shared<PipelineCli>();
+  o->add_to(app, "Output SFL [default: IN.textured.sfl beside the input]", true);
   return usage_guard([o]() {
-    if (o->map.textures.empty()) throw UsageError("map: give at least one --texture ID=IMAGE");
+    o->require_textures("map");
     return run_batch("map", o->batch, [o](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       const std::string out = o->batch.output_for(input, ".textured.sfl");
       LoadedModel model = read_model(input, bar);

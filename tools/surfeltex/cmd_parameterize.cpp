@@ -1,8 +1,7 @@
 // surfeltex parameterize IN.sfl... [-o OUT.sfl | --out-dir DIR]: first + second evolution, stores
 // each surfel's sphere direction (NORMAL_INFO_THETA_PHI) in the output SFL.
 #include "command.h"
-#include "support_batch.h"
-#include "support_model.h"
+#include "support_options.h"
 
 #include <memory>
 
@@ -10,13 +9,8 @@ namespace surfeltex::cli {
 namespace {
 
 Runner setup(CLI::App& app) {
-  struct Options {
-    BatchOptions batch;
-    ParameterizeCli param;
-  };
-  auto o = std::make_shared<Options>();
-  o->batch.add_to(app, "Output SFL [default: IN.param.sfl beside the input]");
-  o->param.add_to(app);
+  auto o = std::make_shared<PipelineCli>();
+  o->add_to(app, "Output SFL [default: IN.param.sfl beside the input]", false);
   return usage_guard([o]() {
     return run_batch("parameterize", o->batch, [o](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       const std::string out = o->batch.output_for(input, ".param.sfl");

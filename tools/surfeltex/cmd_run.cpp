@@ -1,7 +1,6 @@
 // surfeltex run IN... --texture 0=IMG [...] : parameterize + map (+ optional render) in one go.
 #include "command.h"
-#include "support_batch.h"
-#include "support_model.h"
+#include "support_options.h"
 
 #include <filesystem>
 #include <memory>
@@ -10,23 +9,18 @@ namespace surfeltex::cli {
 namespace {
 
 Runner setup(CLI::App& app) {
-  struct Options {
-    BatchOptions batch;
-    ParameterizeCli param;
-    MapCli map;
+  struct Options : PipelineCli {
     bool render = false;
     std::string view = "front";
     std::string size = "800x800";
   };
   auto o = std::make_shared<Options>();
-  o->batch.add_to(app, "Output SFL [default: IN.textured.sfl beside the input]");
-  o->map.add_to(app);
-  o->param.add_to(app);
+  o->add_to(app, "Output SFL [default: IN.textured.sfl beside the input]", true);
   app.add_flag("--render", o->render, "Also render the result to OUT.png");
   app.add_option("--view", o->view, "View of --render")->capture_default_str();
   app.add_option("--size", o->size, "Image size of --render, WxH")->capture_default_str();
   return usage_guard([o]() {
-    if (o->map.textures.empty()) throw UsageError("run: give at least one --texture ID=IMAGE");
+    o->require_textures("run");
     levelset::mapping::RenderOptions ro;
     try {
       ro.view = levelset::mapping::parse_view(o->view);

@@ -78,6 +78,10 @@ void ParameterizeCli::add_to(CLI::App& app) {
   app.add_option("--resolution", resolution, "First-evolution grid cells along the longest axis (0: heuristic from the surfel radii)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_flag("--no-repair", no_repair, "Skip the fold-over repair on the sphere after the projection");
+  app.add_option("--max-steps", max_steps, "Step limit of the first evolution (star: stops there, the repair does the rest)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--mesh", mesh, "Triangle mesh (.off, same vertex order) for flip and distortion figures")
       ->check(CLI::ExistingFile);
 }
@@ -92,6 +96,8 @@ lm::PipelineOptions ParameterizeCli::options() const {
   o.sphere.pole_surfel = pole_surfel;
   o.sphere.zero_surfel = zero_surfel;
   o.resolution = resolution;
+  o.max_steps = max_steps;
+  o.repair_folds = !no_repair;
   return o;
 }
 
@@ -140,6 +146,13 @@ lm::Parameterization run_parameterize(LoadedModel& model, const ParameterizeCli&
     p["min_curvature"] = r.evolution.min_curvature;
   } else {
     p["steps"] = 0;
+  }
+  p["seconds_projection"] = r.seconds_projection;
+  if (o.repair_folds) {
+    p["repair"] = {{"folded_before", r.repair.folded_before}, {"folded_after", r.repair.folded_after},
+                   {"moved", r.repair.moved},                 {"rounds", r.repair.rounds},
+                   {"sweeps", r.repair.sweeps},               {"seconds", r.repair.seconds},
+                   {"time_limit_hit", r.repair.time_limit_hit}};
   }
   return r.param;
 }

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <sfl/scene.h>
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -41,6 +42,8 @@ struct ParameterizeCli {
   std::vector<double> pole, zero, center;
   std::optional<std::size_t> pole_surfel, zero_surfel;
   int resolution = 64; ///< first-evolution grid cells along the longest axis (0: the evolution's heuristic)
+  bool no_repair = false;      ///< --no-repair
+  std::int64_t max_steps = 2000; ///< --max-steps of the first evolution
   std::string mesh; ///< --mesh M.off: quality with triangle flips and distortion
 
   void add_to(CLI::App& app);

@@ -8,6 +8,8 @@
 #define SURFELTEX_HAVE_EVOLVE_PIPELINE 0
 #endif
 
+#include <algorithm>
+#include <chrono>
 #include <stdexcept>
 
 namespace levelset::mapping {
@@ -56,7 +58,30 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
     eo.interrupter = interrupter;
     std::vector<double> radii = model.radii;
     if (radii.size() != model.size()) radii = estimate_radii(model.positions);
-    EvolveResult r = evolve_surfels(model.positions, model.normals, radii, eo);
+    EvolveResult r;
+    if (mode == FirstEvolution::StarShaped) {
+      // Chunked: check star-shapedness every `check_every` steps and stop at max_steps
+      // wherever the surface is (thin parts held by the topology constraint may never get
+      // star-shaped); the repair on the sphere takes care of what is left.
+      const std::int64_t chunk = std::max<std::int64_t>(options.check_every, 1);
+      eo.stop = StopCriterion::Steps;
+      eo.stop_steps = std::min(chunk, options.max_steps);
+      r = evolve_surfels(model.positions, model.normals, radii, eo);
+      double seconds_evolve = r.stats.seconds_evolve;
+      while (r.stats.star_fraction < 1.0 && r.stats.steps < options.max_steps) {
+        eo.stop_steps = std::min(r.stats.steps + chunk, options.max_steps);
+        const double seconds_sdf = r.stats.seconds_sdf;
+        EvolveResult next =
+            continue_evolution(std::move(*r.level_set), std::move(r.surfels), r.stats.steps, r.stats.time, eo);
+        seconds_evolve += next.stats.seconds_evolve;
+        next.stats.seconds_sdf = seconds_sdf;
+        r = std::move(next);
+      }
+      r.stats.seconds_evolve = seconds_evolve;
+      r.stats.stop_reached = r.stats.star_fraction >= 1.0;
+    } else {
+      r = evolve_surfels(model.positions, model.normals, radii, eo);
+    }
     out.tracked.positions = std::move(r.positions);
     out.tracked.normals = std::move(r.normals);
     out.evolution.ran = true;
@@ -75,7 +100,14 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
   out.evolution.mode = mode;
   const Vec3 c1 = options.sphere.center.value_or(centroid(out.tracked.positions));
   out.evolution.star_fraction_after = star_shaped_fraction(out.tracked, c1);
+  const auto t0 = std::chrono::steady_clock::now();
   out.param = parameterize(out.tracked, options.sphere, interrupter);
+  out.seconds_projection = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (options.repair_folds) {
+    if (interrupter != nullptr) interrupter->start("repair");
+    out.repair = repair_foldovers(model.positions, model.normals, out.param.directions, options.repair, interrupter);
+    if (interrupter != nullptr) interrupter->end();
+  }
   return out;
 }
 

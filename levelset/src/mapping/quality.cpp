@@ -4,6 +4,7 @@
 
 #include "levelset/neighbor_query.h"
 #include "levelset/parallel.h"
+#include "sphere_detail.h"
 
 #include <glm/geometric.hpp>
 
@@ -17,11 +18,8 @@
 namespace levelset::mapping {
 namespace {
 
-/// Any unit vector orthogonal to n.
-Vec3 orthogonal(const Vec3& n) {
-  const Vec3 a = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
-  return glm::normalize(glm::cross(n, a));
-}
+using detail::orthogonal;
+using detail::valid_direction;
 
 /// Angle of (q - p) in the tangent plane at p with unit normal n.
 double tangent_angle(const Vec3& p, const Vec3& n, const Vec3& e1, const Vec3& e2, const Vec3& q) {
@@ -51,10 +49,6 @@ double mean(const std::vector<double>& v) {
   return s / double(v.size());
 }
 
-bool valid_direction(const Vec3& d) {
-  const double l = glm::length(d);
-  return std::isfinite(l) && std::abs(l - 1.0) < 1e-3;
-}
 
 } // namespace
 
@@ -183,12 +177,8 @@ QualityReport measure_quality(const std::vector<Vec3>& positions, const std::vec
   if (n > std::size_t(r.neighbours)) {
     const NeighborQuery tree{std::span<const Vec3>(positions)};
     std::vector<std::uint8_t> folded(n, 0);
-    const std::int64_t block = 16384;
-    for (std::int64_t begin = 0; begin < std::int64_t(n); begin += block) {
-      check_interrupt(interrupter, 100.0 * double(begin) / double(n));
-      const std::int64_t end = std::min<std::int64_t>(std::int64_t(n), begin + block);
-      parallel_for(begin, end, 256, [&](std::int64_t ii) {
-        const auto i = std::size_t(ii);
+    detail::for_each_surfel(n, interrupter, [&](std::size_t i) {
+      {
         std::vector<Neighbor> nn;
         tree.knn(positions[i], std::size_t(r.neighbours) + 1, nn);
         // Tangent plane of the neighbourhood (mean normal), not of the surfel alone: at a sharp
@@ -212,8 +202,8 @@ QualityReport measure_quality(const std::vector<Vec3>& positions, const std::vec
         for (std::size_t k = 0; k < order.size(); ++k)
           if (order[(k + 1) % order.size()].second < order[k].second) ++descents;
         if (descents != 1) folded[i] = 1;
-      });
-    }
+      }
+    });
     for (std::uint8_t f : folded) r.local_foldovers += f;
   }
   if (mesh != nullptr) r.mesh = measure_mesh_quality(*mesh, normals, directions);

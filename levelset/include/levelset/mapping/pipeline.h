@@ -14,6 +14,7 @@
 #include "levelset/grid_geometry.h"
 #include "levelset/interrupter.h"
 #include "levelset/mapping/parameterization.h"
+#include "levelset/mapping/repair.h"
 #include "levelset/mapping/surfel_model.h"
 
 #include <cstdint>
@@ -37,6 +38,13 @@ struct PipelineOptions {
   int resolution = 0;              ///< grid cells along the longest axis; 0: the evolution's heuristic
   double voxel_size = 0.0;         ///< grid spacing; 0: heuristic (resolution takes precedence)
   std::int64_t max_steps = 20000;  ///< safety limit of the first evolution
+  /// Star-shaped first evolution: steps between two star-shapedness checks of the chunked run;
+  /// after `max_steps` the evolution stops where it is (the repair handles what is left)
+  /// instead of failing.
+  std::int64_t check_every = 10;
+  /// Fold-over repair on the sphere after the projection (repair.h); surfels only, no mesh.
+  bool repair_folds = true;
+  RepairOptions repair;
 };
 
 /// Figures of the first evolution (zeros / false when it did not run).
@@ -56,6 +64,8 @@ struct FirstEvolutionStats {
 
 struct ModelParameterization {
   Parameterization param;
+  RepairStats repair;       ///< zeros when options.repair_folds is off
+  double seconds_projection = 0.0;
   TrackedSurface tracked;   ///< the first evolution's output (the input itself for None)
   FirstEvolutionStats evolution;
 };

@@ -1,0 +1,40 @@
+#pragma once
+// Private helpers of the mapping code (quality.cpp, repair.cpp): tangent frames, the
+// "mapped" test of a sphere direction, and a blocked parallel loop over the surfels with
+// progress / cancellation between blocks.
+#include "levelset/grid_geometry.h"
+#include "levelset/interrupter.h"
+#include "levelset/parallel.h"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+namespace levelset::mapping::detail {
+
+/// Any unit vector orthogonal to the unit vector n.
+inline Vec3 orthogonal(const Vec3& n) {
+  const Vec3 a = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+  return glm::normalize(glm::cross(n, a));
+}
+
+/// A surfel is mapped when its sphere direction is finite and unit.
+inline bool valid_direction(const Vec3& d) {
+  const double l = glm::length(d);
+  return std::isfinite(l) && std::abs(l - 1.0) < 1e-3;
+}
+
+/// fn(i) for i in [0, n), in parallel, in blocks with a progress / cancellation check before each.
+template <typename Fn>
+void for_each_surfel(std::size_t n, Interrupter* interrupter, Fn&& fn) {
+  const std::int64_t block = 16384;
+  for (std::int64_t begin = 0; begin < std::int64_t(n); begin += block) {
+    check_interrupt(interrupter, 100.0 * double(begin) / double(n));
+    const std::int64_t end = std::min<std::int64_t>(std::int64_t(n), begin + block);
+    parallel_for(begin, end, 256, [&](std::int64_t i) { fn(std::size_t(i)); });
+  }
+}
+
+} // namespace levelset::mapping::detail

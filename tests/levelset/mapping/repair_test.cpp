@@ -1,0 +1,214 @@
+// Fold-over repair on the sphere (repair.h): the fold test finds nothing on a sphere mapped
+// to itself, finds mirrored caps and the fold of a thin part seen from off-centre, and the
+// repair removes every flipped triangle of the model's mesh (the mesh only measures).
+#include "levelset/mapping/parameterization.h"
+#include "levelset/mapping/pipeline.h"
+#include "levelset/mapping/quality.h"
+#include "levelset/mapping/repair.h"
+#include "levelset/mapping/surfel_model.h"
+#include "test_models.h"
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+using namespace levelset;
+using namespace levelset::mapping;
+
+namespace {
+
+std::size_t count(const std::vector<std::uint8_t>& v) {
+  std::size_t c = 0;
+  for (auto x : v) c += x;
+  return c;
+}
+
+double angle_between(const Vec3& a, const Vec3& b) {
+  return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
+}
+
+/// A closed star-shaped surface r(u) about the origin as a latitude-longitude triangle mesh
+/// (poles at +-Z, counter-clockwise from outside), with area-weighted vertex normals.
+struct MeshModel {
+  TriangleMesh mesh;
+  std::vector<Vec3> normals;
+};
+
+template <typename Radius>
+MeshModel lat_long_model(int rings, int segments, Radius radius) {
+  MeshModel m;
+  auto vertex = [&](const Vec3& u) { m.mesh.vertices.push_back(radius(u) * u); };
+  vertex({0, 0, 1});
+  for (int i = 1; i < rings; ++i) {
+    const double t = std::numbers::pi * double(i) / double(rings);
+    for (int j = 0; j < segments; ++j) {
+      const double p = 2.0 * std::numbers::pi * double(j) / double(segments);
+      vertex({std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)});
+    }
+  }
+  vertex({0, 0, -1});
+  const std::size_t south = m.mesh.vertices.size() - 1;
+  auto at = [&](int i, int j) { return std::size_t(1 + (i - 1) * segments + (j % segments)); };
+  auto tri = [&](std::size_t a, std::size_t b, std::size_t c) {
+    const Vec3 n = glm::cross(m.mesh.vertices[b] - m.mesh.vertices[a], m.mesh.vertices[c] - m.mesh.vertices[a]);
+    const Vec3 centre = m.mesh.vertices[a] + m.mesh.vertices[b] + m.mesh.vertices[c];
+    if (glm::dot(n, centre) >= 0) {
+      m.mesh.triangles.push_back({a, b, c});
+    } else {
+      m.mesh.triangles.push_back({a, c, b});
+    }
+  };
+  for (int j = 0; j < segments; ++j) {
+    tri(0, at(1, j), at(1, j + 1));
+    tri(south, at(rings - 1, j), at(rings - 1, j + 1));
+  }
+  for (int i = 1; i + 1 < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      tri(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+      tri(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+    }
+  m.normals.assign(m.mesh.vertices.size(), Vec3(0.0));
+  for (const auto& t : m.mesh.triangles) {
+    const Vec3 n = glm::cross(m.mesh.vertices[t[1]] - m.mesh.vertices[t[0]],
+                              m.mesh.vertices[t[2]] - m.mesh.vertices[t[0]]);
+    for (std::size_t v : t) m.normals[v] += n;
+  }
+  for (Vec3& n : m.normals) n = glm::normalize(n);
+  return m;
+}
+
+/// Radial projection of the vertices from c.
+std::vector<Vec3> radial(const std::vector<Vec3>& points, const Vec3& c) {
+  std::vector<Vec3> d;
+  for (const Vec3& p : points) d.push_back(glm::normalize(p - c));
+  return d;
+}
+
+} // namespace
+
+TEST(SurfaceFans, RingsOfASphereAreClosedCounterClockwiseFans) {
+  const SurfelModel m = mapping_test::fibonacci_sphere(2000);
+  const SurfaceFans fans = build_surface_fans(m.positions, m.normals);
+  ASSERT_EQ(fans.size(), m.size());
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    // A Fibonacci sphere's Delaunay rings have 5 to 7 members, all closed.
+    EXPECT_GE(fans.ring_size(i), 4u) << i;
+    EXPECT_LE(fans.ring_size(i), 8u) << i;
+    for (std::uint32_t k = fans.offsets[i]; k < fans.offsets[i + 1]; ++k) {
+      EXPECT_EQ(fans.closed[k], 1) << i;
+      const std::uint32_t next = fans.offsets[i] + (k + 1 - fans.offsets[i]) % std::uint32_t(fans.ring_size(i));
+      const Vec3 a = m.positions[fans.members[k]] - m.positions[i];
+      const Vec3 b = m.positions[fans.members[next]] - m.positions[i];
+      EXPECT_GT(glm::dot(glm::cross(a, b), m.normals[i]), 0.0) << "ring of " << i << " not counter-clockwise";
+    }
+  }
+}
+
+TEST(FoldRepair, SphereMappedToItselfHasNoFoldsAndIsLeftBitForBit) {
+  const SurfelModel m = mapping_test::fibonacci_sphere(3000);
+  std::vector<Vec3> d = m.positions; // unit sphere about the origin: the identity
+  const std::vector<Vec3> before = d;
+  const RepairStats s = repair_foldovers(m.positions, m.normals, d);
+  EXPECT_EQ(s.folded_before, 0u);
+  EXPECT_EQ(s.folded_after, 0u);
+  EXPECT_EQ(s.moved, 0u);
+  EXPECT_EQ(d, before);
+}
+
+// Done-when: the sphere still maps to itself within 1e-3 rad, through the whole pipeline
+// with the repair on.
+TEST(FoldRepair, SharedSphereThroughThePipelineMapsToItself) {
+  const SurfelModel m = read_xyzn(mapping_test::shared_model("sphere.xyzn"));
+  PipelineOptions o;
+  o.sphere.center = Vec3(0.0);
+  const ModelParameterization r = parameterize_model(m, o);
+  EXPECT_EQ(r.repair.moved, 0u);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < m.size(); ++i)
+    worst = std::max(worst, angle_between(r.param.directions[i], m.positions[i]));
+  EXPECT_LT(worst, 1e-3);
+  const TriangleMesh mesh = read_off(mapping_test::shared_model("sphere.off"));
+  EXPECT_EQ(measure_mesh_quality(mesh, m.normals, r.param.directions).flipped, 0u);
+}
+
+TEST(FoldRepair, MirroredCapIsFoundAndUnfolded) {
+  const SurfelModel m = read_xyzn(mapping_test::shared_model("sphere.xyzn"));
+  const TriangleMesh mesh = read_off(mapping_test::shared_model("sphere.off"));
+  std::vector<Vec3> d = radial(m.positions, Vec3(0.0));
+  // Mirror a cap of 0.6 rad across a plane through its axis: orientation reversed inside.
+  const Vec3 axis = glm::normalize(Vec3(1, 0.2, 0.1));
+  const Vec3 plane_normal = glm::normalize(glm::cross(axis, Vec3(0, 0, 1)));
+  std::size_t in_cap = 0;
+  for (Vec3& v : d)
+    if (angle_between(v, axis) < 0.6) {
+      v -= 2.0 * glm::dot(v, plane_normal) * plane_normal; // reflect about the plane through the axis and +Z
+      ++in_cap;
+    }
+  ASSERT_GT(in_cap, 20u);
+  ASSERT_GT(measure_mesh_quality(mesh, m.normals, d).flipped, 0u);
+  const SurfaceFans fans = build_surface_fans(m.positions, m.normals);
+  EXPECT_GT(count(find_folds(fans, d)), 0u);
+
+  const RepairStats s = repair_foldovers(fans, d);
+  EXPECT_GT(s.folded_before, 0u);
+  EXPECT_EQ(s.folded_after, 0u);
+  EXPECT_GT(s.moved, 0u);
+  EXPECT_EQ(count(find_folds(fans, d)), 0u);
+  EXPECT_EQ(measure_mesh_quality(mesh, m.normals, d).flipped, 0u);
+  // The far side of the sphere is not touched.
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    if (angle_between(m.positions[i], axis) > 1.8) {
+      EXPECT_EQ(d[i], glm::normalize(m.positions[i])) << i;
+    }
+  }
+}
+
+// A thin part: a sphere with a long narrow spike, projected radially from a centre off the
+// spike's axis. The side of the spike that faces away from the centre folds over on the
+// sphere; the repair unfolds it using the surfels only.
+TEST(FoldRepair, ThinSpikeSeenOffCentreIsUnfolded) {
+  const Vec3 spike_axis(1, 0, 0);
+  // Spike of height 1.6 and base radius ~0.25 rad, sampled finely enough to resolve its tip.
+  const MeshModel model = lat_long_model(64, 128, [&](const Vec3& u) {
+    return 1.0 + 1.6 * std::exp(-(1.0 - glm::dot(u, spike_axis)) / 0.03);
+  });
+  const std::vector<Vec3>& p = model.mesh.vertices;
+  std::vector<Vec3> d = radial(p, Vec3(0.0, 0.55, 0.0));
+  const std::size_t flipped_before = measure_mesh_quality(model.mesh, model.normals, d).flipped;
+  ASSERT_GT(flipped_before, 0u);
+
+  const RepairStats s = repair_foldovers(p, model.normals, d);
+  EXPECT_GT(s.folded_before, 0u);
+  EXPECT_EQ(s.folded_after, 0u);
+  EXPECT_FALSE(s.time_limit_hit);
+  const MeshQuality q = measure_mesh_quality(model.mesh, model.normals, d);
+  EXPECT_EQ(q.flipped, 0u) << "of " << flipped_before << " flipped before";
+  for (const Vec3& v : d) EXPECT_NEAR(glm::length(v), 1.0, 1e-12);
+}
+
+TEST(FoldRepair, RejectsMismatchedSizes) {
+  const SurfelModel m = mapping_test::fibonacci_sphere(50);
+  std::vector<Vec3> d(49, Vec3(0, 0, 1));
+  EXPECT_THROW((void)repair_foldovers(m.positions, m.normals, d), std::invalid_argument);
+  std::vector<Vec3> short_normals(m.normals.begin(), m.normals.end() - 1);
+  EXPECT_THROW((void)build_surface_fans(m.positions, short_normals), std::invalid_argument);
+  const SurfaceFans fans = build_surface_fans(m.positions, m.normals);
+  EXPECT_THROW((void)find_folds(fans, d), std::invalid_argument);
+}
+
+TEST(FoldRepair, InvalidDirectionsCountAsFoldedAndAreRepaired) {
+  const SurfelModel m = mapping_test::fibonacci_sphere(1500);
+  std::vector<Vec3> d = m.positions;
+  d[100] = Vec3(std::nan(""), 0.0, 0.0);
+  d[700] = Vec3(0.0);
+  const SurfaceFans fans = build_surface_fans(m.positions, m.normals);
+  const auto folded = find_folds(fans, d);
+  EXPECT_EQ(folded[100], 1);
+  EXPECT_EQ(folded[700], 1);
+  const RepairStats s = repair_foldovers(fans, d);
+  EXPECT_EQ(s.folded_after, 0u);
+  EXPECT_LT(angle_between(d[100], m.positions[100]), 0.1);
+  EXPECT_LT(angle_between(d[700], m.positions[700]), 0.1);
+}
