@@ -88,8 +88,9 @@ void BM_Pipeline(benchmark::State& state) {
   const lm::SurfelModel& m = model(name);
   lm::PipelineOptions o;
   o.resolution = int(state.range(0));
+  o.max_steps = 2000; // as surfeltex's default
   using Clock = std::chrono::steady_clock;
-  double evolve = 0, project = 0, mapping_s = 0;
+  double evolve = 0, project = 0, repair = 0, mapping_s = 0;
   for (auto _ : state) {
     const auto t0 = Clock::now();
     const lm::ModelParameterization r = lm::parameterize_model(m, o);
@@ -98,13 +99,17 @@ void BM_Pipeline(benchmark::State& state) {
     const auto t2 = Clock::now();
     check(r.param.size() == m.size(), "not all surfels mapped");
     evolve += r.evolution.seconds_sdf + r.evolution.seconds_evolve;
-    project += std::chrono::duration<double>(t1 - t0).count() - r.evolution.seconds_sdf - r.evolution.seconds_evolve;
+    project += r.seconds_projection;
+    repair += r.repair.seconds;
+    state.counters["folded_before_repair"] = double(r.repair.folded_before);
+    state.counters["folded_after_repair"] = double(r.repair.folded_after);
     mapping_s += std::chrono::duration<double>(t2 - t1).count();
     state.counters["steps"] = double(r.evolution.steps);
   }
   const double n = double(state.iterations());
   state.counters["s_first_evolution"] = evolve / n;
   state.counters["s_sphere_projection"] = project / n;
+  state.counters["s_repair"] = repair / n;
   state.counters["s_mapping"] = mapping_s / n;
   state.SetLabel(name);
 }

@@ -149,3 +149,25 @@ TEST_F(SurfeltexCli, BatchGoesOnAfterAFailure) {
   EXPECT_TRUE(stats["inputs"][1]["seconds"].contains("sphere projection"));
   EXPECT_EQ(stats["inputs"][1]["quality"]["mapped"], 926);
 }
+
+TEST_F(SurfeltexCli, ParameterizeReportsTheRepairAndNoRepairSkipsIt) {
+  const Result r = run("parameterize -q " + model("sphere.xyzn") + " -o " + path("s.sfl") + " --mesh " +
+                       model("sphere.off") + " --stats " + path("stats.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "stats.json"));
+  const auto& in = stats["inputs"][0];
+  ASSERT_TRUE(in["parameterization"].contains("repair")) << in.dump();
+  EXPECT_EQ(in["parameterization"]["repair"]["folded_before"], 0); // a sphere maps to itself
+  EXPECT_EQ(in["parameterization"]["repair"]["moved"], 0);
+  EXPECT_TRUE(in["seconds"].contains("repair"));
+  EXPECT_EQ(in["quality"]["mesh"]["flipped"], 0);
+
+  const Result skip = run("parameterize -q " + model("sphere.xyzn") + " -o " + path("s2.sfl") + " --no-repair --stats " +
+                          path("stats2.json"));
+  ASSERT_EQ(skip.code, 0) << skip.err;
+  const auto stats2 = nlohmann::json::parse(slurp(dir_ / "stats2.json"));
+  EXPECT_FALSE(stats2["inputs"][0]["parameterization"].contains("repair"));
+  EXPECT_FALSE(stats2["inputs"][0]["seconds"].contains("repair"));
+
+  EXPECT_EQ(run("parameterize " + model("sphere.xyzn") + " --max-steps 0").code, 2); // must be positive
+}
