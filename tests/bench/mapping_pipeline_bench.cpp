@@ -92,7 +92,6 @@ void BM_Pipeline(benchmark::State& state) {
   using Clock = std::chrono::steady_clock;
   double evolve = 0, project = 0, repair = 0, mapping_s = 0;
   for (auto _ : state) {
-    const auto t0 = Clock::now();
     const lm::ModelParameterization r = lm::parameterize_model(m, o);
     const auto t1 = Clock::now();
     const lm::SurfelMapping mapping = lm::map_coordinates(r.param, {});
