@@ -37,6 +37,9 @@ EvolutionOptions EvolveOptions::default_evolution_options() {
   o.motion.curvature_coefficient = 1.0;
   o.accuracy = Accuracy::High;
   o.preserve_topology = true;
+  // Off here: with topology preservation on, the thin-band reinitialisations kept
+  // triceratops from becoming star-shaped (60 steps without them, none in 2000 with).
+  o.reinit_when_thin = false;
   return o;
 }
 
