@@ -136,6 +136,8 @@ lm::Parameterization run_parameterize(LoadedModel& model, const ParameterizeCli&
   p["star_fraction_after"] = r.evolution.star_fraction_after;
   if (r.evolution.ran) {
     p["steps"] = r.evolution.steps;
+    p["steps_run"] = r.evolution.steps_run;
+    p["folded_kept"] = r.evolution.folded_kept;
     p["evolution_time"] = r.evolution.time;
     p["grid"] = {{"dims", {r.evolution.grid.dims.x, r.evolution.grid.dims.y, r.evolution.grid.dims.z}},
                  {"spacing", r.evolution.grid.spacing},

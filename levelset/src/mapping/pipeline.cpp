@@ -62,13 +62,26 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
     if (mode == FirstEvolution::StarShaped) {
       // Chunked: check star-shapedness every `check_every` steps and stop at max_steps
       // wherever the surface is (thin parts held by the topology constraint may never get
-      // star-shaped); the repair on the sphere takes care of what is left.
+      // star-shaped); the repair on the sphere takes care of what is left. Meanwhile keep
+      // the state whose projection folds least: on such parts the tracked surfels crowd
+      // and cross as the flow goes on, so later is not better.
       const std::int64_t chunk = std::max<std::int64_t>(options.check_every, 1);
+      const SurfaceFans fans = build_surface_fans(model.positions, model.normals);
+      auto count_folds = [&](const EvolveResult& state) {
+        const Parameterization p = parameterize(TrackedSurface{state.positions, state.normals}, options.sphere);
+        const std::vector<std::uint8_t> folded = find_folds(fans, p.directions);
+        return static_cast<std::size_t>(std::count(folded.begin(), folded.end(), std::uint8_t{1}));
+      };
       eo.stop = StopCriterion::Steps;
       eo.stop_steps = std::min(chunk, options.max_steps);
       r = evolve_surfels(model.positions, model.normals, radii, eo);
       double seconds_evolve = r.stats.seconds_evolve;
-      while (r.stats.star_fraction < 1.0 && r.stats.steps < options.max_steps) {
+      std::vector<Vec3> best_positions = r.positions, best_normals = r.normals;
+      std::size_t best_folds = count_folds(r);
+      std::int64_t best_steps = r.stats.steps, checks_without_gain = 0;
+      double best_time = r.stats.time, best_star = r.stats.star_fraction;
+      while (r.stats.star_fraction < 1.0 && r.stats.steps < options.max_steps &&
+             (options.fold_patience <= 0 || checks_without_gain < options.fold_patience)) {
         eo.stop_steps = std::min(r.stats.steps + chunk, options.max_steps);
         const double seconds_sdf = r.stats.seconds_sdf;
         EvolveResult next =
@@ -76,11 +89,33 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
         seconds_evolve += next.stats.seconds_evolve;
         next.stats.seconds_sdf = seconds_sdf;
         r = std::move(next);
+        const std::size_t folds = count_folds(r);
+        // A star-shaped state always wins: radial projection is one-to-one there, and the
+        // repair unfolds what the tracking crossed (triceratops: 247 flips from its star-shaped
+        // state at step 60, 833 from the fewest-folds state at step 20).
+        if (folds < best_folds || r.stats.star_fraction >= 1.0) {
+          best_folds = folds;
+          best_positions = r.positions;
+          best_normals = r.normals;
+          best_steps = r.stats.steps;
+          best_time = r.stats.time;
+          best_star = r.stats.star_fraction;
+          checks_without_gain = 0;
+        } else {
+          ++checks_without_gain;
+        }
       }
+      out.evolution.steps_run = r.stats.steps;
+      out.evolution.folded_kept = best_folds;
+      r.positions = std::move(best_positions);
+      r.normals = std::move(best_normals);
+      r.stats.steps = best_steps;
+      r.stats.time = best_time;
       r.stats.seconds_evolve = seconds_evolve;
-      r.stats.stop_reached = r.stats.star_fraction >= 1.0;
+      r.stats.stop_reached = best_star >= 1.0;
     } else {
       r = evolve_surfels(model.positions, model.normals, radii, eo);
+      out.evolution.steps_run = r.stats.steps;
     }
     out.tracked.positions = std::move(r.positions);
     out.tracked.normals = std::move(r.normals);

@@ -133,6 +133,24 @@ TEST(FoldRepair, SharedSphereThroughThePipelineMapsToItself) {
   EXPECT_EQ(measure_mesh_quality(mesh, m.normals, r.param.directions).flipped, 0u);
 }
 
+// bunny_coarse never becomes star-shaped (its ears are held by the topology constraint); run
+// to max_steps its tracked surfels cross (1,887 of 3,674 triangles flipped). The chunked run
+// keeps the state whose projection folds least and stops when that no longer improves.
+TEST(FoldRepair, FirstEvolutionKeepsTheLeastFoldedStateOfAThinPartModel) {
+  const SurfelModel m = read_xyzn(mapping_test::shared_model("bunny_coarse.xyzn"));
+  PipelineOptions o;
+  o.resolution = 64;
+  o.max_steps = 2000;
+  const ModelParameterization r = parameterize_model(m, o);
+  EXPECT_FALSE(r.evolution.stop_reached);
+  EXPECT_LT(r.evolution.steps_run, o.max_steps); // stopped by the fold patience
+  EXPECT_LE(r.evolution.steps, r.evolution.steps_run - o.fold_patience * o.check_every);
+  EXPECT_EQ(r.repair.folded_before, r.evolution.folded_kept);
+  const TriangleMesh mesh = read_off(mapping_test::shared_model("bunny_coarse.off"));
+  const std::size_t flipped = measure_mesh_quality(mesh, m.normals, r.param.directions).flipped;
+  EXPECT_LT(double(flipped), 0.01 * double(mesh.triangles.size()));
+}
+
 TEST(FoldRepair, MirroredCapIsFoundAndUnfolded) {
   const SurfelModel m = read_xyzn(mapping_test::shared_model("sphere.xyzn"));
   const TriangleMesh mesh = read_off(mapping_test::shared_model("sphere.off"));

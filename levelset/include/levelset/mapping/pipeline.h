@@ -42,6 +42,12 @@ struct PipelineOptions {
   /// after `max_steps` the evolution stops where it is (the repair handles what is left)
   /// instead of failing.
   std::int64_t check_every = 10;
+  /// Star-shaped first evolution: at every check the tracked surfels are also projected and
+  /// their fold-overs counted (find_folds, surfels only); the run keeps the state with the
+  /// fewest and stops once `fold_patience` checks in a row brought no improvement. Thin
+  /// parts held back by the topology constraint never get star-shaped, and their tracked
+  /// surfels crowd and cross the longer the flow runs; 0 = run to star-shaped / max_steps.
+  std::int64_t fold_patience = 20;
   /// Fold-over repair on the sphere after the projection (repair.h); surfels only, no mesh.
   bool repair_folds = true;
   RepairOptions repair;
@@ -60,6 +66,8 @@ struct FirstEvolutionStats {
   double min_curvature = 0.0;
   double star_fraction_before = 0.0; ///< of the input surfels about their centroid
   double star_fraction_after = 0.0;  ///< of the tracked surfels about their centroid
+  std::int64_t steps_run = 0;        ///< steps evolved; `steps` is the kept (fewest folds) state
+  std::size_t folded_kept = 0;       ///< fold-overs of the kept state before the repair
 };
 
 struct ModelParameterization {
