@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <stdexcept>
 
 namespace levelset::mapping {
@@ -38,6 +39,18 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
                                          Interrupter* interrupter) {
   if (model.size() == 0) throw std::invalid_argument("the model has no surfels");
   ModelParameterization out;
+  // The surface fans depend on the input surface only: built at most once, for the fold
+  // counts of the star-shaped first evolution and for the repair.
+  std::optional<SurfaceFans> fans;
+  double seconds_fans = 0.0;
+  auto surface_fans = [&]() -> const SurfaceFans& {
+    if (!fans) {
+      const auto t0 = std::chrono::steady_clock::now();
+      fans = build_surface_fans(model.positions, model.normals, options.repair.neighbours, interrupter);
+      seconds_fans = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    return *fans;
+  };
   TrackedSurface input{model.positions, model.normals};
   const Vec3 c0 = options.sphere.center.value_or(centroid(model.positions));
   out.evolution.star_fraction_before = star_shaped_fraction(input, c0);
@@ -66,10 +79,9 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
       // the state whose projection folds least: on such parts the tracked surfels crowd
       // and cross as the flow goes on, so later is not better.
       const std::int64_t chunk = std::max<std::int64_t>(options.check_every, 1);
-      const SurfaceFans fans = build_surface_fans(model.positions, model.normals);
       auto count_folds = [&](const EvolveResult& state) {
         const Parameterization p = parameterize(TrackedSurface{state.positions, state.normals}, options.sphere);
-        const std::vector<std::uint8_t> folded = find_folds(fans, p.directions);
+        const std::vector<std::uint8_t> folded = find_folds(surface_fans(), p.directions);
         return static_cast<std::size_t>(std::count(folded.begin(), folded.end(), std::uint8_t{1}));
       };
       eo.stop = StopCriterion::Steps;
@@ -140,7 +152,8 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
   out.seconds_projection = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (options.repair_folds) {
     if (interrupter != nullptr) interrupter->start("repair");
-    out.repair = repair_foldovers(model.positions, model.normals, out.param.directions, options.repair, interrupter);
+    out.repair = repair_foldovers(surface_fans(), out.param.directions, options.repair, interrupter);
+    out.repair.seconds += seconds_fans; // the fans are part of the repair's cost
     if (interrupter != nullptr) interrupter->end();
   }
   return out;
