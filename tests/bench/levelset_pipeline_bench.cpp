@@ -6,42 +6,20 @@
 // over repetitions with --benchmark_report_aggregates_only=true).
 #include "levelset/evolve_pipeline.h"
 #include "levelset/parallel.h"
+#include "../levelset/xyzn_test_io.h"
 
 #include <benchmark/benchmark.h>
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace {
 
-struct Model {
-  std::vector<levelset::Vec3> positions, normals;
-  std::vector<double> radii;
-};
-
-Model load_xyzn(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open " + path);
-  Model m;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream f(line);
-    levelset::Vec3 p, n;
-    double r = 0.0;
-    if (!(f >> p.x >> p.y >> p.z >> n.x >> n.y >> n.z >> r)) continue;
-    m.positions.push_back(p);
-    m.normals.push_back(n);
-    m.radii.push_back(r);
-  }
-  return m;
-}
+using Model = levelset::testing::XyznModel;
 
 const Model& star() {
-  static const Model m = load_xyzn(std::string(SURFELTEX_SHARED_DATA_DIR) + "/models/star.xyzn");
+  static const Model m = levelset::testing::load_xyzn(std::string(SURFELTEX_SHARED_DATA_DIR) + "/models/star.xyzn");
   return m;
 }
 
