@@ -229,12 +229,81 @@ TEST(EvolvePipeline, RejectsBadInputAndOptions) {
   EXPECT_THROW((void)stop_criterion_from_string("forever"), std::invalid_argument);
 }
 
-TEST(EvolvePipeline, UntilCriterionGivesUpAfterMaxSteps) {
+TEST(EvolvePipeline, UntilCriterionStopsAtMaxStepsWithTheLastState) {
   const auto model = testing::load_xyzn(testing::shared_model("star"));
   EvolveOptions o;
   o.grid.voxel_size = 1.0 / 24.0;
   o.max_steps = 2;
-  EXPECT_THROW((void)evolve_surfels(model.positions, model.normals, model.radii, o), std::runtime_error);
+  const EvolveResult r = evolve_surfels(model.positions, model.normals, model.radii, o);
+  EXPECT_EQ(r.stats.steps, 2);
+  EXPECT_FALSE(r.stats.stop_reached);
+  EXPECT_EQ(r.stats.stop_reason, "max-steps");
+  EXPECT_GT(r.stats.negative_surfels, 0u);
+  EXPECT_LT(r.stats.min_curvature, -o.curvature_tolerance / r.stats.grid.spacing);
+  EXPECT_EQ(r.positions.size(), model.positions.size());
+}
+
+// A fat torus (tube radius 7 voxels, hole radius 1 voxel): its inner rim has the mean
+// curvature 1/r - 1/(Rc - r) < 0 and moves into the hole, which closes within a few steps
+// under free curvature flow. Topology preservation holds the hole open as a channel a node
+// wide, with the rim's curvature at the -1/h clamp and ~740 surfels below the tolerance.
+// With a short stall window that plateau is taken for a pin: the run ends as
+// "topology-pinned" (every surfel kept, the hole still there) instead of running on. This
+// hold is transient, though: the tube thins until its inner rim is convex, and with the
+// default window the same run is not cut short but reaches the criterion, hole kept.
+Sample torus(double major, double minor, double spacing) {
+  Sample s;
+  const double pi = std::numbers::pi;
+  const int rings = std::max(8, int(std::round(2.0 * pi * minor / spacing)));
+  for (int j = 0; j < rings; ++j) {
+    const double v = 2.0 * pi * (j + 0.5) / rings;
+    const double ring_radius = major + minor * std::cos(v);
+    const int count = std::max(6, int(std::round(2.0 * pi * ring_radius / spacing)));
+    for (int k = 0; k < count; ++k) {
+      const double u = 2.0 * pi * (k + 0.5 * (j % 2)) / count;
+      const Vec3 n(std::cos(v) * std::cos(u), std::cos(v) * std::sin(u), std::sin(v));
+      s.positions.push_back(Vec3(major * std::cos(u), major * std::sin(u), 0.0) + minor * n);
+      s.normals.push_back(n);
+      s.radii.push_back(1.4 * spacing);
+    }
+  }
+  return s;
+}
+
+TEST(EvolvePipeline, HeldHoleEndsAsTopologyPinnedAfterTheStallWindow) {
+  const Sample s = torus(0.8, 0.7, 0.05);
+  EvolveOptions o;
+  o.grid.voxel_size = 0.1;
+  o.max_steps = 3000;
+  o.stall_steps = 30;
+  const EvolveResult r = evolve_surfels(s.positions, s.normals, s.radii, o);
+  std::printf("held torus: %zu surfels, %lld steps, %lld topology rejections, min kappa %.3f/h, %zu below\n",
+              s.positions.size(), (long long)r.stats.steps, (long long)r.stats.topology_rejections,
+              r.stats.min_curvature * r.stats.grid.spacing, r.stats.negative_surfels);
+  EXPECT_FALSE(r.stats.stop_reached);
+  EXPECT_EQ(r.stats.stop_reason, "topology-pinned");
+  EXPECT_GE(r.stats.steps, o.stall_steps);
+  EXPECT_LT(r.stats.steps, 3 * o.stall_steps);
+  EXPECT_GT(r.stats.topology_rejections, 0);
+  EXPECT_GT(r.stats.negative_surfels, 100u);
+  EXPECT_LT(r.stats.min_curvature, -0.5 / r.stats.grid.spacing);
+  EXPECT_EQ(r.stats.surfels_out, s.positions.size());
+  EXPECT_EQ(r.positions.size(), s.positions.size());
+  const InsideTopology t = inside_topology(*r.level_set);
+  EXPECT_EQ(t.components, 1);
+  EXPECT_EQ(t.euler, 0); // still a solid torus
+  // The default window outlasts this hold: the run goes on and ends by the criterion.
+  o.stall_steps = EvolveOptions{}.stall_steps;
+  const EvolveResult full = evolve_surfels(s.positions, s.normals, s.radii, o);
+  EXPECT_EQ(full.stats.stop_reason, "criterion");
+  EXPECT_TRUE(full.stats.stop_reached);
+  EXPECT_GT(full.stats.steps, r.stats.steps);
+  EXPECT_EQ(inside_topology(*full.level_set).euler, 0);
+  // Without topology preservation the hole closes and the flow ends mean-convex, a ball.
+  o.evolution.preserve_topology = false;
+  const EvolveResult free = evolve_surfels(s.positions, s.normals, s.radii, o);
+  EXPECT_EQ(free.stats.stop_reason, "criterion");
+  EXPECT_EQ(inside_topology(*free.level_set).euler, 1);
 }
 
 } // namespace

@@ -5,6 +5,7 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -85,6 +86,7 @@ TEST(GridBounds, VoxelSizeAndResolutionTakePrecedence) {
 TEST(GridBounds, MemoryBudgetCoarsensHeuristicSpacing) {
   const Cloud c = box_cloud(0.001);
   GridBoundsOptions options;
+  options.max_cells = 0; // the step budget alone would coarsen first
   options.max_nodes = 100000;
   const GridBounds b = make_grid_bounds(c.positions, c.radii, options);
   EXPECT_EQ(b.spacing_source, SpacingSource::MemoryBudget);
@@ -92,6 +94,41 @@ TEST(GridBounds, MemoryBudgetCoarsensHeuristicSpacing) {
   EXPECT_GT(b.geometry.node_count(), options.max_nodes / 4);
   // An explicit spacing beyond the budget is an error, not silently changed.
   options.voxel_size = 0.001;
+  EXPECT_THROW((void)make_grid_bounds(c.positions, c.radii, options), std::invalid_argument);
+}
+
+TEST(GridBounds, StepBudgetCapsTheHeuristicCellsAlongTheLongestAxis) {
+  const Cloud c = box_cloud(0.001); // heuristic h = 0.0007: thousands of cells
+  GridBoundsOptions options;
+  options.max_cells = 64;
+  options.margin_voxels = 2;
+  const GridBounds b = make_grid_bounds(c.positions, c.radii, options);
+  EXPECT_EQ(b.spacing_source, SpacingSource::StepBudget);
+  EXPECT_EQ(to_string(b.spacing_source), "step-budget");
+  const GridGeometry& g = b.geometry;
+  const int longest = std::max({g.dims.x, g.dims.y, g.dims.z});
+  // 64 cells over the domain (bounding sphere and box) plus the margins and the alignment
+  // to multiples of h.
+  EXPECT_GE(longest, 64 + 1);
+  EXPECT_LE(longest, 64 + 1 + 2 * options.margin_voxels + 2);
+  EXPECT_GT(g.spacing, 0.7 * 0.001);
+  for (const Vec3& p : c.positions) {
+    const Vec3 q = g.world_to_index(p);
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_GE(q[a], options.margin_voxels - 1e-9);
+      EXPECT_LE(q[a], g.dims[a] - 1 - options.margin_voxels + 1e-9);
+    }
+  }
+  // A heuristic spacing already coarser than the cap is kept; explicit spacings are never capped.
+  const GridBounds coarse = make_grid_bounds(c.positions, std::vector<double>(c.radii.size(), 0.5), options);
+  EXPECT_EQ(coarse.spacing_source, SpacingSource::SurfelRadius);
+  EXPECT_NEAR(coarse.geometry.spacing, 0.35, 1e-12);
+  options.voxel_size = 0.01;
+  const GridBounds explicit_h = make_grid_bounds(c.positions, c.radii, options);
+  EXPECT_EQ(explicit_h.spacing_source, SpacingSource::VoxelSize);
+  EXPECT_DOUBLE_EQ(explicit_h.geometry.spacing, 0.01);
+  options.voxel_size = 0.0;
+  options.max_cells = -1;
   EXPECT_THROW((void)make_grid_bounds(c.positions, c.radii, options), std::invalid_argument);
 }
 

@@ -207,6 +207,8 @@ nlohmann::json stats_json(const levelset::EvolveStats& s, const EvolveCli& c, bo
   j["surfels_out"] = s.surfels_out;
   j["peak_rss_mb"] = s.peak_rss_mb;
   j["stop_reached"] = s.stop_reached;
+  j["stop_reason"] = s.stop_reason;
+  j["negative_surfels"] = s.negative_surfels;
   j["min_curvature"] = s.min_curvature;
   j["star_fraction"] = s.star_fraction;
   j["max_residual_voxels"] = s.max_residual;
@@ -255,8 +257,22 @@ int run(const EvolveCli& c) {
   } else {
     result = levelset::evolve_surfels(surfels.positions, surfels.normals, surfels.radii, options);
   }
-  if (!result.stats.stop_reached)
-    throw std::runtime_error(c.input + ": the stop criterion was not reached");
+  // A run that ends without its criterion still writes the output (the last state) and
+  // exits 0; the warning and STATS.json (stop_reached, stop_reason) say why.
+  if (!result.stats.stop_reached) {
+    const levelset::EvolveStats& st = result.stats;
+    const double h = st.grid.spacing;
+    if (st.stop_reason == "topology-pinned")
+      std::cerr << "surfeltex: warning: " << c.input << ": the flow is pinned by the topology constraint after "
+                << st.steps << " steps (min curvature " << st.min_curvature * h << "/h at " << st.negative_surfels
+                << " surfel(s) below the tolerance, next to nodes whose sign change would change the topology); "
+                << "the output is the end state of the topology-preserving flow, not " << c.until << "\n";
+    else
+      std::cerr << "surfeltex: warning: " << c.input << ": " << (c.until.empty() ? "the stop criterion" : c.until)
+                << " not reached within --max-steps " << c.max_steps << " (min curvature " << st.min_curvature * h
+                << "/h, star fraction " << st.star_fraction << "); the output is the state after " << st.steps
+                << " steps\n";
+  }
 
   store_surfels(scene, result.positions, result.normals);
   try {
@@ -282,7 +298,9 @@ int run(const EvolveCli& c) {
   if (!c.quiet)
     std::cerr << c.input << " -> " << c.output << ": " << result.stats.steps << " steps, t = " << result.stats.time
               << ", grid " << result.stats.grid.dims.x << "x" << result.stats.grid.dims.y << "x"
-              << result.stats.grid.dims.z << ", " << result.stats.seconds_evolve << " s"
+              << result.stats.grid.dims.z << " (h = " << result.stats.grid.spacing << ", "
+              << result.stats.spacing_source << "), " << result.stats.seconds_evolve << " s, "
+              << result.stats.stop_reason
               << (resumed ? " (from state)" : "") << "\n";
   return 0;
 }

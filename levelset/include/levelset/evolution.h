@@ -48,7 +48,7 @@ struct EvolutionOptions {
   Motion motion;                   ///< convection, normal speed a, curvature coefficient b
   Accuracy accuracy = Accuracy::High;
   double cfl = 0.5;                ///< alpha in the time-step rule (see stable_dt())
-  int reinit_every = 5;            ///< reinitialise every N steps; 0 = never (see reinit_distance)
+  int reinit_every = 5;            ///< reinitialise every N steps; 0 = only on demand (reinit_distance, reinit_when_thin)
   /// Also reinitialise once the interface may have moved this many voxels since the last
   /// reinitialisation (bound: elapsed time x max hyperbolic speed); 0 = off. Keeps the band
   /// valid under fast hyperbolic motion, where a CFL-0.5 step moves the front half a voxel.
@@ -108,6 +108,9 @@ public:
   [[nodiscard]] std::int64_t active_voxel_count() const { return stats_.active_voxels; }
   [[nodiscard]] const EvolutionStats& stats() const { return stats_; }
   [[nodiscard]] const EvolutionOptions& options() const { return options_; }
+  /// Grid coordinates of the nodes whose sign change topology preservation refused in the
+  /// last step (empty without preserve_topology), in the fixed visiting order.
+  [[nodiscard]] const std::vector<Index3>& refused_nodes() const { return refused_; }
   /// The level set; write access marks the cached node fields stale.
   [[nodiscard]] LevelSetT<Real>& level_set() {
     fields_valid_ = false;
@@ -131,6 +134,7 @@ private:
   mutable bool fields_valid_ = false; ///< fields_ match the current values
   double moved_since_reinit_ = 0.0; ///< voxels the front may have moved since the last reinitialisation
   std::vector<SubstepReport> reports_; ///< per block, from the update kernel
+  std::vector<Index3> refused_;        ///< nodes refused by the topology constraint in the last step
   mutable double hyperbolic_speed_ = 0.0; ///< max |V|_1 + |a_eff| from the last stable_dt()
 };
 

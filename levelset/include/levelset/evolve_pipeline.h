@@ -56,8 +56,18 @@ struct EvolveOptions {
   double curvature_tolerance = 0.01;
   /// StarShaped: centre c; default: centroid of the tracked positions at each check.
   std::optional<Vec3> star_center;
-  /// Safety limits for the "until" criteria: throw std::runtime_error beyond them.
+  /// Step limit of the "until" criteria: the run stops there with stop_reached = false and
+  /// stop_reason "max-steps" (the result holds the last state; no exception).
   std::int64_t max_steps = 20000;
+  /// NonnegativeCurvature under topology preservation: stop with stop_reason
+  /// "topology-pinned" when neither the minimum curvature (by more than 1e-3 / h) nor the
+  /// number of surfels below the tolerance improved for at least `stall_steps` steps and for
+  /// at least as many steps as the run took to its best state, and the most negative surfel
+  /// lies within `pin_distance` voxels of a node whose sign change the topology constraint
+  /// refused in that time (a neck, hole or thin part the constraint holds). Such a hold may
+  /// still be transient (docs/evolve.md); 0 = off.
+  std::int64_t stall_steps = 1000;
+  double pin_distance = 3.0;
   /// Check the until-criterion every N steps (>= 1).
   int check_every = 1;
   /// Progress (percent of time/steps, unknown for until-criteria) and cancellation.
@@ -82,6 +92,10 @@ struct EvolveStats {
   std::size_t surfels_out = 0;
   double peak_rss_mb = 0.0;       ///< peak resident set size of the process
   bool stop_reached = false;      ///< the stop criterion holds at the end
+  /// Why the run ended: "criterion" (the stop criterion holds), "topology-pinned" (see
+  /// EvolveOptions::stall_steps) or "max-steps".
+  std::string stop_reason;
+  std::size_t negative_surfels = 0; ///< NonnegativeCurvature: tracked surfels below -tolerance / h at the end
   double min_curvature = 0.0;     ///< min over tracked surfels at the end
   double star_fraction = 0.0;     ///< fraction of tracked surfels with n.(x - c) > 0
   double max_residual = 0.0;      ///< max |phi| at the tracked surfels, in voxels
@@ -108,7 +122,6 @@ struct EvolveResult {
 /// Runs the first evolution on oriented surfels.
 /// @param positions #S surfel centres; @param normals #S outward normals; @param radii #S radii
 /// @throw std::invalid_argument on bad input or options
-/// @throw std::runtime_error if an until-criterion is not reached within max_steps
 /// @throw levelset::Cancelled if the interrupter asks to stop
 [[nodiscard]] EvolveResult evolve_surfels(std::span<const Vec3> positions, std::span<const Vec3> normals,
                                           std::span<const double> radii, const EvolveOptions& options = {});
@@ -126,9 +139,12 @@ struct SurfaceCheck {
   double min_curvature = 0.0;
   double star_fraction = 0.0;
   double max_residual = 0.0; ///< max |phi| / h
+  std::size_t min_index = 0;       ///< the surfel of min_curvature (the first of equals)
+  std::size_t below_threshold = 0; ///< surfels with curvature < curvature_threshold
 };
 [[nodiscard]] SurfaceCheck check_surface(const FieldSampler& field, const std::vector<TrackedSurfel>& surfels,
-                                         const std::optional<Vec3>& star_center = std::nullopt);
+                                         const std::optional<Vec3>& star_center = std::nullopt,
+                                         double curvature_threshold = -std::numeric_limits<double>::infinity());
 
 /// Peak resident set size of this process in MiB (0 if unknown).
 [[nodiscard]] double peak_rss_mb();

@@ -8,7 +8,8 @@
 /// user's voxel size; the user's resolution along the longest bounding-box axis; or the
 /// method's heuristic `spacing_factor x` a robust small surfel radius (the
 /// `radius_percentile` quantile of the radii, so one tiny surfel cannot blow up the grid).
-/// Heuristic spacings are then coarsened until the grid fits `max_nodes`.
+/// Heuristic spacings are then coarsened to at most `max_cells` cells along the domain's
+/// longest axis and until the grid fits `max_nodes`.
 
 #include "levelset/grid_geometry.h"
 
@@ -19,9 +20,9 @@
 namespace levelset {
 
 /// How the grid spacing was decided (for stats and messages).
-enum class SpacingSource { VoxelSize, Resolution, SurfelRadius, MemoryBudget };
+enum class SpacingSource { VoxelSize, Resolution, SurfelRadius, MemoryBudget, StepBudget };
 
-/// "voxel-size", "resolution", "surfel-radius", "memory-budget".
+/// "voxel-size", "resolution", "surfel-radius", "memory-budget", "step-budget".
 [[nodiscard]] std::string to_string(SpacingSource source);
 
 /// Options for make_grid_bounds(). Defaults follow the method (0.7 x smallest radius).
@@ -36,6 +37,11 @@ struct GridBoundsOptions {
   double radius_percentile = 0.05;
   /// Free nodes between the bounding sphere (and box) and the domain boundary.
   int margin_voxels = 4;
+  /// Step budget: a heuristic spacing is coarsened so that the domain's longest axis has at
+  /// most this many cells (0 = no cap). Explicit curvature flow needs a number of steps that
+  /// grows as 1/h^2 (dt = h^2 / 12) at a cost per step that grows as 1/h^2 (the band), so the
+  /// heuristic's 320^3–508^3 grids on the shared models took 10+ minutes (docs/evolve.md).
+  int max_cells = 160;
   /// Memory budget: heuristic spacings are increased until dims.x*dims.y*dims.z <= max_nodes.
   /// Explicit voxel sizes / resolutions exceeding it throw instead.
   std::int64_t max_nodes = std::int64_t(512) * 512 * 512;

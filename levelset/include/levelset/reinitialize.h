@@ -15,6 +15,14 @@ struct ReinitOptions {
   int iterations = 0;     ///< pseudo-time steps; 0 = auto (ceil(2 x half-width) + 2)
   double cfl = 0.5;       ///< d tau = cfl * h
   bool subcell_fix = true; ///< Russo–Smereka fix; false = plain smoothed-sign PDE (S = phi0 / sqrt(phi0^2 + h^2))
+  /// Subcell distance to higher order: |grad phi0| by fourth-order central differences and
+  /// the zero of phi0 along the normal line from the quadratic phi0 + t|g| + t^2 (n.H.n)/2
+  /// (H the central-difference Hessian). A distance function is then a fixed point to
+  /// O((h/R)^4) (20 calls on an exact sphere, R = 64 h: drift 8.6e-8 R against 1.6e-7 R), but
+  /// under curvature flow the error per call is dominated by something else
+  /// (docs/numerics.md), so it is off by default. false = Russo–Smereka's D = phi0 / |grad phi0|
+  /// with second-order central differences.
+  bool second_order = false;
   /// Near-interface nodes whose |grad phi0| is within this of 1 keep phi0 as their distance
   /// (0 = always use Russo–Smereka's phi0 / |grad phi0|, the default: measured to be more
   /// accurate under curvature flow, docs/numerics.md).

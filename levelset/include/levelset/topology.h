@@ -12,6 +12,8 @@
 
 #include <cstdint>
 
+#include <vector>
+
 namespace levelset {
 
 /// Neighbourhood as a 27-bit mask: bit neighbor_index(dx,dy,dz) set = foreground (the centre bit is ignored).
@@ -31,6 +33,10 @@ using Neighborhood27 = std::uint32_t;
 /// epsilon * sign(old). Returns the number of refused nodes.
 template <typename Real>
 std::int64_t preserve_topology(const SparseGrid<Real>& grid, const Real* old_values, Real* new_values, Real epsilon);
+/// The same, also appending the grid coordinates of every refused node to `refused`.
+template <typename Real>
+std::int64_t preserve_topology(const SparseGrid<Real>& grid, const Real* old_values, Real* new_values, Real epsilon,
+                               std::vector<Index3>* refused);
 
 /// Number of connected components of the inside (26-connected) or of the outside
 /// (6-connected, including the unallocated far field) of a level set.
@@ -39,6 +45,10 @@ template <typename Real>
 
 extern template std::int64_t preserve_topology<float>(const SparseGrid<float>&, const float*, float*, float);
 extern template std::int64_t preserve_topology<double>(const SparseGrid<double>&, const double*, double*, double);
+extern template std::int64_t preserve_topology<float>(const SparseGrid<float>&, const float*, float*, float,
+                                                      std::vector<Index3>*);
+extern template std::int64_t preserve_topology<double>(const SparseGrid<double>&, const double*, double*, double,
+                                                       std::vector<Index3>*);
 extern template int count_components<float>(const LevelSetT<float>&, bool);
 extern template int count_components<double>(const LevelSetT<double>&, bool);
 

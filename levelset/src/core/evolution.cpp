@@ -357,7 +357,8 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
   }
   if (options_.preserve_topology) {
     const Real eps = Real(1e-3 * grid.geometry().spacing);
-    stats_.topology_rejections += preserve_topology(grid, start_.data(), values.data(), eps);
+    refused_.clear();
+    stats_.topology_rejections += preserve_topology(grid, start_.data(), values.data(), eps, &refused_);
   }
   stats_.steps += 1;
   stats_.time += dt;
@@ -372,8 +373,12 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
   if (by_count || by_distance || by_thinning) {
     moved_since_reinit_ = 0.0;
     ReinitOptions ro;
-    ro.iterations = options_.reinit_iterations > 0 ? options_.reinit_iterations
-                                                   : int(std::ceil(ls_->half_width())) + 1;
+    // Periodic reinitialisations only touch up a field that is still nearly a distance
+    // (half the band's width); one on demand repairs a drifted band, so it sweeps the whole
+    // band (measured: 4 iterations there left a 1e-5 R radius error per call on the h = 1/64
+    // sphere, 8 about 3e-6, docs/numerics.md).
+    const int sweep = by_count ? int(std::ceil(ls_->half_width())) + 1 : int(std::ceil(2.0 * ls_->half_width())) + 2;
+    ro.iterations = options_.reinit_iterations > 0 ? options_.reinit_iterations : sweep;
     reinitialize(*ls_, ro);
     stats_.reinitializations += 1;
   }

@@ -9,7 +9,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+#include <unordered_set>
 #include <utility>
 
 namespace levelset {
@@ -50,7 +52,7 @@ double peak_rss_mb() {
 }
 
 SurfaceCheck check_surface(const FieldSampler& field, const std::vector<TrackedSurfel>& surfels,
-                           const std::optional<Vec3>& star_center) {
+                           const std::optional<Vec3>& star_center, double curvature_threshold) {
   SurfaceCheck check;
   if (surfels.empty()) return check;
   Vec3 c{0.0};
@@ -70,7 +72,11 @@ SurfaceCheck check_surface(const FieldSampler& field, const std::vector<TrackedS
     residual[i] = std::abs(field.value(x)) / h;
     star[i] = glm::dot(surfels[i].normal, x - c) > 0.0 ? 1 : 0;
   });
-  check.min_curvature = *std::min_element(curvature.begin(), curvature.end());
+  const auto lowest = std::min_element(curvature.begin(), curvature.end());
+  check.min_curvature = *lowest;
+  check.min_index = std::size_t(lowest - curvature.begin());
+  check.below_threshold = std::size_t(std::count_if(curvature.begin(), curvature.end(),
+                                                    [&](double k) { return k < curvature_threshold; }));
   check.max_residual = *std::max_element(residual.begin(), residual.end());
   std::size_t count = 0;
   for (char s : star) count += std::size_t(s);
@@ -91,6 +97,8 @@ void validate(const EvolveOptions& o) {
   if (o.stop == StopCriterion::Steps && o.stop_steps < 0)
     throw std::invalid_argument("evolve: stop steps must be >= 0");
   if (!(o.curvature_tolerance >= 0.0)) throw std::invalid_argument("evolve: curvature tolerance must be >= 0");
+  if (o.stall_steps < 0 || !(o.pin_distance >= 0.0))
+    throw std::invalid_argument("evolve: stall_steps and pin_distance must be >= 0");
 }
 
 bool criterion_holds(const EvolveOptions& o, const SurfaceCheck& check, double h) {
@@ -114,24 +122,67 @@ void run(LevelSet& level_set, SurfelTracker& tracker, std::int64_t steps_done, d
   double time = time_done;
   double active_sum = 0.0;
   double last_dt = 0.0;
-  bool reached = false;
+  const bool until = options.stop == StopCriterion::NonnegativeCurvature || options.stop == StopCriterion::StarShaped;
+  const double threshold = -options.curvature_tolerance / h;
+  // Stall watch (NonnegativeCurvature with topology preservation): the best state so far,
+  // the step it was reached, and the nodes the topology constraint refused since then.
+  const bool watch_pins = options.stop == StopCriterion::NonnegativeCurvature && options.stall_steps > 0 &&
+                          options.evolution.preserve_topology;
+  double best_min = -std::numeric_limits<double>::infinity();
+  std::size_t best_below = std::numeric_limits<std::size_t>::max();
+  std::int64_t best_step = 0;
+  std::unordered_set<std::int64_t> refused_keys;
+  std::vector<Vec3> refused_points;
+  const GridGeometry& geometry = level_set.geometry();
+  const auto collect_refused = [&]() {
+    for (const Index3& n : evolution.refused_nodes()) {
+      const std::int64_t key = (std::int64_t(n.z) * geometry.dims.y + n.y) * geometry.dims.x + n.x;
+      if (refused_keys.insert(key).second) refused_points.push_back(geometry.node_to_world(n));
+    }
+  };
+  const auto pinned = [&](const SurfaceCheck& check) {
+    const Vec3& worst = tracker.surfels()[check.min_index].position;
+    const double reach2 = options.pin_distance * h * options.pin_distance * h;
+    return std::any_of(refused_points.begin(), refused_points.end(),
+                       [&](const Vec3& p) { return glm::dot(p - worst, p - worst) <= reach2; });
+  };
+  std::string reason;
   const auto done_now = [&]() -> bool {
     switch (options.stop) {
     case StopCriterion::Steps: return steps_done + steps >= options.stop_steps;
     case StopCriterion::Time: return time >= options.stop_time - 1e-12 * std::max(1.0, options.stop_time);
     default: {
-      const SurfaceCheck check = check_surface(evolution.sampler(), tracker.surfels(), options.star_center);
-      return criterion_holds(options, check, h);
+      const SurfaceCheck check =
+          check_surface(evolution.sampler(), tracker.surfels(), options.star_center, threshold);
+      if (criterion_holds(options, check, h)) return true;
+      if (!watch_pins) return false;
+      if (check.min_curvature > best_min + 1e-3 / h || check.below_threshold < best_below) {
+        best_min = std::max(best_min, check.min_curvature);
+        best_below = std::min(best_below, check.below_threshold);
+        best_step = steps;
+        refused_keys.clear();
+        refused_points.clear();
+        return false;
+      }
+      // A plateau counts once it is stall_steps long and as long as the run before it (a
+      // transient hold, e.g. a hole kept open while the tube around it still thins, ends
+      // within about the time it took to form; the test case of a torus: 13 steps after a
+      // 100-step plateau).
+      const std::int64_t plateau = steps - best_step;
+      if (plateau >= options.stall_steps && plateau >= best_step && pinned(check)) {
+        reason = "topology-pinned";
+        return true;
+      }
+      return false;
     }
     }
   };
-  reached = done_now();
-  while (!reached) {
-    const bool until = options.stop == StopCriterion::NonnegativeCurvature || options.stop == StopCriterion::StarShaped;
-    if (until && steps >= options.max_steps)
-      throw std::runtime_error("evolve: the surface is not " +
-                               std::string(options.stop == StopCriterion::StarShaped ? "star-shaped" : "mean-convex") +
-                               " after " + std::to_string(steps) + " steps (max_steps)");
+  bool done = done_now();
+  while (!done) {
+    if (until && steps >= options.max_steps) {
+      reason = "max-steps";
+      break;
+    }
     double percent = -1.0;
     if (options.stop == StopCriterion::Steps && options.stop_steps > 0)
       percent = 100.0 * double(steps_done + steps) / double(options.stop_steps);
@@ -146,16 +197,17 @@ void run(LevelSet& level_set, SurfelTracker& tracker, std::int64_t steps_done, d
       evolution.step(&tracker);
     }
     ++steps;
+    if (watch_pins) collect_refused();
     time = time_done + evolution.time();
     last_dt = evolution.last_dt();
     active_sum += double(evolution.active_voxel_count());
-    if (!until || steps % options.check_every == 0) reached = done_now();
+    if (!until || steps % options.check_every == 0) done = done_now();
   }
   if (interrupter != nullptr) interrupter->end();
   result.stats.seconds_evolve = seconds_since(t0);
 
   const auto field = evolution.sampler(); // node fields of the final level, shared with the last check
-  const SurfaceCheck check = check_surface(field, tracker.surfels(), options.star_center);
+  const SurfaceCheck check = check_surface(field, tracker.surfels(), options.star_center, threshold);
   EvolveStats& st = result.stats;
   st.steps = steps_done + evolution.steps();
   st.time = time;
@@ -167,6 +219,8 @@ void run(LevelSet& level_set, SurfelTracker& tracker, std::int64_t steps_done, d
   st.stop_reached = options.stop == StopCriterion::Time || options.stop == StopCriterion::Steps
                         ? true
                         : criterion_holds(options, check, h);
+  st.stop_reason = st.stop_reached ? "criterion" : reason.empty() ? "max-steps" : reason;
+  st.negative_surfels = options.stop == StopCriterion::NonnegativeCurvature ? check.below_threshold : 0;
   st.min_curvature = check.min_curvature;
   st.star_fraction = check.star_fraction;
   st.max_residual = check.max_residual;

@@ -17,6 +17,7 @@ std::string to_string(SpacingSource source) {
   case SpacingSource::Resolution: return "resolution";
   case SpacingSource::SurfelRadius: return "surfel-radius";
   case SpacingSource::MemoryBudget: return "memory-budget";
+  case SpacingSource::StepBudget: return "step-budget";
   }
   return "unknown";
 }
@@ -56,7 +57,7 @@ GridBounds make_grid_bounds(std::span<const Vec3> positions, std::span<const dou
   if (!radii.empty() && radii.size() != positions.size())
     throw std::invalid_argument("grid bounds: radii and positions differ in size");
   if (options.margin_voxels < 1) throw std::invalid_argument("grid bounds: margin_voxels must be >= 1");
-  if (options.voxel_size < 0.0 || options.resolution < 0 || options.max_nodes <= 0)
+  if (options.voxel_size < 0.0 || options.resolution < 0 || options.max_nodes <= 0 || options.max_cells < 0)
     throw std::invalid_argument("grid bounds: negative voxel size, resolution or budget");
 
   GridBounds out;
@@ -112,6 +113,14 @@ GridBounds make_grid_bounds(std::span<const Vec3> positions, std::span<const dou
   // The domain: bounding box united with the bounding sphere about the centroid.
   const Vec3 lo = glm::min(out.box_min, out.centroid - Vec3(out.bounding_radius));
   const Vec3 hi = glm::max(out.box_max, out.centroid + Vec3(out.bounding_radius));
+  if (may_coarsen && options.max_cells > 0) {
+    const Vec3 span = hi - lo;
+    const double floor_h = std::max({span.x, span.y, span.z}) / double(options.max_cells);
+    if (h < floor_h) {
+      h = floor_h;
+      out.spacing_source = SpacingSource::StepBudget;
+    }
+  }
   for (;;) {
     out.geometry = grid_around(lo, hi, h, options.margin_voxels);
     if (out.geometry.node_count() <= options.max_nodes) break;

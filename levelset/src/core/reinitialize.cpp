@@ -16,12 +16,11 @@ namespace {
 /// the Russo–Smereka distance estimate D = phi0 / |grad phi0| (NaN elsewhere).
 template <typename Real>
 void prepare_block(const SparseGrid<Real>& grid, const Real* phi0, std::int64_t b, bool subcell_fix,
-                   Real keep_tolerance, Real* sign, Real* dist) {
+                   bool second_order, Real keep_tolerance, Real* sign, Real* dist) {
   alignas(64) Real tile[kTileVoxels];
-  gather_tile<1>(grid, phi0, b, tile); // reads +-1 node only
-  const Real h = Real(grid.geometry().spacing);
+  gather_tile<2>(grid, phi0, b, tile); // reads +-2 nodes (fourth-order gradient)
+  const Real h = Real(grid.geometry().spacing), bg = grid.background();
   const std::ptrdiff_t strides[3] = {1, kTileStrideY, kTileStrideZ};
-  const bool central_gradient = true;
   Real* s = sign + b * kBlockVoxels;
   Real* d = dist + b * kBlockVoxels;
   for (int z = 0; z < kBlockSize; ++z)
@@ -37,19 +36,48 @@ void prepare_block(const SparseGrid<Real>& grid, const Real* phi0, std::int64_t 
         }
         s[i] = p < Real(0) ? Real(-1) : Real(1);
         bool near = p == Real(0);
-        Real g2 = Real(0);
-        for (const std::ptrdiff_t st : strides) {
-          const Real m = c[-st], q = c[st];
-          if (m * p < Real(0) || q * p < Real(0)) near = true;
-          const Real a = central_gradient ? (q - m) * Real(0.5)
-                                          : std::max({std::abs(q - m) * Real(0.5), std::abs(q - p), std::abs(p - m)});
-          g2 += a * a;
+        for (const std::ptrdiff_t st : strides)
+          if (c[-st] * p < Real(0) || c[st] * p < Real(0)) near = true;
+        if (!near) continue;
+        // |grad phi0| by fourth-order central differences (O(h^4)), falling back to second
+        // order where the wide stencil reaches the clamped far field. With the second-order
+        // gradient alone, D = phi0 / |grad phi0| is off by O((h/R)^2) relative even when phi0
+        // is an exact distance, so every reinitialisation moved the front (~1e-4 voxel at
+        // R = 64 h, docs/numerics.md); with the fourth-order one a distance function is a
+        // fixed point to O((h/R)^4).
+        Real g4[3], g2[3];
+        bool wide = true;
+        for (int a = 0; a < 3; ++a) {
+          const std::ptrdiff_t st = strides[a];
+          const Real m2 = c[-2 * st], m1 = c[-st], q1 = c[st], q2 = c[2 * st];
+          if (!(std::abs(m2) < bg) || !(std::abs(q2) < bg)) wide = false;
+          g2[a] = (q1 - m1) * Real(0.5);
+          g4[a] = (Real(8) * (q1 - m1) - (q2 - m2)) * Real(1.0 / 12.0);
         }
-        if (near) {
-          const Real grad = std::sqrt(g2) / h;
-          // phi0 already a distance to within the tolerance: it is the better estimate
-          d[i] = std::abs(grad - Real(1)) <= keep_tolerance ? p : p / std::max(grad, Real(1e-6));
+        const Real* g = wide && second_order ? g4 : g2; // h x gradient
+        const Real gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+        if (!(gn > Real(1e-6) * h)) {
+          d[i] = p;
+          continue;
         }
+        // Second-order correction: the zero of phi0 along the normal line x + t n solves
+        // phi0 + t |g| + t^2 (n.H.n) / 2 = 0 (H: central-difference Hessian, h^2 units).
+        Real nhn = Real(0);
+        for (int a = 0; a < 3; ++a)
+          for (int e = 0; e < 3; ++e) {
+            const std::ptrdiff_t sa = strides[a], se = strides[e];
+            const Real hab = a == e ? c[sa] - Real(2) * p + c[-sa]
+                                    : (c[sa + se] - c[sa - se] - c[se - sa] + c[-sa - se]) * Real(0.25);
+            nhn += g[a] * g[e] * hab;
+          }
+        nhn /= gn * gn;                       // n.H.n x h^2
+        const Real gg = gn / h;               // |grad phi0|
+        const Real cc = nhn / (h * h);        // n.H.n
+        const Real disc = gg * gg - Real(2) * cc * p;
+        Real dist_estimate = p / gg;
+        if (second_order && disc > Real(0)) dist_estimate = Real(2) * p / (gg + std::sqrt(disc));
+        // phi0 already a distance to within the tolerance: it is the better estimate
+        d[i] = std::abs(gg - Real(1)) <= keep_tolerance ? p : dist_estimate;
       }
 }
 
@@ -101,7 +129,7 @@ void run(LevelSetT<Real>& phi, const ReinitOptions& options, int iterations) {
   std::vector<Real> sign(values.size()), dist(values.size()), other(values.size());
   const std::int64_t n = grid.block_count();
   parallel_for(0, n, 16, [&](std::int64_t b) {
-    prepare_block(grid, phi0.data(), b, options.subcell_fix, Real(options.keep_tolerance), sign.data(), dist.data());
+    prepare_block(grid, phi0.data(), b, options.subcell_fix, options.second_order, Real(options.keep_tolerance), sign.data(), dist.data());
   });
   const Real dtau = Real(options.cfl * grid.geometry().spacing);
   for (int it = 0; it < iterations; ++it) {

@@ -97,6 +97,12 @@ bool is_simple_point(Neighborhood27 n) {
 
 template <typename Real>
 std::int64_t preserve_topology(const SparseGrid<Real>& grid, const Real* old_values, Real* new_values, Real epsilon) {
+  return preserve_topology(grid, old_values, new_values, epsilon, nullptr);
+}
+
+template <typename Real>
+std::int64_t preserve_topology(const SparseGrid<Real>& grid, const Real* old_values, Real* new_values, Real epsilon,
+                               std::vector<Index3>* refused) {
   const std::int64_t nblocks = grid.block_count();
   std::vector<std::vector<int>> candidates;
   candidates.resize(std::size_t(nblocks));
@@ -131,6 +137,7 @@ std::int64_t preserve_topology(const SparseGrid<Real>& grid, const Real* old_val
       } else {
         new_values[k] = old_values[k] < Real(0) ? -epsilon : epsilon;
         ++rejected;
+        if (refused != nullptr) refused->push_back(n);
       }
     }
   }
@@ -247,6 +254,10 @@ int count_components(const LevelSetT<Real>& phi, bool inside) {
 
 template std::int64_t preserve_topology<float>(const SparseGrid<float>&, const float*, float*, float);
 template std::int64_t preserve_topology<double>(const SparseGrid<double>&, const double*, double*, double);
+template std::int64_t preserve_topology<float>(const SparseGrid<float>&, const float*, float*, float,
+                                               std::vector<Index3>*);
+template std::int64_t preserve_topology<double>(const SparseGrid<double>&, const double*, double*, double,
+                                                std::vector<Index3>*);
 template int count_components<float>(const LevelSetT<float>&, bool);
 template int count_components<double>(const LevelSetT<double>&, bool);
 
