@@ -153,7 +153,8 @@ lm::Parameterization run_parameterize(LoadedModel& model, const ParameterizeCli&
   if (o.repair_folds) {
     p["repair"] = {{"folded_before", r.repair.folded_before}, {"folded_after", r.repair.folded_after},
                    {"moved", r.repair.moved},                 {"rounds", r.repair.rounds},
-                   {"sweeps", r.repair.sweeps},               {"seconds", r.repair.seconds},
+                   {"sweeps", r.repair.sweeps},               {"global_sweeps", r.repair.global_sweeps},
+                   {"seconds", r.repair.seconds},
                    {"time_limit_hit", r.repair.time_limit_hit}};
   }
   return r.param;

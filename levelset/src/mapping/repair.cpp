@@ -143,6 +143,32 @@ void surfel_ring(const std::vector<Vec3>& positions, const std::vector<Vec3>& no
   for (double& w : weights) w /= sum;
 }
 
+/// The closed fan triangles that at least two of their three surfels' fans contain.
+std::vector<std::array<std::uint32_t, 3>> consensus_triangles(const std::vector<std::vector<std::uint32_t>>& rings,
+                                                              const std::vector<std::vector<std::uint8_t>>& closed) {
+  using Tri = std::array<std::uint32_t, 3>;
+  std::vector<Tri> all;
+  for (std::size_t i = 0; i < rings.size(); ++i) {
+    const std::size_t m = rings[i].size();
+    for (std::size_t k = 0; k < m; ++k) {
+      if (closed[i][k] == 0) continue;
+      Tri t{std::uint32_t(i), rings[i][k], rings[i][(k + 1) % m]};
+      // Rotate the smallest index first (orientation kept), so every fan names it alike.
+      while (t[0] > t[1] || t[0] > t[2]) t = {t[1], t[2], t[0]};
+      all.push_back(t);
+    }
+  }
+  std::sort(all.begin(), all.end());
+  std::vector<Tri> out;
+  for (std::size_t b = 0; b < all.size();) {
+    std::size_t e = b + 1;
+    while (e < all.size() && all[e] == all[b]) ++e;
+    if (e - b >= 2) out.push_back(all[b]);
+    b = e;
+  }
+  return out;
+}
+
 /// The fan graph made symmetric, CSR: the mutual edges (j in ring(i) and i in ring(j)), which
 /// are closer to one planar triangulation than the union of the rings; a surfel with fewer
 /// than 3 mutual neighbours keeps its whole ring (both ways).
@@ -182,33 +208,6 @@ void symmetric_graph(const SurfaceFans& fans, std::vector<std::uint32_t>& offset
   for (std::size_t i = 0; i < n; ++i) offsets[i + 1] += offsets[i];
 }
 
-/// Signed angle from a to b about the unit axis n (both projected on n's plane).
-double signed_angle(const Vec3& a, const Vec3& b, const Vec3& n) {
-  return std::atan2(glm::dot(n, glm::cross(a, b)), glm::dot(a, b));
-}
-
-bool is_folded(const SurfaceFans& fans, const std::vector<Vec3>& d, std::size_t i) {
-  if (!valid_direction(d[i])) return true;
-  const std::uint32_t b = fans.offsets[i], e = fans.offsets[i + 1];
-  const std::uint32_t m = e - b;
-  if (m < 3) return false;
-  const Vec3& di = d[i];
-  double winding = 0.0;
-  for (std::uint32_t k = 0; k < m; ++k) {
-    const std::uint32_t ja = fans.members[b + k], jb = fans.members[b + (k + 1) % m];
-    if (!valid_direction(d[ja]) || !valid_direction(d[jb])) return true;
-    const Vec3 va = d[ja] - di, vb = d[jb] - di;
-    const bool closed = fans.closed[b + k] != 0;
-    if (closed && !(glm::dot(di, glm::cross(va, vb)) > 0.0)) return true;
-    // A closed fan triangle turns by less than pi (checked above); across an open side the
-    // ring turns counter-clockwise by up to 2 pi, as on the surface.
-    double step = signed_angle(va - glm::dot(va, di) * di, vb - glm::dot(vb, di) * di, di);
-    if (!closed && step < 0.0) step += 2.0 * kPi;
-    winding += step;
-  }
-  return std::abs(winding - 2.0 * kPi) > kPi;
-}
-
 void check_sizes(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals) {
   if (normals.size() != positions.size())
     throw std::invalid_argument("surface fans: " + std::to_string(positions.size()) + " positions but " +
@@ -238,6 +237,7 @@ SurfaceFans build_surface_fans(const std::vector<Vec3>& positions, const std::ve
   fans.members.reserve(fans.offsets[n]);
   fans.closed.reserve(fans.offsets[n]);
   fans.weights.reserve(fans.offsets[n]);
+  fans.consensus = consensus_triangles(rings, closed);
   for (std::size_t i = 0; i < n; ++i) {
     fans.members.insert(fans.members.end(), rings[i].begin(), rings[i].end());
     fans.closed.insert(fans.closed.end(), closed[i].begin(), closed[i].end());
@@ -252,8 +252,13 @@ std::vector<std::uint8_t> find_folds(const SurfaceFans& fans, const std::vector<
     throw std::invalid_argument("find_folds: " + std::to_string(n) + " fans but " + std::to_string(directions.size()) +
                                 " directions");
   std::vector<std::uint8_t> folded(n, 0);
-  parallel_for(0, std::int64_t(n), 1024,
-               [&](std::int64_t i) { folded[std::size_t(i)] = is_folded(fans, directions, std::size_t(i)) ? 1 : 0; });
+  for (std::size_t i = 0; i < n; ++i)
+    if (!valid_direction(directions[i])) folded[i] = 1;
+  for (const auto& t : fans.consensus) {
+    const Vec3 &a = directions[t[0]], &b = directions[t[1]], &c = directions[t[2]];
+    if (glm::dot(a, glm::cross(b, c)) > 0.0 && valid_direction(a) && valid_direction(b) && valid_direction(c)) continue;
+    for (std::uint32_t v : t) folded[v] = 1;
+  }
   return folded;
 }
 
@@ -300,6 +305,31 @@ RepairStats repair_foldovers(const SurfaceFans& fans, std::vector<Vec3>& directi
   // small boundary shrinks towards it).
   const std::size_t max_region = n / 3;
 
+  // One Gauss–Seidel update of surfel i (over-relaxed by omega, along the chord); returns how
+  // far it moved (chord length).
+  auto relax = [&](std::uint32_t i, double omega = 1.0) {
+    Vec3 sum{0.0};
+    if (fans.ring_size(i) >= 3) {
+      for (std::uint32_t k = fans.offsets[i]; k < fans.offsets[i + 1]; ++k) {
+        const Vec3& dj = directions[fans.members[k]];
+        if (valid_direction(dj)) sum += fans.weights[k] * dj;
+      }
+    } else {
+      for (std::uint32_t k = adj_offsets[i]; k < adj_offsets[i + 1]; ++k) {
+        const Vec3& dj = directions[adjacency[k]];
+        if (valid_direction(dj)) sum += dj;
+      }
+    }
+    const double len = glm::length(sum);
+    if (!(len > 1e-300)) return 0.0;
+    const Vec3 old = directions[i];
+    Vec3 d = sum / len;
+    if (omega != 1.0 && valid_direction(old)) d = glm::normalize(old + omega * (d - old));
+    if (d == old) return 0.0;
+    directions[i] = d;
+    return valid_direction(old) ? glm::length(d - old) : 2.0;
+  };
+
   int stalled = 0; // rounds since the best state last improved
   for (int round = 0; round < options.max_rounds && s.folded_after > 0 && stalled < options.patience; ++round) {
     if (elapsed() > options.max_seconds) {
@@ -336,29 +366,7 @@ RepairStats repair_foldovers(const SurfaceFans& fans, std::vector<Vec3>& directi
     const int sweeps = std::max(options.sweeps_per_round, 1) * std::min(1 + round, 5);
     for (int sweep = 0; sweep < sweeps; ++sweep) {
       double largest = 0.0;
-      for (std::uint32_t i : region) {
-        Vec3 sum{0.0};
-        if (fans.ring_size(i) >= 3) {
-          for (std::uint32_t k = fans.offsets[i]; k < fans.offsets[i + 1]; ++k) {
-            const Vec3& dj = directions[fans.members[k]];
-            if (valid_direction(dj)) sum += fans.weights[k] * dj;
-          }
-        } else {
-          for (std::uint32_t k = adj_offsets[i]; k < adj_offsets[i + 1]; ++k) {
-            const Vec3& dj = directions[adjacency[k]];
-            if (valid_direction(dj)) sum += dj;
-          }
-        }
-        const double len = glm::length(sum);
-        if (!(len > 1e-300)) continue;
-        const Vec3 d = sum / len;
-        const Vec3 old = directions[i];
-        if (d != old) {
-          largest = std::max(largest, valid_direction(old) ? glm::length(d - old) : 2.0);
-          directions[i] = d;
-          moved[i] = 1;
-        }
-      }
+      for (std::uint32_t i : region) largest = std::max(largest, relax(i));
       ++s.sweeps;
       if (largest < options.tolerance) break;
       if ((sweep & 63) == 63 && elapsed() > options.max_seconds) {
@@ -374,6 +382,43 @@ RepairStats repair_foldovers(const SurfaceFans& fans, std::vector<Vec3>& directi
       stalled = 0;
     } else {
       ++stalled;
+    }
+  }
+  // Global stage, when the local rounds leave folds (whole limbs folded onto the body, whose
+  // fixed ring cannot hold them): every surfel is relaxed, the sphere has no boundary, and the
+  // collapse of the centroid iteration to a point is prevented by re-centring the directions
+  // after every sweep, d <- normalize(d - mean d): the approximate Möbius normalisation of
+  // Gu, Wang, Chan, Thompson, Yau 2004 ("Genus zero surface conformal mapping and its
+  // application to brain surface mapping"). The limit is not one-to-one in general (its
+  // weights come from local fans, not one triangulation), so it only counts where it lowers
+  // the fold count, and it stops at the first check without folds.
+  if (best_folded > 0 && options.global_sweeps > 0 && !s.time_limit_hit) {
+    directions = best;
+    int checks_without_gain = 0;
+    for (int sweep = 1; sweep <= options.global_sweeps; ++sweep) {
+      for (std::uint32_t i = 0; i < n; ++i) relax(i, options.global_over_relaxation);
+      Vec3 mean{0.0};
+      for (const Vec3& d : directions) mean += d;
+      mean /= double(n);
+      for (Vec3& d : directions) d = glm::normalize(d - mean);
+      ++s.sweeps;
+      ++s.global_sweeps;
+      if (sweep % options.global_check_every == 0 || sweep == options.global_sweeps) {
+        check_interrupt(interrupter, 100.0 * double(sweep) / double(options.global_sweeps));
+        const std::size_t folds = count(find_folds(fans, directions));
+        if (folds < best_folded) {
+          best_folded = folds;
+          best = directions;
+          checks_without_gain = 0;
+        } else if (++checks_without_gain >= options.global_patience) {
+          break; // converged to a map that keeps its folds (e.g. creases the fans misread)
+        }
+        if (folds == 0) break;
+        if (elapsed() > options.max_seconds) {
+          s.time_limit_hit = true;
+          break;
+        }
+      }
     }
   }
   // The earliest state with the fewest folded surfels (the input itself if no round helped).

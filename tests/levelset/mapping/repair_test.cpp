@@ -11,6 +11,7 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -106,6 +107,27 @@ TEST(SurfaceFans, RingsOfASphereAreClosedCounterClockwiseFans) {
   }
 }
 
+TEST(SurfaceFans, ConsensusTrianglesOfASphereTriangulateItOutwards) {
+  const SurfelModel m = mapping_test::fibonacci_sphere(2000);
+  const SurfaceFans fans = build_surface_fans(m.positions, m.normals);
+  // A closed triangulation of n points has 2n - 4 triangles; the consensus set differs only
+  // at near-cocircular quadruples, where the fans pick different diagonals (neither or both
+  // get two votes).
+  const double full = 2.0 * double(m.size()) - 4.0;
+  EXPECT_GT(double(fans.consensus.size()), 0.97 * full);
+  EXPECT_LT(double(fans.consensus.size()), 1.03 * full);
+  std::vector<int> uses(m.size(), 0);
+  for (const auto& t : fans.consensus) {
+    const Vec3 face = glm::cross(m.positions[t[1]] - m.positions[t[0]], m.positions[t[2]] - m.positions[t[0]]);
+    EXPECT_GT(glm::dot(face, m.positions[t[0]] + m.positions[t[1]] + m.positions[t[2]]), 0.0) << "inward triangle";
+    EXPECT_LT(t[0], std::min(t[1], t[2])) << "not in canonical rotation";
+    for (std::uint32_t v : t) ++uses[v];
+  }
+  for (std::size_t i = 0; i < m.size(); ++i) EXPECT_GE(uses[i], 3) << i;
+  // The identity map folds none of them.
+  EXPECT_EQ(count(find_folds(fans, m.positions)), 0u);
+}
+
 TEST(FoldRepair, SphereMappedToItselfHasNoFoldsAndIsLeftBitForBit) {
   const SurfelModel m = mapping_test::fibonacci_sphere(3000);
   std::vector<Vec3> d = m.positions; // unit sphere about the origin: the identity
@@ -181,6 +203,36 @@ TEST(FoldRepair, MirroredCapIsFoundAndUnfolded) {
       EXPECT_EQ(d[i], glm::normalize(m.positions[i])) << i;
     }
   }
+}
+
+// A fold larger than a local region may be (a third of the model): the polar angle is
+// remapped by theta + 1.2 sin(2 theta), which runs backwards in a band around the equator
+// (the map keeps degree 1, so it can be unfolded). Only the global stage unfolds it.
+TEST(FoldRepair, WideFoldedBandIsUnfoldedByTheGlobalStage) {
+  const SurfelModel m = mapping_test::fibonacci_sphere(1500);
+  std::vector<Vec3> d;
+  for (const Vec3& p : m.positions) {
+    const double theta = std::acos(std::clamp(p.z, -1.0, 1.0)), phi = std::atan2(p.y, p.x);
+    const double t = theta + 1.2 * std::sin(2.0 * theta);
+    d.emplace_back(std::sin(t) * std::cos(phi), std::sin(t) * std::sin(phi), std::cos(t));
+  }
+  const SurfaceFans fans = build_surface_fans(m.positions, m.normals);
+  const std::size_t folded_before = count(find_folds(fans, d));
+  ASSERT_GT(folded_before, 50u);
+
+  RepairOptions local_only;
+  local_only.global_sweeps = 0;
+  std::vector<Vec3> local = d;
+  const RepairStats l = repair_foldovers(fans, local, local_only);
+  EXPECT_EQ(l.global_sweeps, 0);
+
+  const RepairStats s = repair_foldovers(fans, d);
+  EXPECT_GT(s.global_sweeps, 0);
+  EXPECT_FALSE(s.time_limit_hit);
+  EXPECT_LT(s.folded_after, l.folded_after);
+  EXPECT_EQ(s.folded_after, count(find_folds(fans, d)));
+  EXPECT_LT(double(s.folded_after), 0.1 * double(folded_before));
+  for (const Vec3& v : d) EXPECT_NEAR(glm::length(v), 1.0, 1e-12);
 }
 
 // A thin part: a sphere with a long narrow spike, projected radially from a centre off the

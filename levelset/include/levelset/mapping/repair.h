@@ -8,10 +8,13 @@
 ///    plane; the neighbours whose bisectors bound the cell are its Delaunay 1-ring, in
 ///    counter-clockwise order seen from outside. Consecutive ring members span the fan's
 ///    triangles (a local Delaunay triangulation, as in surfel "umbrella" reconstruction).
-/// 2. *Fold test* (`find_folds`): surfel i is folded when one of its fan triangles
-///    (d_i, d_a, d_b) is not positively oriented on the sphere (det[d_i, d_a, d_b] <= 0) or
-///    the ring does not wind exactly once around d_i (across an open side of the fan, where
-///    the k nearest neighbours leave a gap, the ring turns counter-clockwise as on the surface).
+/// 2. *Fold test* (`find_folds`): the fans are local and disagree where the sampling is
+///    ambiguous, so only their *consensus triangles* are tested, those that at least two of
+///    their three surfels' fans close: a surfel is folded when one of its consensus triangles
+///    (a, b, c) is not positively oriented on the sphere (det[d_a, d_b, d_c] <= 0). (Testing
+///    every fan triangle flagged ambiguous ones that no map can orient, and the repair, whose
+///    rounds are judged by this count, then refused real improvements: triceratops 247 flipped
+///    mesh triangles with that test, 118 with this one.)
 /// 3. *Relaxation* (`repair_foldovers`): the folded surfels and a dilated neighbourhood are
 ///    moved, Gauss–Seidel, to the normalised weighted centroid of their ring on the sphere, the
 ///    surfels around the region staying fixed: a spherical Tutte embedding of the region
@@ -20,6 +23,12 @@
 ///    "Practical spherical embedding of manifold triangle meshes"). Regions still folded
 ///    after a round grow by more rings; the rounds, sweeps and seconds are bounded, and the
 ///    state with the fewest folded surfels is kept (the input if no round improved it).
+/// 4. *Global stage*, when folds remain (whole limbs folded onto the body): every surfel is
+///    relaxed, and the collapse of the iteration to a point is prevented by re-centring the
+///    directions after each sweep (Gu, Wang, Chan, Thompson, Yau 2004), over-relaxed. It
+///    trades area distortion for fewer folds (bunny: 6068 -> 1576 flipped mesh triangles,
+///    mean angle distortion 19.5 -> 7.1 degrees, mean area distortion 6.1e3 -> 3.2e5) and is
+///    kept only where it lowers the fold count.
 ///
 /// Positions and normals are the model's (the surface being parameterized), directions the
 /// unit sphere directions of the same surfels.
@@ -27,6 +36,7 @@
 #include "levelset/grid_geometry.h"
 #include "levelset/interrupter.h"
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -44,6 +54,12 @@ struct SurfaceFans {
   /// weights in the tangent plane for a closed ring (they reproduce a planar fan exactly, so
   /// the relaxation keeps the surface's shape where it can), 1/|x_j - x_i| otherwise.
   std::vector<double> weights;
+
+  /// Consensus triangles: fan triangles that at least two of their three surfels' fans close
+  /// (counter-clockwise seen from outside). The fans are local and disagree where the
+  /// sampling is ambiguous (about 8 % of fan triangles are in no neighbour's fan); the
+  /// consensus set is what a surface triangulation of the surfels would contain.
+  std::vector<std::array<std::uint32_t, 3>> consensus;
 
   [[nodiscard]] std::size_t size() const { return offsets.empty() ? 0 : offsets.size() - 1; }
   [[nodiscard]] std::size_t ring_size(std::size_t i) const { return offsets[i + 1] - offsets[i]; }
@@ -67,6 +83,14 @@ struct RepairOptions {
   double tolerance = 1e-10;      ///< a sweep whose largest move (radians) is below this ends the round
   int patience = 4;              ///< stop after this many rounds without fewer folded surfels
   double max_seconds = 20.0;     ///< wall-clock bound of the whole repair
+  /// Sweeps of the global stage (all surfels, re-centred) run when the local rounds leave
+  /// folds; 0 = no global stage.
+  int global_sweeps = 20000;
+  int global_check_every = 25;   ///< global sweeps between two fold counts
+  /// Successive over-relaxation factor of the global sweeps: bunny 5308 flipped mesh triangles
+  /// at 1.0 (stalled), 2992 at 1.3, 1576 at 1.5 within the time bound; 1.9 diverges.
+  double global_over_relaxation = 1.5;
+  int global_patience = 80;      ///< stop the global stage after this many counts without gain
 };
 
 struct RepairStats {
@@ -75,6 +99,7 @@ struct RepairStats {
   std::size_t moved = 0;         ///< surfels whose direction the repair changed
   int rounds = 0;
   std::int64_t sweeps = 0;
+  std::int64_t global_sweeps = 0; ///< of them, sweeps of the global stage
   double seconds = 0.0;
   bool time_limit_hit = false;
 };
