@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 using namespace levelset;
 
@@ -53,6 +54,29 @@ TEST(Evolution2D, CircleUnderCurvatureFlow) {
     EXPECT_LT(e2, 2e-3) << to_string(acc);
     EXPECT_GT(order, 1.0) << to_string(acc);
   }
+}
+
+TEST(Evolution2D, CurvatureFlowReinitialisesOnDemandOnceTheFrontMovedAVoxel) {
+  // R^2 = 0.09 - 2t: to t = 0.02 the front moves 0.3 - sqrt(0.05) = 0.076, 4.9 voxels at
+  // h = 1/64. With reinit_every = 0 the distance trigger must count the curvature speed
+  // (it once counted only |V| + |a| and never fired for pure curvature flow).
+  const auto run = [](double reinit_distance) {
+    Grid2 phi = grid_from_function(square(65), [](const Vec2& p) { return glm::length(p) - 0.3; });
+    Evolution2DOptions opt;
+    opt.motion.curvature_coefficient = 1.0;
+    opt.reinit_every = 0;
+    opt.reinit_distance = reinit_distance;
+    Evolution2D evo(phi, opt);
+    evo.advance_to(0.02);
+    const double error = std::abs(mean_radius(phi, Vec2(0.0)) - std::sqrt(0.09 - 0.04));
+    return std::pair{evo.reinitializations(), error};
+  };
+  const auto [on_demand, error] = run(1.0);
+  std::printf("2D on demand: %lld reinitialisations, radius error %.3e\n", (long long)on_demand, error);
+  EXPECT_GE(on_demand, 4);
+  EXPECT_LE(on_demand, 8);
+  EXPECT_LT(error, 2e-3);
+  EXPECT_EQ(run(0.0).first, 0); // both triggers off: never
 }
 
 TEST(Evolution2D, CircleUnderNormalMotion) {

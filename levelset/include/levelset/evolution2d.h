@@ -28,7 +28,9 @@ struct Evolution2DOptions {
   Accuracy accuracy = Accuracy::High;
   double cfl = 0.5;
   int reinit_every = 5;          ///< 0 = never (see reinit_distance)
-  double reinit_distance = 1.0;  ///< also reinitialise after the front may have moved this many voxels
+  /// Also reinitialise after the front may have moved this many voxels (bound: elapsed time
+  /// x (max |V|_1 + |a| + b max|kappa| over the nodes within a voxel of the front)).
+  double reinit_distance = 1.0;
   int reinit_iterations = 0;     ///< 0 = auto
   double half_width = 4.0;       ///< band half-width in voxels; |phi| is clamped to it
   bool preserve_topology = false;
@@ -54,6 +56,7 @@ public:
   [[nodiscard]] std::int64_t steps() const { return steps_; }
   [[nodiscard]] double last_dt() const { return last_dt_; }
   [[nodiscard]] std::int64_t topology_rejections() const { return rejections_; }
+  [[nodiscard]] std::int64_t reinitializations() const { return reinitializations_; }
   [[nodiscard]] const Evolution2DOptions& options() const { return options_; }
 
 private:
@@ -65,7 +68,7 @@ private:
   Evolution2DOptions options_;
   double time_ = 0.0, last_dt_ = 0.0, moved_ = 0.0;
   mutable double speed_ = 0.0;
-  std::int64_t steps_ = 0, rejections_ = 0;
+  std::int64_t steps_ = 0, rejections_ = 0, reinitializations_ = 0;
   std::vector<std::size_t> band_; ///< nodes updated this step
   std::vector<double> start_, a_, b_;
 };

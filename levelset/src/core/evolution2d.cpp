@@ -242,13 +242,31 @@ void Evolution2D::take_step(double dt) {
   ++steps_;
   time_ += dt;
   last_dt_ = dt;
-  moved_ += dt * speed_ / phi_->geometry().spacing;
+  // The front moves at most |V|_1 + |a| + b max|kappa|, the curvature taken over the nodes
+  // within a voxel of the front (clamped to 1/h, like the 3D kernel). Without the curvature
+  // part, reinit_every = 0 never reinitialised a pure curvature flow.
+  double front_speed = speed_;
+  const double h = phi_->geometry().spacing;
+  if (options_.reinit_distance > 0.0 && options_.motion.curvature_coefficient > 0.0) {
+    double kmax = 0.0;
+    const Index2 d = phi_->geometry().dims;
+    const std::vector<double>& v = phi_->values();
+    for (std::size_t k : band_) {
+      if (!(std::abs(v[k]) < h)) continue;
+      const int i = int(k % std::size_t(d.x)), j = int(k / std::size_t(d.x));
+      if (i < 1 || j < 1 || i >= d.x - 1 || j >= d.y - 1) continue;
+      kmax = std::max(kmax, std::min(std::abs(phi_->node_curvature(i, j)), 1.0 / h));
+    }
+    front_speed += options_.motion.curvature_coefficient * kmax;
+  }
+  moved_ += dt * front_speed / h;
   const bool by_count = options_.reinit_every > 0 && steps_ % options_.reinit_every == 0;
   if (by_count || (options_.reinit_distance > 0.0 && moved_ >= options_.reinit_distance)) {
     moved_ = 0.0;
     const int iterations = options_.reinit_iterations > 0 ? options_.reinit_iterations
                                                           : int(std::ceil(options_.half_width)) + 1;
     reinitialize(*phi_, options_.half_width, iterations);
+    ++reinitializations_;
   }
 }
 
