@@ -75,8 +75,10 @@ void ParameterizeCli::add_to(CLI::App& app) {
   app.add_option("--pole-surfel", pole_surfel, "Pole axis through this surfel (index)");
   app.add_option("--zero-surfel", zero_surfel, "phi = 0 direction through this surfel (index)");
   app.add_option("--center", center, "Sphere centre x,y,z [default: centroid]")->delimiter(',')->expected(3);
-  app.add_option("--resolution", resolution, "First-evolution grid cells along the longest axis (0: heuristic from the surfel radii)")
-      ->check(CLI::NonNegativeNumber)
+  app.add_option("--resolution", resolution,
+                 "First-evolution grid cells along the longest axis (0: auto, 64 or more for dense models "
+                 "up to 128; -1: heuristic from the surfel radii, much slower)")
+      ->check(CLI::Range(-1, 4096))
       ->capture_default_str();
   app.add_flag("--no-repair", no_repair, "Skip the fold-over repair on the sphere after the projection");
   app.add_option("--max-steps", max_steps, "Step limit of the first evolution (star: stops there, the repair does the rest)")

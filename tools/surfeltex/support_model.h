@@ -41,7 +41,7 @@ struct ParameterizeCli {
   std::string projection = "radial";
   std::vector<double> pole, zero, center;
   std::optional<std::size_t> pole_surfel, zero_surfel;
-  int resolution = 64; ///< first-evolution grid cells along the longest axis (0: the evolution's heuristic)
+  int resolution = 0; ///< first-evolution grid cells along the longest axis (0: auto, -1: surfel-radius heuristic)
   bool no_repair = false;      ///< --no-repair
   std::int64_t max_steps = 2000; ///< --max-steps of the first evolution
   std::string mesh; ///< --mesh M.off: quality with triangle flips and distortion

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <optional>
 #include <stdexcept>
 
@@ -31,6 +32,11 @@ FirstEvolution first_evolution_from_string(std::string_view s) {
   if (s == "curvature" || s == "nonnegative-curvature") return FirstEvolution::Curvature;
   if (s == "star" || s == "star-shaped") return FirstEvolution::StarShaped;
   throw std::invalid_argument("unknown first evolution '" + std::string(s) + "' (auto, none, curvature, star)");
+}
+
+int first_evolution_resolution(std::size_t surfels) {
+  const double scaled = 64.0 * std::sqrt(double(surfels) / 32768.0);
+  return int(std::clamp(std::round(scaled), 64.0, 128.0));
 }
 
 bool first_evolution_available() { return SURFELTEX_HAVE_EVOLVE_PIPELINE != 0; }
@@ -65,8 +71,11 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
     EvolveOptions eo;
     eo.stop = mode == FirstEvolution::Curvature ? StopCriterion::NonnegativeCurvature : StopCriterion::StarShaped;
     if (options.sphere.center) eo.star_center = options.sphere.center;
-    eo.grid.resolution = options.resolution;
     eo.grid.voxel_size = options.voxel_size;
+    if (options.resolution > 0)
+      eo.grid.resolution = options.resolution;
+    else if (options.resolution == 0 && !(options.voxel_size > 0.0))
+      eo.grid.resolution = first_evolution_resolution(model.size());
     eo.max_steps = options.max_steps;
     eo.interrupter = interrupter;
     std::vector<double> radii = model.radii;

@@ -35,9 +35,11 @@ enum class FirstEvolution {
 struct PipelineOptions {
   FirstEvolution first = FirstEvolution::Auto;
   ParameterizationOptions sphere;  ///< second evolution and frame (default: radial, +Z pole, +X zero)
-  int resolution = 0;              ///< grid cells along the longest axis; 0: the evolution's heuristic
-  double voxel_size = 0.0;         ///< grid spacing; 0: heuristic (resolution takes precedence)
-  std::int64_t max_steps = 20000;  ///< safety limit of the first evolution
+  /// Grid cells along the longest axis; 0: first_evolution_resolution() of the model;
+  /// -1: the evolution's heuristic from the surfel radii (much finer and slower).
+  int resolution = 0;
+  double voxel_size = 0.0;         ///< grid spacing, if > 0 (resolution > 0 takes precedence)
+  std::int64_t max_steps = 2000;   ///< step limit of the first evolution
   /// Star-shaped first evolution: steps between two star-shapedness checks of the chunked run;
   /// after `max_steps` the evolution stops where it is (the repair handles what is left)
   /// instead of failing.
@@ -77,6 +79,13 @@ struct ModelParameterization {
   TrackedSurface tracked;   ///< the first evolution's output (the input itself for None)
   FirstEvolutionStats evolution;
 };
+
+/// The first evolution's default grid: 64 cells along the longest axis, more for densely
+/// sampled models, 64 sqrt(surfels / 32768) up to 128. Where one voxel spans many surfel
+/// spacings, their projection onto the coarse zero level set crosses neighbours (igea,
+/// 134k surfels: 3 flipped triangles at 64 cells, 1 at 117, none at 128); the flow's cost grows with
+/// the fourth power of the resolution (steps ~ 1/h^2, band ~ 1/h^2), so sparse models keep 64.
+[[nodiscard]] int first_evolution_resolution(std::size_t surfels);
 
 /// True if this build has the level-set first evolution (levelset/evolve_pipeline.h).
 [[nodiscard]] bool first_evolution_available();
