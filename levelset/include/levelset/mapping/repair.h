@@ -26,9 +26,9 @@
 /// 4. *Global stage*, when folds remain (whole limbs folded onto the body): every surfel is
 ///    relaxed, and the collapse of the iteration to a point is prevented by re-centring the
 ///    directions after each sweep (Gu, Wang, Chan, Thompson, Yau 2004), over-relaxed. It
-///    trades area distortion for fewer folds (bunny: 6068 -> 1576 flipped mesh triangles,
-///    mean angle distortion 19.5 -> 7.1 degrees, mean area distortion 6.1e3 -> 3.2e5) and is
-///    kept only where it lowers the fold count.
+///    trades area distortion for fewer folds (bunny on a 64-cell grid, never star-shaped
+///    there: 6068 -> 1576 flipped mesh triangles, mean angle distortion 19.5 -> 7.1 degrees,
+///    mean area distortion 6.1e3 -> 3.2e5) and is kept only where it lowers the fold count.
 ///
 /// Positions and normals are the model's (the surface being parameterized), directions the
 /// unit sphere directions of the same surfels.
