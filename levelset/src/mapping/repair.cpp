@@ -251,12 +251,12 @@ std::vector<std::uint8_t> find_folds(const SurfaceFans& fans, const std::vector<
   if (directions.size() != n)
     throw std::invalid_argument("find_folds: " + std::to_string(n) + " fans but " + std::to_string(directions.size()) +
                                 " directions");
-  std::vector<std::uint8_t> folded(n, 0);
-  for (std::size_t i = 0; i < n; ++i)
-    if (!valid_direction(directions[i])) folded[i] = 1;
+  std::vector<std::uint8_t> invalid(n, 0);
+  for (std::size_t i = 0; i < n; ++i) invalid[i] = valid_direction(directions[i]) ? 0 : 1;
+  std::vector<std::uint8_t> folded = invalid;
   for (const auto& t : fans.consensus) {
-    const Vec3 &a = directions[t[0]], &b = directions[t[1]], &c = directions[t[2]];
-    if (glm::dot(a, glm::cross(b, c)) > 0.0 && valid_direction(a) && valid_direction(b) && valid_direction(c)) continue;
+    const bool positive = glm::dot(directions[t[0]], glm::cross(directions[t[1]], directions[t[2]])) > 0.0;
+    if (positive && invalid[t[0]] == 0 && invalid[t[1]] == 0 && invalid[t[2]] == 0) continue;
     for (std::uint32_t v : t) folded[v] = 1;
   }
   return folded;
@@ -297,7 +297,7 @@ RepairStats repair_foldovers(const SurfaceFans& fans, std::vector<Vec3>& directi
   const std::vector<Vec3> input = directions;
   std::vector<Vec3> best = directions;
   std::size_t best_folded = s.folded_before;
-  std::vector<std::uint8_t> moved(n, 0), in_region(n, 0);
+  std::vector<std::uint8_t> in_region(n, 0);
   std::vector<std::uint32_t> region, frontier, next;
   auto elapsed = [&]() { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   // The relaxed region never covers more than a third of the surfels: it needs a fixed boundary
@@ -424,8 +424,7 @@ RepairStats repair_foldovers(const SurfaceFans& fans, std::vector<Vec3>& directi
   // The earliest state with the fewest folded surfels (the input itself if no round helped).
   directions = std::move(best);
   s.folded_after = best_folded;
-  for (std::size_t i = 0; i < n; ++i) moved[i] = directions[i] != input[i] ? 1 : 0;
-  s.moved = count(moved);
+  for (std::size_t i = 0; i < n; ++i) s.moved += directions[i] != input[i] ? 1 : 0;
   s.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return s;
 }

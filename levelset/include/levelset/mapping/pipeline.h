@@ -83,8 +83,9 @@ struct ModelParameterization {
 /// The first evolution's default grid: 64 cells along the longest axis, more for densely
 /// sampled models, 64 sqrt(surfels / 32768) up to 128. Where one voxel spans many surfel
 /// spacings, their projection onto the coarse zero level set crosses neighbours (igea,
-/// 134k surfels: 3 flipped triangles at 64 cells, 1 at 117, none at 128); the flow's cost grows with
-/// the fourth power of the resolution (steps ~ 1/h^2, band ~ 1/h^2), so sparse models keep 64.
+/// 134k surfels: 3 flipped triangles at 64 cells, 1 at 117, none at 128); the flow's cost
+/// grows with the fourth power of the resolution (steps ~ 1/h^2, band ~ 1/h^2), so sparse
+/// models keep 64.
 [[nodiscard]] int first_evolution_resolution(std::size_t surfels);
 
 /// True if this build has the level-set first evolution (levelset/evolve_pipeline.h).
