@@ -30,21 +30,17 @@ using Neighborhood27 = std::uint32_t;
 /// grid.values()): every node whose sign changed is accepted only if it is simple in the
 /// current sign configuration, visited in a fixed order (block slot, then node), so the
 /// result does not depend on the thread count; a refused node is set to
-/// epsilon * sign(old). Returns the number of refused nodes.
-template <typename Real>
-std::int64_t preserve_topology(const SparseGrid<Real>& grid, const Real* old_values, Real* new_values, Real epsilon);
-/// The same, also appending the grid coordinates of every refused node to `refused`.
+/// epsilon * sign(old) and, if `refused` is given, its grid coordinates are appended there.
+/// Returns the number of refused nodes.
 template <typename Real>
 std::int64_t preserve_topology(const SparseGrid<Real>& grid, const Real* old_values, Real* new_values, Real epsilon,
-                               std::vector<Index3>* refused);
+                               std::vector<Index3>* refused = nullptr);
 
 /// Number of connected components of the inside (26-connected) or of the outside
 /// (6-connected, including the unallocated far field) of a level set.
 template <typename Real>
 [[nodiscard]] int count_components(const LevelSetT<Real>& phi, bool inside);
 
-extern template std::int64_t preserve_topology<float>(const SparseGrid<float>&, const float*, float*, float);
-extern template std::int64_t preserve_topology<double>(const SparseGrid<double>&, const double*, double*, double);
 extern template std::int64_t preserve_topology<float>(const SparseGrid<float>&, const float*, float*, float,
                                                       std::vector<Index3>*);
 extern template std::int64_t preserve_topology<double>(const SparseGrid<double>&, const double*, double*, double,

@@ -96,11 +96,6 @@ bool is_simple_point(Neighborhood27 n) {
 }
 
 template <typename Real>
-std::int64_t preserve_topology(const SparseGrid<Real>& grid, const Real* old_values, Real* new_values, Real epsilon) {
-  return preserve_topology(grid, old_values, new_values, epsilon, nullptr);
-}
-
-template <typename Real>
 std::int64_t preserve_topology(const SparseGrid<Real>& grid, const Real* old_values, Real* new_values, Real epsilon,
                                std::vector<Index3>* refused) {
   const std::int64_t nblocks = grid.block_count();
@@ -252,8 +247,6 @@ int count_components(const LevelSetT<Real>& phi, bool inside) {
   return count;
 }
 
-template std::int64_t preserve_topology<float>(const SparseGrid<float>&, const float*, float*, float);
-template std::int64_t preserve_topology<double>(const SparseGrid<double>&, const double*, double*, double);
 template std::int64_t preserve_topology<float>(const SparseGrid<float>&, const float*, float*, float,
                                                std::vector<Index3>*);
 template std::int64_t preserve_topology<double>(const SparseGrid<double>&, const double*, double*, double,
