@@ -151,8 +151,11 @@ template <typename Real>
 void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialScheme scheme, double t, double dt,
                    const Real* in, const Real* phi0, double alpha, double beta, Real* out);
 /// The same, also filling report[b] for every block b (report has block_count() entries).
+/// last_stage: snap values within 1e-2 h of the band edge to it (the overload above does);
+/// false for the intermediate stages of a Runge–Kutta step.
 template <typename Real>
 void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialScheme scheme, double t, double dt,
-                   const Real* in, const Real* phi0, double alpha, double beta, Real* out, SubstepReport* report);
+                   const Real* in, const Real* phi0, double alpha, double beta, Real* out, SubstepReport* report,
+                   bool last_stage);
 
 } // namespace levelset

@@ -153,7 +153,9 @@ void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const Sub
         const Real combined = p.alpha == Real(0) ? stepped : p.alpha * p0[base + x] + p.beta * stepped;
         // Values within snap of the band edge count as far field: otherwise the curvature
         // term, which is not zero across the clamp's kink, would creep the band outwards by
-        // a node per step with ever tinier departures from +-bg.
+        // a node per step with ever tinier departures from +-bg. Only the last RK stage
+        // snaps: a snap in an intermediate stage is a perturbation the stage combination
+        // does not cancel (it made RK2 / RK3 less accurate than Euler, docs/numerics.md).
         const Real clamped = std::clamp(combined, -p.bg, p.bg);
         o[base + x] = std::abs(clamped) > p.bg - p.snap ? std::copysign(p.bg, clamped) : clamped;
       }
@@ -199,12 +201,13 @@ void dispatch_terms(const SparseGrid<Real>& grid, const Motion& motion, const Su
 template <typename Real>
 void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialScheme scheme, double t, double dt,
                    const Real* in, const Real* phi0, double alpha, double beta, Real* out) {
-  euler_substep(grid, motion, scheme, t, dt, in, phi0, alpha, beta, out, nullptr);
+  euler_substep(grid, motion, scheme, t, dt, in, phi0, alpha, beta, out, nullptr, true);
 }
 
 template <typename Real>
 void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialScheme scheme, double t, double dt,
-                   const Real* in, const Real* phi0, double alpha, double beta, Real* out, SubstepReport* r) {
+                   const Real* in, const Real* phi0, double alpha, double beta, Real* out, SubstepReport* r,
+                   bool last_stage) {
   SubstepParams<Real> p{Real(dt),
                         Real(alpha),
                         Real(beta),
@@ -214,7 +217,7 @@ void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialSc
                         grid.background(),
                         t,
                         Real(grid.geometry().spacing),
-                        Real(1e-2 * grid.geometry().spacing)};
+                        Real(last_stage ? 1e-2 * grid.geometry().spacing : 0.0)};
   if (motion.curvature_coefficient < 0.0)
     throw std::invalid_argument("evolution: curvature coefficient b must be >= 0 (backward heat flow is ill-posed)");
   if (alpha == 0.0) phi0 = in; // not read
@@ -342,7 +345,7 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
     fields_valid_ = false;
     Real* out = s == stages - 1 ? values.data() : (s == 0 ? stage_a_.data() : stage_b_.data());
     euler_substep(grid, options_.motion, ss, t_stage, dt, in, start_.data(), rk.alpha, rk.beta, out,
-                  stage_reports.data());
+                  stage_reports.data(), s == stages - 1);
     for (std::size_t b = 0; b < reports_.size(); ++b) {
       reports_[b].front_curvature = std::max(reports_[b].front_curvature, stage_reports[b].front_curvature);
       reports_[b].thin = reports_[b].thin || stage_reports[b].thin;
@@ -424,8 +427,8 @@ template void euler_substep<float>(const SparseGrid<float>&, const Motion&, Spat
 template void euler_substep<double>(const SparseGrid<double>&, const Motion&, SpatialScheme, double, double,
                                     const double*, const double*, double, double, double*);
 template void euler_substep<float>(const SparseGrid<float>&, const Motion&, SpatialScheme, double, double,
-                                   const float*, const float*, double, double, float*, SubstepReport*);
+                                   const float*, const float*, double, double, float*, SubstepReport*, bool);
 template void euler_substep<double>(const SparseGrid<double>&, const Motion&, SpatialScheme, double, double,
-                                    const double*, const double*, double, double, double*, SubstepReport*);
+                                    const double*, const double*, double, double, double*, SubstepReport*, bool);
 
 } // namespace levelset
