@@ -1,7 +1,8 @@
 // Mean curvature flow of a sphere (R0 = 1): ns per active voxel per step, reinitialisation
 // and band upkeep included, 1 and 2 threads; the shrinking-sphere radius error against
-// R(t)^2 = R0^2 - 4 t; reinitialisation alone; and, with HAVE_OPENVDB, OpenVDB 10's
-// LevelSetFilter::meanCurvature on the same sphere and voxel size, with the ratio.
+// R(t)^2 = R0^2 - 4 t, after 100 steps and at an equal physical time (t = 0.01, with the
+// reinitialisations of a long run); reinitialisation alone; and, with HAVE_OPENVDB, OpenVDB
+// 10's LevelSetFilter::meanCurvature on the same sphere and voxel size, with the ratios.
 //   build-<you>/tests/bench/levelset_curvature_bench [--benchmark_filter=...]
 #include "levelset/analytic_shapes.h"
 #include "levelset/diagnostics.h"
@@ -102,6 +103,52 @@ BENCHMARK(BM_CurvatureFlow)
     ->Iterations(5);
 BENCHMARK(BM_CurvatureFlow)->ArgsProduct({{256, 512}, {2}, {0}})->Unit(benchmark::kMillisecond)->Iterations(1);
 
+/// Physical time of the equal-time comparison: R goes from 1 to sqrt(0.96) (1.3 voxels at
+/// h = 1/64, so an on-demand run reinitialises once): 492 of our steps, 246 of OpenVDB's.
+constexpr double kLongTime = 0.01;
+
+/// Curvature flow to the physical time kLongTime (several hundred steps, with the
+/// reinitialisations a long run has): wall ns/voxel/step, the error of the mean radius of all
+/// zero crossings and their rms deviation from it (the shape error), both relative.
+void BM_CurvatureFlowToTime(benchmark::State& state) {
+  const double h = 1.0 / 64;
+  set_thread_count(int(state.range(0)));
+  double seconds = 0.0, voxel_steps = 0.0, error = 0.0, shape = 0.0;
+  std::int64_t steps = 0, reinits = 0;
+  for (auto _ : state) {
+    const SphereShape sphere(Vec3(0.0), kR0, h);
+    auto phi = LevelSet::from_source(sphere_domain(h), 3.0, sphere);
+    EvolutionOptions opt;
+    opt.motion.curvature_coefficient = 1.0;
+    opt.accuracy = Accuracy::Low;
+    opt.reinit_every = int(state.range(1));
+    Evolution evo(phi, opt);
+    while (evo.time() < kLongTime - 1e-15) {
+      const std::int64_t active = evo.active_voxel_count();
+      const auto t0 = std::chrono::steady_clock::now();
+      evo.step();
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      voxel_steps += double(active);
+    }
+    // the last step overshoots kLongTime by less than one dt: compare at the time reached
+    const double exact = std::sqrt(kR0 * kR0 - 4.0 * evo.time());
+    const RadiusStats rs = radius_stats(zero_crossings(phi), Vec3(0.0));
+    error = std::abs(rs.mean - exact) / exact;
+    shape = rs.rms_deviation / exact;
+    steps = evo.steps();
+    reinits = evo.stats().reinitializations;
+  }
+  const double ns = 1e9 * seconds / voxel_steps;
+  state.counters["ns_per_voxel_step"] = ns;
+  state.counters["steps"] = double(steps);
+  state.counters["reinits"] = double(reinits);
+  state.counters["rel_radius_error"] = error;
+  state.counters["rel_rms_deviation"] = shape;
+  results()["ours t=0.01 t=" + std::to_string(state.range(0)) + " reinit=" + std::to_string(state.range(1))] = {ns, error};
+  set_thread_count(0);
+}
+BENCHMARK(BM_CurvatureFlowToTime)->ArgsProduct({{2}, {5, 20, 0}})->Unit(benchmark::kMillisecond)->Iterations(1);
+
 void BM_Reinitialize(benchmark::State& state) {
   const double h = 1.0 / 64;
   set_thread_count(int(state.range(0)));
@@ -173,6 +220,59 @@ void BM_OpenVdbMeanCurvature(benchmark::State& state) {
   results()["openvdb h=" + std::to_string(state.range(0)) + " t=" + std::to_string(threads)] = {ns, std::abs(r - exact) / exact};
 }
 BENCHMARK(BM_OpenVdbMeanCurvature)->ArgsProduct({{64}, {1, 2}})->Unit(benchmark::kMillisecond)->Iterations(5);
+
+/// An OpenVDB level set read node for node (our grid's nodes are multiples of h, as are
+/// OpenVDB's index coordinates for a sphere at the origin).
+class VdbGridSource final : public SdfSource {
+public:
+  VdbGridSource(const openvdb::FloatGrid& grid, double h, double radius)
+      : grid_(grid), h_(h), seeds_(Vec3(0.0), radius, h) {}
+  const std::vector<Vec3>& seed_points() const override { return seeds_.seed_points(); }
+  double signed_distance(const Vec3& p) const override {
+    auto acc = grid_.getConstAccessor(); // one per call: thread-safe
+    return acc.getValue(openvdb::Coord(int(std::lround(p.x / h_)), int(std::lround(p.y / h_)), int(std::lround(p.z / h_))));
+  }
+
+private:
+  const openvdb::FloatGrid& grid_;
+  double h_;
+  SphereShape seeds_;
+};
+
+/// OpenVDB to the same physical time as BM_CurvatureFlowToTime. Its filter moves a sphere by
+/// R^2 = R0^2 - 2 t_vdb with t_vdb = steps h^2 / 3 (matched in BM_OpenVdbMeanCurvature), so one
+/// of its steps is h^2 / 6 of our time (speed -kappa, R^2 = R0^2 - 4 t): 246 steps to 0.01.
+void BM_OpenVdbMeanCurvatureToTime(benchmark::State& state) {
+  openvdb::initialize();
+  const double h = 1.0 / 64;
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(state.range(0)));
+  double seconds = 0.0, voxel_steps = 0.0, error = 0.0, shape = 0.0;
+  const int steps = int(std::lround(kLongTime / (h * h / 6.0)));
+  for (auto _ : state) {
+    auto grid = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(float(kR0), openvdb::Vec3f(0.0f), float(h), 3.0f);
+    openvdb::tools::LevelSetFilter<openvdb::FloatGrid> filter(*grid);
+    for (int s = 0; s < steps; ++s) {
+      const double active = double(grid->activeVoxelCount());
+      const auto t0 = std::chrono::steady_clock::now();
+      filter.meanCurvature();
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      voxel_steps += active;
+    }
+    const double exact = std::sqrt(kR0 * kR0 - 4.0 * double(steps) * h * h / 6.0);
+    // its values copied node for node into our level set, so both are measured alike
+    const VdbGridSource copy(*grid, h, exact);
+    const RadiusStats rs = radius_stats(zero_crossings(LevelSet::from_source(sphere_domain(h), 3.0, copy)), Vec3(0.0));
+    error = std::abs(rs.mean - exact) / exact;
+    shape = rs.rms_deviation / exact;
+  }
+  const double ns = 1e9 * seconds / voxel_steps;
+  state.counters["ns_per_voxel_step"] = ns;
+  state.counters["steps"] = double(steps);
+  state.counters["rel_radius_error"] = error;
+  state.counters["rel_rms_deviation"] = shape;
+  results()["openvdb t=0.01 t=" + std::to_string(state.range(0))] = {ns, error};
+}
+BENCHMARK(BM_OpenVdbMeanCurvatureToTime)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_OpenVdbMeanCurvature)->ArgsProduct({{256, 512}, {2}})->Unit(benchmark::kMillisecond)->Iterations(1);
 #endif
 
@@ -185,6 +285,14 @@ int main(int argc, char** argv) {
   benchmark::Shutdown();
   std::printf("\n%-26s %18s %18s\n", "run", "ns/voxel/step", "rel. radius error");
   for (const auto& [key, v] : results()) std::printf("%-26s %18.1f %18.2e\n", key.c_str(), v.first, v.second);
+  for (int reinit : {0, 5, 20}) {
+    const auto ours = results().find("ours t=0.01 t=2 reinit=" + std::to_string(reinit));
+    const auto vdb = results().find("openvdb t=0.01 t=2");
+    if (ours != results().end() && vdb != results().end())
+      std::printf("to t=0.01 (equal physical time), 2 threads, reinit_every %d: OpenVDB / ours = %.2f "
+                  "(time), %.2f (error of the mean radius)\n",
+                  reinit, vdb->second.first / ours->second.first, vdb->second.second / ours->second.second);
+  }
   for (const char* size : {"64", "256", "512"})
     for (int t : {1, 2})
       for (int reinit : {0, 5, 20}) {
