@@ -11,6 +11,7 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -20,10 +21,11 @@ using levelset::test::centred_grid;
 
 namespace {
 
-/// |mean radius of the zero crossings - exact radius| after evolving a centred sphere.
-double sphere_error(double h, Accuracy accuracy, double r0, double a, double b, double t_end) {
+/// |mean radius of the zero crossings - exact radius| after evolving a centred sphere with
+/// the default reinitialisation (on demand) and a band of `half_width` voxels.
+double sphere_error(double h, Accuracy accuracy, double r0, double a, double b, double t_end, double half_width = 3.0) {
   const SphereShape sphere(Vec3(0.0), r0, h);
-  auto phi = LevelSet::from_source(centred_grid(h, 0.75), 3.0, sphere);
+  auto phi = LevelSet::from_source(centred_grid(h, std::max(0.75, r0 + 0.25)), half_width, sphere);
   EvolutionOptions opt;
   opt.motion.normal_speed = a;
   opt.motion.curvature_coefficient = b;
@@ -41,11 +43,13 @@ const Accuracy kAllAccuracies[] = {Accuracy::Low, Accuracy::Medium, Accuracy::Hi
 } // namespace
 
 TEST(Evolution, SphereUnderCurvatureFlowConvergesToTheAnalyticRadius) {
-  // Curvature is discretised by central differences (second order) and dt ~ h^2, so every
-  // level converges at second order in h; the levels differ in the time integrator only.
+  // R0 = 1 (16 and 32 voxels), t = 0.01: the front moves 0.3 / 0.6 voxel. Curvature is
+  // discretised by central differences and dt ~ h^2, so the scheme is second order, which a
+  // band covering the whole grid shows. With the 3-voxel band the clamp at its edge feeds an
+  // error into the front that costs order (observed 1.3 for every level, docs/numerics.md).
   // Low and Medium share forward Euler, and with no hyperbolic term the spatial scheme is
   // unused, so their runs are identical: Medium reuses Low's (asserted identical on one grid).
-  const double r0 = 0.5, b = 1.0, t = 0.01;
+  const double r0 = 1.0, b = 1.0, t = 0.01;
   EXPECT_EQ(sphere_error(1.0 / 16, Accuracy::Low, r0, 0.0, b, t), sphere_error(1.0 / 16, Accuracy::Medium, r0, 0.0, b, t));
   double coarse = 0.0, fine = 0.0;
   for (Accuracy acc : kAllAccuracies) {
@@ -55,9 +59,16 @@ TEST(Evolution, SphereUnderCurvatureFlowConvergesToTheAnalyticRadius) {
     }
     const double order = std::log2(coarse / fine);
     std::printf("curvature %-10s err(1/16)=%.3e err(1/32)=%.3e order=%.2f\n", to_string(acc), coarse, fine, order);
-    EXPECT_LT(fine, 1e-4) << to_string(acc);
-    EXPECT_GT(order, 1.5) << to_string(acc);
+    EXPECT_LT(fine, 3e-5) << to_string(acc);
+    EXPECT_GT(order, 1.2) << to_string(acc);
   }
+  const double wide_coarse = sphere_error(1.0 / 16, Accuracy::Low, r0, 0.0, b, t, 24.0);
+  const double wide_fine = sphere_error(1.0 / 32, Accuracy::Low, r0, 0.0, b, t, 24.0);
+  const double wide_order = std::log2(wide_coarse / wide_fine);
+  std::printf("curvature low, band over the whole grid: err(1/16)=%.3e err(1/32)=%.3e order=%.2f\n", wide_coarse,
+              wide_fine, wide_order);
+  EXPECT_GT(wide_order, 1.8);
+  EXPECT_LT(wide_fine, 5e-6);
 }
 
 TEST(Evolution, SphereUnderNormalMotionConvergesAtTheSchemesOrder) {

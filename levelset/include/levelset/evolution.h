@@ -48,7 +48,11 @@ struct EvolutionOptions {
   Motion motion;                   ///< convection, normal speed a, curvature coefficient b
   Accuracy accuracy = Accuracy::High;
   double cfl = 0.5;                ///< alpha in the time-step rule (see stable_dt())
-  int reinit_every = 5;            ///< reinitialise every N steps; 0 = only on demand (reinit_distance, reinit_when_thin)
+  /// Reinitialise every N steps; 0 (the default) = only on demand (reinit_distance,
+  /// reinit_when_thin). Each reinitialisation costs the front an error of ~1e-4 voxel, so
+  /// every 5 steps drifted 22x more than on demand over 492 steps of curvature flow (sphere
+  /// R0 = 1, h = 1/64; docs/numerics.md).
+  int reinit_every = 0;
   /// Also reinitialise once the interface may have moved this many voxels since the last
   /// reinitialisation (bound: elapsed time x max hyperbolic speed); 0 = off. Keeps the band
   /// valid under fast hyperbolic motion, where a CFL-0.5 step moves the front half a voxel.

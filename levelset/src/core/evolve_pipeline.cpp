@@ -42,6 +42,11 @@ EvolutionOptions EvolveOptions::default_evolution_options() {
   // Off here: with topology preservation on, the thin-band reinitialisations kept
   // triceratops from becoming star-shaped (60 steps without them, none in 2000 with).
   o.reinit_when_thin = false;
+  // Every 5 steps, not the library's on-demand default: the surfel models' thin parts under
+  // topology preservation need the band restored regularly, and the mapping figures were
+  // measured so (on demand: bunny 614 -> 1143 flipped triangles, triceratops 118 -> 151,
+  // camel 6732 -> 5707; docs/numerics.md).
+  o.reinit_every = 5;
   return o;
 }
 
