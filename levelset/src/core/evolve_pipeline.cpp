@@ -44,8 +44,8 @@ EvolutionOptions EvolveOptions::default_evolution_options() {
   o.reinit_when_thin = false;
   // Every 5 steps, not the library's on-demand default: the surfel models' thin parts under
   // topology preservation need the band restored regularly, and the mapping figures were
-  // measured so (on demand: bunny 614 -> 1143 flipped triangles, triceratops 118 -> 151,
-  // camel 6732 -> 5707; docs/numerics.md).
+  // measured so (on demand: bunny 825 -> 1143 flipped triangles, triceratops 121 -> 151,
+  // camel 6767 -> 5707; docs/numerics.md).
   o.reinit_every = 5;
   return o;
 }
