@@ -330,7 +330,7 @@ Runner setup(CLI::App& app) {
   vs->excludes(res);
   app.add_option("--cfl", c->cfl, "CFL number [0.5]")->check(CLI::Range(1e-3, 1.0));
   app.add_option("--reinit-every", c->reinit_every,
-                 "Reinitialise every N steps (0: only when needed: front moved a voxel, band too thin) [5]")
+                 "Reinitialise every N steps (0: only once the front may have moved a voxel) [5]")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--threads", c->threads, "Worker threads [all]")->check(CLI::NonNegativeNumber);
   app.add_option("--max-steps", c->max_steps, "Give up an --until run after N steps [20000]")
