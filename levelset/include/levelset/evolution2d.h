@@ -27,7 +27,7 @@ struct Evolution2DOptions {
   Motion2 motion;
   Accuracy accuracy = Accuracy::High;
   double cfl = 0.5;
-  int reinit_every = 5;          ///< 0 = never (see reinit_distance)
+  int reinit_every = 5;          ///< 0 = only when the front may have moved reinit_distance voxels
   /// Also reinitialise after the front may have moved this many voxels (bound: elapsed time
   /// x (max |V|_1 + |a| + b max|kappa| over the nodes within a voxel of the front)).
   double reinit_distance = 1.0;
