@@ -23,19 +23,25 @@ namespace {
 
 /// |mean radius of the zero crossings - exact radius| after evolving a centred sphere with
 /// the default reinitialisation (on demand) and a band of `half_width` voxels.
-double sphere_error(double h, Accuracy accuracy, double r0, double a, double b, double t_end, double half_width = 3.0) {
+double signed_sphere_error(double h, Accuracy accuracy, double r0, double a, double b, double t_end,
+                           double half_width = 3.0, CurvatureSpeed speed = CurvatureSpeed::Node) {
   const SphereShape sphere(Vec3(0.0), r0, h);
   auto phi = LevelSet::from_source(centred_grid(h, std::max(0.75, r0 + 0.25)), half_width, sphere);
   EvolutionOptions opt;
   opt.motion.normal_speed = a;
   opt.motion.curvature_coefficient = b;
   opt.accuracy = accuracy;
+  opt.curvature_speed = speed;
   Evolution evo(phi, opt);
   evo.advance_to(t_end);
   EXPECT_NEAR(evo.time(), t_end, 1e-12);
   EXPECT_EQ(check_level_set(phi), "");
   const double exact = b > 0 ? std::sqrt(r0 * r0 - 4 * b * t_end) : r0 + a * t_end;
-  return std::abs(radius_stats(zero_crossings(phi), Vec3(0.0)).mean - exact);
+  return radius_stats(zero_crossings(phi), Vec3(0.0)).mean - exact;
+}
+
+double sphere_error(double h, Accuracy accuracy, double r0, double a, double b, double t_end, double half_width = 3.0) {
+  return std::abs(signed_sphere_error(h, accuracy, r0, a, b, t_end, half_width));
 }
 
 const Accuracy kAllAccuracies[] = {Accuracy::Low, Accuracy::Medium, Accuracy::High, Accuracy::VeryHigh};
@@ -69,6 +75,37 @@ TEST(Evolution, SphereUnderCurvatureFlowConvergesToTheAnalyticRadius) {
               wide_fine, wide_order);
   EXPECT_GT(wide_order, 1.8);
   EXPECT_LT(wide_fine, 5e-6);
+}
+
+TEST(Evolution, CurvatureByExtensionDoesNotSeeTheBandsEdge) {
+  // Every band node moves with the front's curvature at its closest point, so the clamp at
+  // the band's edge never enters a curvature stencil: a band of half-width 5 and one of 9
+  // give the same front. The node scheme, High: 2.5e-5 against 1.9e-5 at h = 1/16 and
+  // -7.0e-7 against 4.1e-6 at 1/32; the extension: -1.7e-6 and 7.8e-7 with either band.
+  const double r0 = 1.0, b = 1.0, t = 0.01;
+  for (const double h : {1.0 / 16, 1.0 / 32}) {
+    const double narrow = signed_sphere_error(h, Accuracy::High, r0, 0.0, b, t, 5.0, CurvatureSpeed::Extension);
+    const double wide = signed_sphere_error(h, Accuracy::High, r0, 0.0, b, t, 9.0, CurvatureSpeed::Extension);
+    std::printf("extension h=1/%.0f err(half-width 5)=%.4e err(9)=%.4e\n", 1.0 / h, narrow, wide);
+    EXPECT_NEAR(narrow, wide, 1e-8);
+    EXPECT_LT(std::abs(narrow), 2.5e-6);
+  }
+}
+
+TEST(Evolution, CurvatureByExtensionRejectsWhatItCannotDo) {
+  const double h = 1.0 / 16;
+  const SphereShape sphere(Vec3(0.0), 0.5, h);
+  auto thin = LevelSet::from_source(centred_grid(h, 0.75), 3.0, sphere);
+  auto wide = LevelSet::from_source(centred_grid(h, 0.75), 4.0, sphere);
+  EvolutionOptions opt;
+  opt.motion.curvature_coefficient = 1.0;
+  opt.curvature_speed = CurvatureSpeed::Extension;
+  EXPECT_THROW(Evolution(thin, opt), std::invalid_argument); // band half-width < 4
+  EXPECT_NO_THROW(Evolution(wide, opt));
+  opt.motion.normal_speed = 1.0;
+  EXPECT_THROW(Evolution(wide, opt), std::invalid_argument); // curvature must be the only term
+  EXPECT_EQ(curvature_speed_from_string(to_string(CurvatureSpeed::Extension)), CurvatureSpeed::Extension);
+  EXPECT_THROW(static_cast<void>(curvature_speed_from_string("closest")), std::invalid_argument);
 }
 
 TEST(Evolution, SphereUnderNormalMotionConvergesAtTheSchemesOrder) {
@@ -137,29 +174,50 @@ TEST(Evolution, TimeStepRules) {
   EXPECT_THROW(Evolution(phi, bad), std::invalid_argument);
 }
 
-TEST(Evolution, ResultsDoNotDependOnTheThreadCount) {
-  auto run = [](int threads) {
-    set_thread_count(threads);
-    const double h = 1.0 / 16;
-    const DumbbellShape shape(Vec3(0.0), 0.3, 0.25, 0.1, h);
-    auto phi = LevelSet::from_source(centred_grid(h, 0.75), 3.0, shape);
-    EvolutionOptions opt;
-    opt.motion.curvature_coefficient = 1.0;
-    opt.motion.normal_speed = 0.1;
-    opt.motion.velocity = [](const Vec3& p, double t) { return Vec3(-p.y, p.x, t); };
-    opt.accuracy = Accuracy::VeryHigh;
-    opt.preserve_topology = true;
-    opt.reinit_every = 3;
-    Evolution evo(phi, opt);
-    for (int i = 0; i < 12; ++i) evo.step();
-    return phi;
-  };
-  const LevelSet one = run(1);
-  const LevelSet two = run(2);
+namespace {
+/// Runs `evolve` (options -> evolved level set) on 1 and on 2 threads and expects the same
+/// blocks and values bit for bit.
+template <typename Evolve>
+void expect_independent_of_the_thread_count(Evolve evolve) {
+  set_thread_count(1);
+  const LevelSet one = evolve();
+  set_thread_count(2);
+  const LevelSet two = evolve();
   set_thread_count(0);
   EXPECT_EQ(one.block_count(), two.block_count());
   EXPECT_EQ(one.grid().table(), two.grid().table());
   EXPECT_EQ(one.grid().values(), two.grid().values());
+}
+
+/// 12 topology-preserving steps of a dumbbell (h = 1/16) under `opt`, band half-width `band`.
+LevelSet evolve_dumbbell(const EvolutionOptions& opt, double band) {
+  const double h = 1.0 / 16;
+  const DumbbellShape shape(Vec3(0.0), 0.3, 0.25, 0.1, h);
+  auto phi = LevelSet::from_source(centred_grid(h, 0.75), band, shape);
+  Evolution evo(phi, opt);
+  for (int i = 0; i < 12; ++i) evo.step();
+  return phi;
+}
+} // namespace
+
+TEST(Evolution, ResultsDoNotDependOnTheThreadCount) {
+  EvolutionOptions opt;
+  opt.motion.curvature_coefficient = 1.0;
+  opt.motion.normal_speed = 0.1;
+  opt.motion.velocity = [](const Vec3& p, double t) { return Vec3(-p.y, p.x, t); };
+  opt.accuracy = Accuracy::VeryHigh;
+  opt.preserve_topology = true;
+  opt.reinit_every = 3;
+  expect_independent_of_the_thread_count([&] { return evolve_dumbbell(opt, 3.0); });
+}
+
+TEST(Evolution, CurvatureByExtensionDoesNotDependOnTheThreadCount) {
+  EvolutionOptions opt;
+  opt.motion.curvature_coefficient = 1.0;
+  opt.curvature_speed = CurvatureSpeed::Extension;
+  opt.preserve_topology = true;
+  opt.reinit_every = 3;
+  expect_independent_of_the_thread_count([&] { return evolve_dumbbell(opt, 4.0); });
 }
 
 namespace {

@@ -43,6 +43,23 @@ enum class Accuracy {
 [[nodiscard]] TimeScheme time_scheme(Accuracy a);
 [[nodiscard]] SpatialScheme spatial_scheme(Accuracy a);
 
+/// Which curvature moves a band node under the curvature term -b kappa.
+enum class CurvatureSpeed {
+  /// The mean curvature of the node's own level set, by central differences (the default).
+  /// Near the band's edge that stencil reads the clamp, and the error it makes there reaches
+  /// the front over time: the observed order with a 3-voxel band is 1.3 (docs/numerics.md).
+  Node,
+  /// The mean curvature of the front at the node's closest point (velocity extension,
+  /// Adalsteinsson & Sethian 1999): the speed is constant along the normals, so a distance
+  /// function stays one and the band's edge never enters a curvature stencil. Needs a band
+  /// half-width >= 4 and curvature as the only motion term (no convection, normal speed or
+  /// volume preservation).
+  Extension,
+};
+
+[[nodiscard]] const char* to_string(CurvatureSpeed s);                ///< "node", "extension"
+[[nodiscard]] CurvatureSpeed curvature_speed_from_string(std::string_view s); ///< throws
+
 /// Settings of an Evolution.
 struct EvolutionOptions {
   Motion motion;                   ///< convection, normal speed a, curvature coefficient b
@@ -64,6 +81,7 @@ struct EvolutionOptions {
   /// With reinit_every = 0 the level set is reinitialised only when needed.
   bool reinit_when_thin = true;
   int reinit_iterations = 0;       ///< pseudo-time iterations per reinitialisation; 0 = auto (2 x band)
+  CurvatureSpeed curvature_speed = CurvatureSpeed::Node;
   bool preserve_topology = false;  ///< Han–Xu–Prince simple-point constraint on sign changes
   int threads = 0;                 ///< > 0: set_thread_count(threads) on construction; 0: keep
   double max_dt = std::numeric_limits<double>::infinity(); ///< upper bound on a step's dt
@@ -134,6 +152,7 @@ private:
   EvolutionOptions options_;
   EvolutionStats stats_;
   std::vector<Real> stage_a_, stage_b_, start_;
+  std::vector<Real> front_curvature_; ///< scratch of CurvatureSpeed::Extension
   mutable NodeFields fields_;        ///< node gradients / curvatures of one time level
   mutable bool fields_valid_ = false; ///< fields_ match the current values
   double moved_since_reinit_ = 0.0; ///< voxels the front may have moved since the last reinitialisation

@@ -1,5 +1,6 @@
 #include "levelset/evolution.h"
 
+#include "curvature_extension.h"
 #include "levelset/parallel.h"
 #include "levelset/reinitialize.h"
 #include "levelset/stencils.h"
@@ -37,6 +38,20 @@ const char* display_name(Accuracy a) {
   case Accuracy::VeryHigh: return "Very high (TVD-RK3 + WENO5)";
   }
   return "?";
+}
+
+const char* to_string(CurvatureSpeed s) {
+  switch (s) {
+  case CurvatureSpeed::Node: return "node";
+  case CurvatureSpeed::Extension: return "extension";
+  }
+  return "?";
+}
+
+CurvatureSpeed curvature_speed_from_string(std::string_view s) {
+  if (s == "node") return CurvatureSpeed::Node;
+  if (s == "extension") return CurvatureSpeed::Extension;
+  throw std::invalid_argument("unknown curvature speed '" + std::string(s) + "' (node, extension)");
 }
 
 TimeScheme time_scheme(Accuracy a) {
@@ -243,6 +258,13 @@ EvolutionT<Real>::EvolutionT(LevelSetT<Real>& level_set, EvolutionOptions option
     throw std::invalid_argument("evolution: curvature coefficient b must be >= 0");
   if (options_.reinit_distance < 0.0) throw std::invalid_argument("evolution: reinit_distance must be >= 0");
   if (!(options_.max_dt > 0.0)) throw std::invalid_argument("evolution: max_dt must be positive");
+  if (options_.curvature_speed == CurvatureSpeed::Extension) {
+    const Motion& m = options_.motion;
+    if (m.has_convection() || m.normal_speed != 0.0 || m.volume_preserving || !(m.curvature_coefficient > 0.0))
+      throw std::invalid_argument("evolution: the extension curvature speed needs curvature as the only motion term");
+    if (ls_->half_width() < detail::kExtensionMinHalfWidth)
+      throw std::invalid_argument("evolution: the extension curvature speed needs a band half-width >= 4 voxels");
+  }
   if (options_.threads > 0) set_thread_count(options_.threads);
   stats_.active_voxels = ls_->active_voxel_count();
   stats_.blocks = ls_->block_count();
@@ -344,8 +366,12 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
     }
     fields_valid_ = false;
     Real* out = s == stages - 1 ? values.data() : (s == 0 ? stage_a_.data() : stage_b_.data());
-    euler_substep(grid, options_.motion, ss, t_stage, dt, in, start_.data(), rk.alpha, rk.beta, out,
-                  stage_reports.data(), s == stages - 1);
+    if (options_.curvature_speed == CurvatureSpeed::Extension)
+      detail::curvature_extension_substep(grid, options_.motion.curvature_coefficient, dt, in, start_.data(), rk.alpha,
+                                          rk.beta, out, front_curvature_, stage_reports.data(), s == stages - 1);
+    else
+      euler_substep(grid, options_.motion, ss, t_stage, dt, in, start_.data(), rk.alpha, rk.beta, out,
+                    stage_reports.data(), s == stages - 1);
     for (std::size_t b = 0; b < reports_.size(); ++b) {
       reports_[b].front_curvature = std::max(reports_[b].front_curvature, stage_reports[b].front_curvature);
       reports_[b].thin = reports_[b].thin || stage_reports[b].thin;

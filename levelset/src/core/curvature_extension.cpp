@@ -1,0 +1,134 @@
+#include "curvature_extension.h"
+
+#include "levelset/parallel.h"
+#include "levelset/schemes.h"
+#include "levelset/stencils.h"
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace levelset::detail {
+
+namespace {
+
+/// Nodes within this many voxels of the front get a curvature: the closest-point cell of
+/// any band node has its 8 corners within sqrt(3) h of the front.
+constexpr double kCurvatureReach = 1.75;
+
+/// Pass 1: kappa at the nodes next to the front (NaN elsewhere); report[b].front_curvature.
+template <typename Real>
+void front_curvatures(const SparseGrid<Real>& grid, const Real* in, std::vector<Real>& kappa, SubstepReport* report) {
+  const double h = grid.geometry().spacing, inv_h = 1.0 / h;
+  const Real reach = Real(kCurvatureReach * h);
+  kappa.assign(std::size_t(grid.block_count()) * kBlockVoxels, std::numeric_limits<Real>::quiet_NaN());
+  parallel_for(0, grid.block_count(), 16, [&](std::int64_t b) {
+    alignas(64) Real tile[kTileVoxels];
+    gather_tile<1>(grid, in, b, tile);
+    Real* k = kappa.data() + b * kBlockVoxels;
+    double front = 0.0;
+    for (int z = 0; z < kBlockSize; ++z)
+      for (int y = 0; y < kBlockSize; ++y)
+        for (int x = 0; x < kBlockSize; ++x) {
+          const Real* c = tile + tile_index(x, y, z);
+          if (!(std::abs(c[0]) < reach)) continue;
+          Real box[27];
+          for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dx = -1; dx <= 1; ++dx)
+                box[neighbor_index(dx, dy, dz)] = c[dx + dy * kTileStrideY + dz * kTileStrideZ];
+          const double kv = std::clamp(double(box_curvature(box, Real(inv_h))), -inv_h, inv_h);
+          k[local_index(x, y, z)] = Real(kv);
+          if (std::abs(double(c[0])) < h) front = std::max(front, std::abs(kv));
+        }
+    if (report != nullptr) report[b].front_curvature = front;
+  });
+}
+
+/// kappa interpolated at index-space point q from the front nodes around it (the weights of
+/// corners without a curvature are dropped); NaN if no corner has one.
+template <typename Real>
+double interpolate_front_curvature(const SparseGrid<Real>& grid, const std::vector<Real>& kappa, const Vec3& q) {
+  const Vec3 fl = glm::floor(q);
+  const Index3 i0(fl);
+  const Vec3 f = q - fl;
+  double sum = 0.0, weights = 0.0;
+  for (int c = 0; c < 8; ++c) {
+    const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
+    const std::int64_t o = grid.node_offset(i0 + Index3(dx, dy, dz));
+    if (o < 0) continue;
+    const double kv = double(kappa[std::size_t(o)]);
+    if (std::isnan(kv)) continue;
+    const double w = (dx ? f.x : 1.0 - f.x) * (dy ? f.y : 1.0 - f.y) * (dz ? f.z : 1.0 - f.z);
+    sum += w * kv;
+    weights += w;
+  }
+  if (!(weights > 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  return weights > 1.0 - 1e-9 ? sum : sum / weights;
+}
+
+} // namespace
+
+template <typename Real>
+void curvature_extension_substep(const SparseGrid<Real>& grid, double b, double dt, const Real* in,
+                                 const Real* phi0, double alpha, double beta, Real* out,
+                                 std::vector<Real>& front_curvature, SubstepReport* report, bool last_stage) {
+  front_curvatures(grid, in, front_curvature, report);
+  const GridGeometry& g = grid.geometry();
+  const double h = g.spacing;
+  const Real bg = grid.background(), snap = Real(last_stage ? 1e-2 * h : 0.0), half_h = Real(0.5 * h);
+  if (alpha == 0.0) phi0 = in; // not read
+  parallel_for(0, grid.block_count(), 16, [&](std::int64_t blk) {
+    alignas(64) Real tile[kTileVoxels];
+    gather_tile<2>(grid, in, blk, tile); // +-1 for the gradient, +-2 for the thin-band check
+    const Index3 origin = grid.block_origin(blk);
+    const Real* p0 = phi0 + blk * kBlockVoxels;
+    Real* o = out + blk * kBlockVoxels;
+    constexpr std::ptrdiff_t sy = kTileStrideY, sz = kTileStrideZ;
+    bool thin = false;
+    for (int z = 0; z < kBlockSize; ++z)
+      for (int y = 0; y < kBlockSize; ++y)
+        for (int x = 0; x < kBlockSize; ++x) {
+          const Real* c = tile + tile_index(x, y, z);
+          const int i = local_index(x, y, z);
+          double rhs = 0.0;
+          if (std::abs(c[0]) < bg) {
+            const Vec3 grad_h(0.5 * double(c[1] - c[-1]), 0.5 * double(c[sy] - c[-sy]), 0.5 * double(c[sz] - c[-sz]));
+            const double g2 = glm::dot(grad_h, grad_h); // (h |grad phi|)^2
+            if (g2 > 1e-12 * h * h) {
+              // closest point in index space: x - (phi / h) n / |grad phi|
+              const Vec3 q = Vec3(origin + Index3(x, y, z)) - (double(c[0]) / g2) * grad_h;
+              double kappa = interpolate_front_curvature(grid, front_curvature, q);
+              if (std::isnan(kappa)) kappa = double(front_curvature[std::size_t(blk * kBlockVoxels + i)]);
+              if (!std::isnan(kappa)) rhs = b * kappa;
+            }
+            if (std::abs(c[0]) < half_h)
+              thin = thin || !(std::abs(c[2]) < bg) || !(std::abs(c[-2]) < bg) || !(std::abs(c[2 * sy]) < bg) ||
+                     !(std::abs(c[-2 * sy]) < bg) || !(std::abs(c[2 * sz]) < bg) || !(std::abs(c[-2 * sz]) < bg);
+          }
+          const Real stepped = Real(double(c[0]) + dt * rhs);
+          const Real combined = alpha == 0.0 ? stepped : Real(alpha) * p0[i] + Real(beta) * stepped;
+          const Real clamped = std::clamp(combined, -bg, bg);
+          o[i] = std::abs(clamped) > bg - snap ? std::copysign(bg, clamped) : clamped;
+        }
+    const Index3 dims = g.dims;
+    if (origin.x + kBlockSize > dims.x || origin.y + kBlockSize > dims.y || origin.z + kBlockSize > dims.z)
+      for (int z = 0; z < kBlockSize; ++z)
+        for (int y = 0; y < kBlockSize; ++y)
+          for (int x = 0; x < kBlockSize; ++x)
+            if (origin.x + x >= dims.x || origin.y + y >= dims.y || origin.z + z >= dims.z)
+              o[local_index(x, y, z)] = bg;
+    if (report != nullptr) report[blk].thin = thin;
+  });
+}
+
+template void curvature_extension_substep<float>(const SparseGrid<float>&, double, double, const float*, const float*,
+                                                 double, double, float*, std::vector<float>&, SubstepReport*, bool);
+template void curvature_extension_substep<double>(const SparseGrid<double>&, double, double, const double*,
+                                                  const double*, double, double, double*, std::vector<double>&,
+                                                  SubstepReport*, bool);
+
+} // namespace levelset::detail
