@@ -110,6 +110,8 @@ constexpr double kLongTime = 0.01;
 /// Curvature flow to the physical time kLongTime (several hundred steps, with the
 /// reinitialisations a long run has): wall ns/voxel/step, the error of the mean radius of all
 /// zero crossings and their rms deviation from it (the shape error), both relative.
+/// Arguments: threads, reinit_every, curvature speed (0: node on a 3-voxel band, 1:
+/// extension on a 5-voxel band, which it needs to keep the band's edge away from the front).
 void BM_CurvatureFlowToTime(benchmark::State& state) {
   const double h = 1.0 / 64;
   set_thread_count(int(state.range(0)));
@@ -117,11 +119,13 @@ void BM_CurvatureFlowToTime(benchmark::State& state) {
   std::int64_t steps = 0, reinits = 0;
   for (auto _ : state) {
     const SphereShape sphere(Vec3(0.0), kR0, h);
-    auto phi = LevelSet::from_source(sphere_domain(h), 3.0, sphere);
+    const bool extension = state.range(2) == 1;
+    auto phi = LevelSet::from_source(sphere_domain(h), extension ? 5.0 : 3.0, sphere);
     EvolutionOptions opt;
     opt.motion.curvature_coefficient = 1.0;
     opt.accuracy = Accuracy::Low;
     opt.reinit_every = int(state.range(1));
+    opt.curvature_speed = extension ? CurvatureSpeed::Extension : CurvatureSpeed::Node;
     Evolution evo(phi, opt);
     while (evo.time() < kLongTime - 1e-15) {
       const std::int64_t active = evo.active_voxel_count();
@@ -144,10 +148,15 @@ void BM_CurvatureFlowToTime(benchmark::State& state) {
   state.counters["reinits"] = double(reinits);
   state.counters["rel_radius_error"] = error;
   state.counters["rel_rms_deviation"] = shape;
-  results()["ours t=0.01 t=" + std::to_string(state.range(0)) + " reinit=" + std::to_string(state.range(1))] = {ns, error};
+  results()["ours t=0.01 t=" + std::to_string(state.range(0)) + " reinit=" + std::to_string(state.range(1)) +
+            (state.range(2) == 1 ? " extension" : "")] = {ns, error};
   set_thread_count(0);
 }
-BENCHMARK(BM_CurvatureFlowToTime)->ArgsProduct({{2}, {5, 20, 0}})->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_CurvatureFlowToTime)
+    ->ArgsProduct({{2}, {5, 20, 0}, {0}})
+    ->Args({2, 0, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 void BM_Reinitialize(benchmark::State& state) {
   const double h = 1.0 / 64;
@@ -283,15 +292,15 @@ int main(int argc, char** argv) {
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
-  std::printf("\n%-26s %18s %18s\n", "run", "ns/voxel/step", "rel. radius error");
-  for (const auto& [key, v] : results()) std::printf("%-26s %18.1f %18.2e\n", key.c_str(), v.first, v.second);
-  for (int reinit : {0, 5, 20}) {
-    const auto ours = results().find("ours t=0.01 t=2 reinit=" + std::to_string(reinit));
+  std::printf("\n%-34s %18s %18s\n", "run", "ns/voxel/step", "rel. radius error");
+  for (const auto& [key, v] : results()) std::printf("%-34s %18.1f %18.2e\n", key.c_str(), v.first, v.second);
+  for (const char* run : {"0", "5", "20", "0 extension"}) {
+    const auto ours = results().find(std::string("ours t=0.01 t=2 reinit=") + run);
     const auto vdb = results().find("openvdb t=0.01 t=2");
     if (ours != results().end() && vdb != results().end())
-      std::printf("to t=0.01 (equal physical time), 2 threads, reinit_every %d: OpenVDB / ours = %.2f "
+      std::printf("to t=0.01 (equal physical time), 2 threads, reinit_every %s: OpenVDB / ours = %.2f "
                   "(time), %.2f (error of the mean radius)\n",
-                  reinit, vdb->second.first / ours->second.first, vdb->second.second / ours->second.second);
+                  run, vdb->second.first / ours->second.first, vdb->second.second / ours->second.second);
   }
   for (const char* size : {"64", "256", "512"})
     for (int t : {1, 2})
