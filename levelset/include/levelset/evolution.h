@@ -51,7 +51,8 @@ enum class CurvatureSpeed {
   Node,
   /// The mean curvature of the front at the node's closest point (velocity extension,
   /// Adalsteinsson & Sethian 1999): the speed is constant along the normals, so a distance
-  /// function stays one and the band's edge never enters a curvature stencil. Needs a band
+  /// function stays one and the band's edge never enters a curvature stencil. Nodes where
+  /// phi is not a distance (| |grad phi| - 1 | >= 0.3) keep their own curvature. Needs a band
   /// half-width >= 4 and curvature as the only motion term (no convection, normal speed or
   /// volume preservation).
   Extension,

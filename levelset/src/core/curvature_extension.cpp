@@ -19,6 +19,14 @@ namespace {
 /// any band node has its 8 corners within sqrt(3) h of the front.
 constexpr double kCurvatureReach = 1.75;
 
+/// A node moves by the extension only where phi is a distance around it: | |grad phi| - 1 |
+/// below this and all 8 corners of its closest-point cell carry a front curvature. Elsewhere
+/// (the kinks of the distance function in a concave valley, where the central gradient
+/// averages two directions and the closest point jumps) it takes its own curvature, as in
+/// the node scheme. Without this fallback the 3D star pipeline left 1336 of 12290 surfels
+/// off the surface; with it none, and the sphere's error moved by 1e-9.
+constexpr double kDistanceTolerance = 0.3;
+
 /// Pass 1: kappa at the nodes next to the front (NaN elsewhere); report[b].front_curvature.
 template <typename Real>
 void front_curvatures(const SparseGrid<Real>& grid, const Real* in, std::vector<Real>& kappa, SubstepReport* report) {
@@ -51,7 +59,8 @@ void front_curvatures(const SparseGrid<Real>& grid, const Real* in, std::vector<
 /// kappa interpolated at index-space point q from the front nodes around it (the weights of
 /// corners without a curvature are dropped); NaN if no corner has one.
 template <typename Real>
-double interpolate_front_curvature(const SparseGrid<Real>& grid, const std::vector<Real>& kappa, const Vec3& q) {
+double interpolate_front_curvature(const SparseGrid<Real>& grid, const std::vector<Real>& kappa, const Vec3& q,
+                                   bool* complete = nullptr) {
   const Vec3 fl = glm::floor(q);
   const Index3 i0(fl);
   const Vec3 f = q - fl;
@@ -66,6 +75,7 @@ double interpolate_front_curvature(const SparseGrid<Real>& grid, const std::vect
     sum += w * kv;
     weights += w;
   }
+  if (complete != nullptr) *complete = weights > 1.0 - 1e-9;
   if (!(weights > 0.0)) return std::numeric_limits<double>::quiet_NaN();
   return weights > 1.0 - 1e-9 ? sum : sum / weights;
 }
@@ -101,9 +111,20 @@ void curvature_extension_substep(const SparseGrid<Real>& grid, double b, double 
             if (g2 > 1e-12 * h * h) {
               // closest point in index space: x - (phi / h) n / |grad phi|
               const Vec3 q = Vec3(origin + Index3(x, y, z)) - (double(c[0]) / g2) * grad_h;
-              double kappa = interpolate_front_curvature(grid, front_curvature, q);
-              if (std::isnan(kappa)) kappa = double(front_curvature[std::size_t(blk * kBlockVoxels + i)]);
-              if (!std::isnan(kappa)) rhs = b * kappa;
+              bool complete = false;
+              double kappa = interpolate_front_curvature(grid, front_curvature, q, &complete);
+              const bool distance_like = complete && std::abs(std::sqrt(g2) / h - 1.0) < kDistanceTolerance;
+              if (!distance_like) {
+                // the closest point is not to be trusted: the node scheme's own curvature
+                Real box[27];
+                for (int dz = -1; dz <= 1; ++dz)
+                  for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) box[neighbor_index(dx, dy, dz)] = c[dx + dy * sy + dz * sz];
+                rhs = b * double(box_curvature(box, Real(1.0 / h))) * std::sqrt(g2) / h;
+              } else {
+                if (std::isnan(kappa)) kappa = double(front_curvature[std::size_t(blk * kBlockVoxels + i)]);
+                if (!std::isnan(kappa)) rhs = b * kappa;
+              }
             }
             if (std::abs(c[0]) < half_h)
               thin = thin || !(std::abs(c[2]) < bg) || !(std::abs(c[-2]) < bg) || !(std::abs(c[2 * sy]) < bg) ||

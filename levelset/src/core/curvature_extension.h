@@ -10,6 +10,8 @@
 /// cp(x) = x - phi grad(phi) / |grad phi|^2. The speed is then constant along the normals,
 /// so a distance function stays one and the clamp at the band's edge never enters a
 /// curvature stencil: the direct scheme's band-edge error (docs/numerics.md) is gone.
+/// Where phi is not a distance around a node (a kink of the distance function in a concave
+/// valley) the node falls back to its own curvature (kDistanceTolerance in the .cpp).
 /// Internal to the evolution (EvolutionOptions::curvature_speed).
 
 #include "levelset/evolution.h"
