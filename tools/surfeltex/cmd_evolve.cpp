@@ -47,6 +47,7 @@ struct EvolveCli {
   std::optional<int> resolution;
   double cfl = 0.5;
   std::optional<int> reinit_every;
+  std::string curvature_speed = "node";
   int threads = 0;
   std::int64_t max_steps = 20000;
   bool no_topology = false;
@@ -167,6 +168,14 @@ levelset::EvolveOptions options_from(const EvolveCli& c) {
   o.evolution.accuracy = levelset::accuracy_from_string(acc);
   o.evolution.cfl = c.cfl;
   if (c.reinit_every) o.evolution.reinit_every = *c.reinit_every;
+  o.evolution.curvature_speed = levelset::curvature_speed_from_string(c.curvature_speed);
+  if (o.evolution.curvature_speed == levelset::CurvatureSpeed::Extension) {
+    if (m.has_convection() || m.normal_speed != 0.0 || !(m.curvature_coefficient > 0.0))
+      throw UsageProblem("--curvature-speed extension needs --motion curvature with no --speed");
+    // its curvature nodes need a band half-width >= 4; 5 lets the front move ~1.8 voxels
+    // between reinitialisations (docs/numerics.md)
+    o.band_half_width = 5.0;
+  }
   o.evolution.threads = c.threads;
   o.evolution.preserve_topology = !c.no_topology;
   if (c.voxel_size) o.grid.voxel_size = *c.voxel_size;
@@ -218,6 +227,7 @@ nlohmann::json stats_json(const levelset::EvolveStats& s, const EvolveCli& c, bo
   j["repaired_normals"] = s.repaired_normals;
   j["topology_rejections"] = s.topology_rejections;
   j["reinitializations"] = s.reinitializations;
+  j["curvature_speed"] = c.curvature_speed;
   j["resumed_from_state"] = resumed;
   j["threads"] = levelset::thread_count();
   return j;
@@ -332,6 +342,10 @@ Runner setup(CLI::App& app) {
   app.add_option("--reinit-every", c->reinit_every,
                  "Reinitialise every N steps (0: only once the front may have moved a voxel) [5]")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--curvature-speed", c->curvature_speed,
+                 "node (each band node's own curvature) | extension (the front's curvature at the node's closest "
+                 "point: more accurate, 5-voxel band, curvature motion only) [node]")
+      ->check(CLI::IsMember({"node", "extension"}));
   app.add_option("--threads", c->threads, "Worker threads [all]")->check(CLI::NonNegativeNumber);
   app.add_option("--max-steps", c->max_steps, "Give up an --until run after N steps [20000]")
       ->check(CLI::PositiveNumber);

@@ -130,6 +130,30 @@ TEST_F(EvolveCli, MovesEverySurfelOntoTheEvolvedSurface) {
   for (std::size_t i = 0; i < p1.size(); ++i) EXPECT_EQ(p2[i], p1[i]);
 }
 
+TEST_F(EvolveCli, CurvatureByExtensionFollowsTheShrinkingSphere) {
+  const Outcome r = run("'" + kSphere + "' -o '" + path("out.sfl") + "' --steps 8 --curvature-speed extension --stats '" +
+                        path("stats.json") + "' --state '" + path("state.bin") + "' -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream stats_file(path("stats.json"));
+  const nlohmann::json stats = nlohmann::json::parse(stats_file);
+  EXPECT_EQ(stats["curvature_speed"], "extension");
+  EXPECT_EQ(stats["unconverged"], 0);
+  const levelset::EvolvedState state = levelset::load_state(path("state.bin"));
+  ASSERT_TRUE(state.level_set.has_value());
+  EXPECT_EQ(state.level_set->half_width(), 5.0);
+  const double h = state.level_set->geometry().spacing, t = stats["time"];
+  const sfl::Scene in = sfl::read_file(kSphere);
+  const sfl::Scene out = sfl::read_file(path("out.sfl"));
+  const sfl::Resolution& a = in.sets[0].default_resolution();
+  const sfl::Resolution& b = out.sets[0].default_resolution();
+  ASSERT_EQ(b.size(), a.size());
+  EXPECT_GT(t, 0.0);
+  EXPECT_NEAR(mean_radius(b), std::sqrt(mean_radius(a) * mean_radius(a) - 4.0 * t), 0.25 * h);
+  // curvature must be the only motion term
+  EXPECT_EQ(run("'" + kSphere + "' -o '" + path("n.sfl") + "' --steps 2 --speed 1 --curvature-speed extension").code, 2);
+  EXPECT_FALSE(fs::exists(path("n.sfl")));
+}
+
 TEST_F(EvolveCli, UsageErrorsExitTwo) {
   const std::string out = " -o '" + path("out.sfl") + "'";
   EXPECT_EQ(run("'" + kSphere + "'" + out + " --time 1 --steps 2").code, 2);
