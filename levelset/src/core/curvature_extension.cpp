@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace levelset::detail {
 
@@ -56,28 +57,24 @@ void front_curvatures(const SparseGrid<Real>& grid, const Real* in, std::vector<
   });
 }
 
-/// kappa interpolated at index-space point q from the front nodes around it (the weights of
-/// corners without a curvature are dropped); NaN if no corner has one.
+/// kappa interpolated at index-space point q from the 8 front nodes around it; nothing if a
+/// corner has no curvature (it is not next to the front, or not allocated).
 template <typename Real>
-double interpolate_front_curvature(const SparseGrid<Real>& grid, const std::vector<Real>& kappa, const Vec3& q,
-                                   bool* complete = nullptr) {
+std::optional<double> interpolate_front_curvature(const SparseGrid<Real>& grid, const std::vector<Real>& kappa,
+                                                  const Vec3& q) {
   const Vec3 fl = glm::floor(q);
   const Index3 i0(fl);
   const Vec3 f = q - fl;
-  double sum = 0.0, weights = 0.0;
+  double sum = 0.0;
   for (int c = 0; c < 8; ++c) {
     const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
     const std::int64_t o = grid.node_offset(i0 + Index3(dx, dy, dz));
-    if (o < 0) continue;
+    if (o < 0) return std::nullopt;
     const double kv = double(kappa[std::size_t(o)]);
-    if (std::isnan(kv)) continue;
-    const double w = (dx ? f.x : 1.0 - f.x) * (dy ? f.y : 1.0 - f.y) * (dz ? f.z : 1.0 - f.z);
-    sum += w * kv;
-    weights += w;
+    if (std::isnan(kv)) return std::nullopt;
+    sum += (dx ? f.x : 1.0 - f.x) * (dy ? f.y : 1.0 - f.y) * (dz ? f.z : 1.0 - f.z) * kv;
   }
-  if (complete != nullptr) *complete = weights > 1.0 - 1e-9;
-  if (!(weights > 0.0)) return std::numeric_limits<double>::quiet_NaN();
-  return weights > 1.0 - 1e-9 ? sum : sum / weights;
+  return sum;
 }
 
 } // namespace
@@ -111,19 +108,16 @@ void curvature_extension_substep(const SparseGrid<Real>& grid, double b, double 
             if (g2 > 1e-12 * h * h) {
               // closest point in index space: x - (phi / h) n / |grad phi|
               const Vec3 q = Vec3(origin + Index3(x, y, z)) - (double(c[0]) / g2) * grad_h;
-              bool complete = false;
-              double kappa = interpolate_front_curvature(grid, front_curvature, q, &complete);
-              const bool distance_like = complete && std::abs(std::sqrt(g2) / h - 1.0) < kDistanceTolerance;
-              if (!distance_like) {
+              const std::optional<double> kappa = interpolate_front_curvature(grid, front_curvature, q);
+              if (kappa && std::abs(std::sqrt(g2) / h - 1.0) < kDistanceTolerance) {
+                rhs = b * *kappa;
+              } else {
                 // the closest point is not to be trusted: the node scheme's own curvature
                 Real box[27];
                 for (int dz = -1; dz <= 1; ++dz)
                   for (int dy = -1; dy <= 1; ++dy)
                     for (int dx = -1; dx <= 1; ++dx) box[neighbor_index(dx, dy, dz)] = c[dx + dy * sy + dz * sz];
                 rhs = b * double(box_curvature(box, Real(1.0 / h))) * std::sqrt(g2) / h;
-              } else {
-                if (std::isnan(kappa)) kappa = double(front_curvature[std::size_t(blk * kBlockVoxels + i)]);
-                if (!std::isnan(kappa)) rhs = b * kappa;
               }
             }
             if (std::abs(c[0]) < half_h)
