@@ -261,6 +261,12 @@ int run(const EvolveCli& c) {
     if (state.input_fingerprint != fingerprint || state.surfels.size() != surfels.positions.size())
       throw std::runtime_error(c.state + ": the state belongs to another input (surfels differ from " + c.input +
                                "); delete it to evolve again");
+    if (options.evolution.curvature_speed == levelset::CurvatureSpeed::Extension &&
+        state.level_set->half_width() < options.band_half_width)
+      throw std::runtime_error(
+          c.state + ": the state's band is " + std::to_string(int(state.level_set->half_width())) +
+          " voxels wide, --curvature-speed extension needs " +
+          std::to_string(int(options.band_half_width)) + "; delete it to evolve again");
     result = levelset::continue_evolution(std::move(*state.level_set), std::move(state.surfels), state.steps,
                                           state.time, options);
     resumed = true;

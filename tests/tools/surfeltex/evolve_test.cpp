@@ -152,6 +152,15 @@ TEST_F(EvolveCli, CurvatureByExtensionFollowsTheShrinkingSphere) {
   // curvature must be the only motion term
   EXPECT_EQ(run("'" + kSphere + "' -o '" + path("n.sfl") + "' --steps 2 --speed 1 --curvature-speed extension").code, 2);
   EXPECT_FALSE(fs::exists(path("n.sfl")));
+  // a state evolved on the node scheme's 3-voxel band cannot continue with the extension
+  const std::string node_state = " --state '" + path("node.bin") + "' -q";
+  ASSERT_EQ(run("'" + kSphere + "' -o '" + path("node.sfl") + "' --steps 2" + node_state).code, 0);
+  const Outcome narrow =
+      run("'" + kSphere + "' -o '" + path("ext.sfl") + "' --steps 4 --curvature-speed extension" + node_state);
+  EXPECT_EQ(narrow.code, 1);
+  EXPECT_NE(narrow.err.find("node.bin: the state's band is 3 voxels wide"), std::string::npos)
+      << narrow.err;
+  EXPECT_FALSE(fs::exists(path("ext.sfl")));
 }
 
 TEST_F(EvolveCli, UsageErrorsExitTwo) {
