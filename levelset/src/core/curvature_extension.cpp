@@ -28,6 +28,16 @@ constexpr double kCurvatureReach = 1.75;
 /// off the surface; with it none, and the sphere's error moved by 1e-9.
 constexpr double kDistanceTolerance = 0.3;
 
+/// Mean curvature of the tile node at c from its 3x3x3 neighbourhood (box_curvature()).
+template <typename Real>
+Real tile_box_curvature(const Real* c, Real inv_h) {
+  Real box[27];
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) box[neighbor_index(dx, dy, dz)] = c[dx + dy * kTileStrideY + dz * kTileStrideZ];
+  return box_curvature(box, inv_h);
+}
+
 /// Pass 1: kappa at the nodes next to the front (NaN elsewhere); report[b].front_curvature.
 template <typename Real>
 void front_curvatures(const SparseGrid<Real>& grid, const Real* in, std::vector<Real>& kappa, SubstepReport* report) {
@@ -44,12 +54,7 @@ void front_curvatures(const SparseGrid<Real>& grid, const Real* in, std::vector<
         for (int x = 0; x < kBlockSize; ++x) {
           const Real* c = tile + tile_index(x, y, z);
           if (!(std::abs(c[0]) < reach)) continue;
-          Real box[27];
-          for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy)
-              for (int dx = -1; dx <= 1; ++dx)
-                box[neighbor_index(dx, dy, dz)] = c[dx + dy * kTileStrideY + dz * kTileStrideZ];
-          const double kv = std::clamp(double(box_curvature(box, Real(inv_h))), -inv_h, inv_h);
+          const double kv = std::clamp(double(tile_box_curvature(c, Real(inv_h))), -inv_h, inv_h);
           k[local_index(x, y, z)] = Real(kv);
           if (std::abs(double(c[0])) < h) front = std::max(front, std::abs(kv));
         }
@@ -113,11 +118,7 @@ void curvature_extension_substep(const SparseGrid<Real>& grid, double b, double 
                 rhs = b * *kappa;
               } else {
                 // the closest point is not to be trusted: the node scheme's own curvature
-                Real box[27];
-                for (int dz = -1; dz <= 1; ++dz)
-                  for (int dy = -1; dy <= 1; ++dy)
-                    for (int dx = -1; dx <= 1; ++dx) box[neighbor_index(dx, dy, dz)] = c[dx + dy * sy + dz * sz];
-                rhs = b * double(box_curvature(box, Real(1.0 / h))) * std::sqrt(g2) / h;
+                rhs = b * double(tile_box_curvature(c, Real(1.0 / h))) * std::sqrt(g2) / h;
               }
             }
             if (std::abs(c[0]) < half_h)
