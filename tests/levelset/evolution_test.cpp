@@ -92,6 +92,40 @@ TEST(Evolution, CurvatureByExtensionDoesNotSeeTheBandsEdge) {
   }
 }
 
+TEST(Evolution, CurvatureByExtensionKeepsTheBandADistanceNearTheClamp) {
+  // No reinitialisation: by t = 0.009 the front (R0 = 0.5, h = 1/32) has moved 1.2 voxels
+  // towards the inner clamp, whose nodes do not move. A central gradient over a clamped
+  // neighbour tilted the closest point, and the fallback's own curvature there spread
+  // inward: nodes within 3 h of the front were 2.4e-3 (0.08 h) off; with one-sided
+  // differences next to the clamp, 5e-5.
+  const double h = 1.0 / 32, r0 = 0.5, t = 0.009;
+  const SphereShape sphere(Vec3(0.0), r0, h);
+  auto phi = LevelSet::from_source(centred_grid(h, 0.75), 5.0, sphere);
+  EvolutionOptions opt;
+  opt.motion.curvature_coefficient = 1.0;
+  opt.accuracy = Accuracy::High;
+  opt.curvature_speed = CurvatureSpeed::Extension;
+  opt.reinit_distance = 0.0;
+  Evolution evo(phi, opt);
+  evo.advance_to(t);
+  ASSERT_EQ(evo.stats().reinitializations, 0);
+  const double radius = std::sqrt(r0 * r0 - 4 * t);
+  const SparseGrid<float>& grid = phi.grid();
+  double worst = 0.0;
+  for (std::int64_t b = 0; b < grid.block_count(); ++b)
+    for (int z = 0; z < kBlockSize; ++z)
+      for (int y = 0; y < kBlockSize; ++y)
+        for (int x = 0; x < kBlockSize; ++x) {
+          const Index3 node = grid.block_origin(b) + Index3(x, y, z);
+          const double value = grid.block_values(b)[local_index(x, y, z)];
+          if (!grid.geometry().contains(node) || !(std::abs(value) < 3 * h)) continue;
+          const double exact = glm::length(grid.geometry().node_to_world(node)) - radius;
+          worst = std::max(worst, std::abs(value - exact));
+        }
+  std::printf("extension, no reinitialisation: worst node within 3 h off by %.2e\n", worst);
+  EXPECT_LT(worst, 2e-4);
+}
+
 TEST(Evolution, CurvatureByExtensionRejectsWhatItCannotDo) {
   const double h = 1.0 / 16;
   const SphereShape sphere(Vec3(0.0), 0.5, h);

@@ -38,6 +38,19 @@ Real tile_box_curvature(const Real* c, Real inv_h) {
   return box_curvature(box, inv_h);
 }
 
+/// h * dphi/dx along the tile stride s: central, or one-sided where one neighbour is clamped
+/// to the band's value. A clamped node no longer moves, so its value is not the distance once
+/// the front has moved towards it; a central difference over it tilts the closest point, and
+/// the fallback's own curvature there is wrong and spreads inward step by step (on the
+/// sphere at h = 1/48, nodes 3 h inside were 0.1 h off after the front moved one voxel).
+template <typename Real>
+double gradient_away_from_clamp(const Real* c, std::ptrdiff_t s, Real bg) {
+  const bool minus_clamped = !(std::abs(c[-s]) < bg), plus_clamped = !(std::abs(c[s]) < bg);
+  if (plus_clamped && !minus_clamped) return double(c[0] - c[-s]);
+  if (minus_clamped && !plus_clamped) return double(c[s] - c[0]);
+  return 0.5 * double(c[s] - c[-s]);
+}
+
 /// Pass 1: kappa at the nodes next to the front (NaN elsewhere); report[b].front_curvature.
 template <typename Real>
 void front_curvatures(const SparseGrid<Real>& grid, const Real* in, std::vector<Real>& kappa, SubstepReport* report) {
@@ -108,7 +121,8 @@ void curvature_extension_substep(const SparseGrid<Real>& grid, double b, double 
           const int i = local_index(x, y, z);
           double rhs = 0.0;
           if (std::abs(c[0]) < bg) {
-            const Vec3 grad_h(0.5 * double(c[1] - c[-1]), 0.5 * double(c[sy] - c[-sy]), 0.5 * double(c[sz] - c[-sz]));
+            const Vec3 grad_h(gradient_away_from_clamp(c, 1, bg), gradient_away_from_clamp(c, sy, bg),
+                              gradient_away_from_clamp(c, sz, bg));
             const double g2 = glm::dot(grad_h, grad_h); // (h |grad phi|)^2
             if (g2 > 1e-12 * h * h) {
               // closest point in index space: x - (phi / h) n / |grad phi|
