@@ -97,6 +97,22 @@ TEST(Reinitialize, ExactDistanceStaysPut) {
   EXPECT_NEAR(s.mean, R, 0.01 * h);
 }
 
+TEST(Reinitialize, RepeatedCallsKeepADistanceFunction) {
+  // An evolution reinitialises a field that is already nearly a distance, call after call.
+  // With forward Euler in pseudo-time the WENO5 Hamiltonian roughened it further every
+  // call: after 8 calls the front had moved 3.7e-6 and its rms deviation was 9.9e-6; with
+  // TVD-RK3, 2.1e-7 and 2.2e-6.
+  const double h = 1.0 / 32, R = 0.9165;
+  const SphereShape sphere(Vec3(0.0), R, h);
+  auto phi = LevelSetT<double>::from_source(centred_grid(h, 1.25), 5.0, sphere);
+  const double before = radius_stats(zero_crossings(phi), Vec3(0.0)).mean;
+  for (int call = 0; call < 8; ++call) reinitialize(phi);
+  const RadiusStats after = radius_stats(zero_crossings(phi), Vec3(0.0));
+  std::printf("8 calls: front moved %.2e, rms deviation %.2e\n", after.mean - before, after.rms_deviation);
+  EXPECT_LT(std::abs(after.mean - before), 6e-7);
+  EXPECT_LT(after.rms_deviation, 5e-6);
+}
+
 TEST(Reinitialize, NeverChangesASign) {
   const double h = 1.0 / 16;
   const DistortedSphere source(0.5, h);

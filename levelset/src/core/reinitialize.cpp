@@ -126,18 +126,31 @@ void run(LevelSetT<Real>& phi, const ReinitOptions& options, int iterations) {
   SparseGrid<Real>& grid = phi.grid();
   std::vector<Real>& values = grid.values();
   const std::vector<Real> phi0 = values;
-  std::vector<Real> sign(values.size()), dist(values.size()), other(values.size());
+  std::vector<Real> sign(values.size()), dist(values.size()), stage1(values.size()), stage2(values.size()),
+      stepped(values.size());
   const std::int64_t n = grid.block_count();
   parallel_for(0, n, 16, [&](std::int64_t b) {
     prepare_block(grid, phi0.data(), b, options.subcell_fix, options.second_order, Real(options.keep_tolerance), sign.data(), dist.data());
   });
   const Real dtau = Real(options.cfl * grid.geometry().spacing);
+  // TVD-RK3 in pseudo-time (Shu–Osher). Forward Euler with WENO5 is unstable for this
+  // Hamilton–Jacobi equation: every call roughened an exact distance function further (rms
+  // of the front 1.2e-7, 4.5e-6, 9.9e-6 after 1, 4, 8 calls at h = 1/32; with TVD-RK3
+  // 1.1e-7, 7.7e-7, 2.2e-6, docs/numerics.md).
+  const auto combine = [&](const Real* in, Real w_old, Real* out) {
+    parallel_for(0, n, 16, [&](std::int64_t b) {
+      iterate_block<Real, S>(grid, in, sign.data(), dist.data(), dtau, b, stepped.data());
+      const std::size_t first = std::size_t(b) * kBlockVoxels;
+      for (std::size_t k = first; k < first + kBlockVoxels; ++k)
+        out[k] = w_old * values[k] + (Real(1) - w_old) * stepped[k];
+    });
+  };
   for (int it = 0; it < iterations; ++it) {
     check_interrupt(options.interrupter, 100.0 * it / iterations);
-    parallel_for(0, n, 16, [&](std::int64_t b) {
-      iterate_block<Real, S>(grid, values.data(), sign.data(), dist.data(), dtau, b, other.data());
-    });
-    values.swap(other);
+    combine(values.data(), Real(0), stage1.data());
+    combine(stage1.data(), Real(0.75), stage2.data());
+    combine(stage2.data(), Real(1) / Real(3), stage1.data());
+    values.swap(stage1);
   }
   // Never change a sign: the caller's topology and interface position depend on it.
   const Real eps = Real(1e-3 * grid.geometry().spacing);
