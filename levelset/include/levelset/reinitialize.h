@@ -2,9 +2,10 @@
 /// @file reinitialize.h
 /// @brief Reinitialisation: restores |grad phi| = 1 in the band without moving the zero
 /// level set, by iterating the PDE  phi_tau + S(phi0) (|grad phi| - 1) = 0  to steady state
-/// (Sussman–Smereka–Osher) with Godunov upwinding and the Russo–Smereka subcell fix: nodes
-/// next to the interface are driven towards the distance D = phi0 / |grad phi0| estimated
-/// from phi0 itself, so the interface stays where phi0 put it.
+/// (Sussman–Smereka–Osher) with Godunov upwinding, TVD-RK3 pseudo-time steps of cfl x h,
+/// and the Russo–Smereka subcell fix: nodes next to the interface are driven towards the
+/// distance D = phi0 / |grad phi0| estimated from phi0 itself, so the interface stays where
+/// phi0 put it.
 
 #include "levelset/level_set.h"
 #include "levelset/schemes.h"
