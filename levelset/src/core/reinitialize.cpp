@@ -2,6 +2,7 @@
 
 #include "levelset/parallel.h"
 #include "levelset/stencils.h"
+#include "levelset/time_integration.h"
 
 #include <algorithm>
 #include <cmath>
@@ -137,19 +138,21 @@ void run(LevelSetT<Real>& phi, const ReinitOptions& options, int iterations) {
   // Hamilton–Jacobi equation: every call roughened an exact distance function further (rms
   // of the front 1.2e-7, 4.5e-6, 9.9e-6 after 1, 4, 8 calls at h = 1/32; with TVD-RK3
   // 1.1e-7, 7.7e-7, 2.2e-6, docs/numerics.md).
-  const auto combine = [&](const Real* in, Real w_old, Real* out) {
-    parallel_for(0, n, 16, [&](std::int64_t b) {
-      iterate_block<Real, S>(grid, in, sign.data(), dist.data(), dtau, b, stepped.data());
-      const std::size_t first = std::size_t(b) * kBlockVoxels;
-      for (std::size_t k = first; k < first + kBlockVoxels; ++k)
-        out[k] = w_old * values[k] + (Real(1) - w_old) * stepped[k];
-    });
-  };
+  constexpr TimeScheme scheme = TimeScheme::TvdRk3;
   for (int it = 0; it < iterations; ++it) {
     check_interrupt(options.interrupter, 100.0 * it / iterations);
-    combine(values.data(), Real(0), stage1.data());
-    combine(stage1.data(), Real(0.75), stage2.data());
-    combine(stage2.data(), Real(1) / Real(3), stage1.data());
+    const Real* in = values.data();
+    for (int s = 0; s < stage_count(scheme); ++s) {
+      const RkStage rk = rk_stage(scheme, s);
+      Real* out = s == 1 ? stage2.data() : stage1.data(); // stage 2 reads stage1, stage 3 reads stage2
+      parallel_for(0, n, 16, [&](std::int64_t b) {
+        iterate_block<Real, S>(grid, in, sign.data(), dist.data(), dtau, b, stepped.data());
+        const std::size_t first = std::size_t(b) * kBlockVoxels;
+        for (std::size_t k = first; k < first + kBlockVoxels; ++k)
+          out[k] = Real(rk.alpha) * values[k] + Real(rk.beta) * stepped[k];
+      });
+      in = out;
+    }
     values.swap(stage1);
   }
   // Never change a sign: the caller's topology and interface position depend on it.
