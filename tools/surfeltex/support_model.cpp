@@ -67,8 +67,13 @@ void ParameterizeCli::add_to(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--projection", projection,
                  "Second evolution to the sphere: radial (from the centre), raycast (along the normal), "
-                 "normal (constant-speed normal motion = Gauss map)")
-      ->check(CLI::IsMember({"radial", "raycast", "normal"}))
+                 "normal (constant-speed normal motion = Gauss map), harmonic (field lines of a harmonic "
+                 "field out to a sphere; any genus-0 shape, no first evolution needed)")
+      ->check(CLI::IsMember({"radial", "raycast", "normal", "harmonic"}))
+      ->capture_default_str();
+  app.add_option("--harmonic-resolution", harmonic_resolution,
+                 "Harmonic projection: grid cells across the outer sphere's diameter")
+      ->check(CLI::Range(8, 1024))
       ->capture_default_str();
   app.add_option("--pole", pole, "Pole axis (theta = 0) as x,y,z [default 0,0,1]")->delimiter(',')->expected(3);
   app.add_option("--zero", zero, "phi = 0 direction as x,y,z [default 1,0,0]")->delimiter(',')->expected(3);
@@ -81,6 +86,8 @@ void ParameterizeCli::add_to(CLI::App& app) {
       ->check(CLI::Range(-1, 4096))
       ->capture_default_str();
   app.add_flag("--no-repair", no_repair, "Skip the fold-over repair on the sphere after the projection");
+  app.add_flag("--no-harmonic-fallback", no_harmonic_fallback,
+               "Do not try the harmonic projection when the chosen one leaves folded surfels");
   app.add_option("--max-steps", max_steps, "Step limit of the first evolution (star: stops there, the repair does the rest)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -98,8 +105,10 @@ lm::PipelineOptions ParameterizeCli::options() const {
   o.sphere.pole_surfel = pole_surfel;
   o.sphere.zero_surfel = zero_surfel;
   o.resolution = resolution;
+  o.sphere.harmonic.resolution = harmonic_resolution;
   o.max_steps = max_steps;
   o.repair_folds = !no_repair;
+  o.harmonic_fallback = !no_harmonic_fallback;
   return o;
 }
 
@@ -152,6 +161,20 @@ lm::Parameterization run_parameterize(LoadedModel& model, const ParameterizeCli&
     p["steps"] = 0;
   }
   p["seconds_projection"] = r.seconds_projection;
+  if (r.harmonic) {
+    const lm::HarmonicStats& h = *r.harmonic;
+    p["harmonic"] = {{"grid", {{"dims", {h.grid.dims.x, h.grid.dims.y, h.grid.dims.z}},
+                               {"spacing", h.grid.spacing},
+                               {"origin", vec_json(h.grid.origin)}}},
+                     {"unknowns", h.unknowns},
+                     {"iterations", h.iterations},
+                     {"relative_residual", h.relative_residual},
+                     {"stalled", h.stalled},
+                     {"seconds_sdf", h.seconds_sdf},
+                     {"seconds_solve", h.seconds_solve},
+                     {"seconds_trace", h.seconds_trace}};
+  }
+  if (r.fallback_folded) p["harmonic_fallback"] = {{"folded", *r.fallback_folded}, {"kept", r.fallback_kept}};
   if (o.repair_folds) {
     p["repair"] = {{"folded_before", r.repair.folded_before}, {"folded_after", r.repair.folded_after},
                    {"moved", r.repair.moved},                 {"rounds", r.repair.rounds},

@@ -42,7 +42,9 @@ struct ParameterizeCli {
   std::vector<double> pole, zero, center;
   std::optional<std::size_t> pole_surfel, zero_surfel;
   int resolution = 0; ///< first-evolution grid cells along the longest axis (0: auto, -1: surfel-radius heuristic)
+  int harmonic_resolution = levelset::mapping::HarmonicOptions{}.resolution; ///< --harmonic-resolution
   bool no_repair = false;      ///< --no-repair
+  bool no_harmonic_fallback = false; ///< --no-harmonic-fallback
   std::int64_t max_steps = 2000; ///< --max-steps of the first evolution
   std::string mesh; ///< --mesh M.off: quality with triangle flips and distortion
 

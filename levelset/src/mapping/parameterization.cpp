@@ -1,6 +1,7 @@
 // Spherical parameterization: second evolution to the sphere and spherical coordinates.
 #include "levelset/mapping/parameterization.h"
 
+#include "levelset/mapping/surfel_model.h"
 #include "levelset/parallel.h"
 
 #include <glm/geometric.hpp>
@@ -39,6 +40,7 @@ std::string_view to_string(SphereProjection p) {
   case SphereProjection::Radial: return "radial";
   case SphereProjection::RayCast: return "raycast";
   case SphereProjection::Normal: return "normal";
+  case SphereProjection::Harmonic: return "harmonic";
   }
   throw std::invalid_argument("unknown sphere projection");
 }
@@ -47,7 +49,8 @@ SphereProjection projection_from_string(std::string_view s) {
   if (s == "radial") return SphereProjection::Radial;
   if (s == "raycast" || s == "ray-cast") return SphereProjection::RayCast;
   if (s == "normal" || s == "gauss") return SphereProjection::Normal;
-  throw std::invalid_argument("unknown sphere projection '" + std::string(s) + "' (radial, raycast, normal)");
+  if (s == "harmonic") return SphereProjection::Harmonic;
+  throw std::invalid_argument("unknown sphere projection '" + std::string(s) + "' (radial, raycast, normal, harmonic)");
 }
 
 std::string_view display_name(SphereProjection p) {
@@ -55,6 +58,7 @@ std::string_view display_name(SphereProjection p) {
   case SphereProjection::Radial: return "Radial projection from the centre";
   case SphereProjection::RayCast: return "Ray cast along the normal";
   case SphereProjection::Normal: return "Constant-speed normal motion (Gauss map)";
+  case SphereProjection::Harmonic: return "Field lines of a harmonic field";
   }
   throw std::invalid_argument("unknown sphere projection");
 }
@@ -126,14 +130,12 @@ double star_shaped_fraction(const TrackedSurface& surface, const Vec3& center) {
 }
 
 Parameterization parameterize(const TrackedSurface& surface, const ParameterizationOptions& options,
-                              Interrupter* interrupter) {
+                              Interrupter* interrupter, HarmonicStats* harmonic_stats) {
   const std::size_t n = surface.positions.size();
   if (n == 0) throw std::invalid_argument("parameterize: no surfels");
   if (surface.normals.size() != n)
     throw std::invalid_argument("parameterize: " + std::to_string(n) + " positions but " +
                                 std::to_string(surface.normals.size()) + " normals");
-  if (interrupter != nullptr) interrupter->start("sphere projection");
-
   const Vec3 c = options.center.value_or(centroid(surface.positions));
   double radius = 0.0;
   for (const Vec3& p : surface.positions) radius = std::max(radius, glm::length(p - c));
@@ -152,7 +154,17 @@ Parameterization parameterize(const TrackedSurface& surface, const Parameterizat
   result.projection = options.projection;
   result.layout = options.layout;
   result.directions.resize(n);
+  if (options.projection == SphereProjection::Harmonic) {
+    if (!surface.radii.empty() && surface.radii.size() != n)
+      throw std::invalid_argument("parameterize: " + std::to_string(n) + " positions but " +
+                                  std::to_string(surface.radii.size()) + " radii");
+    const std::vector<double> radii = surface.radii.empty() ? estimate_radii(surface.positions) : surface.radii;
+    result.directions =
+        harmonic_directions(surface.positions, surface.normals, radii, c, options.harmonic, interrupter, harmonic_stats);
+    return result;
+  }
 
+  if (interrupter != nullptr) interrupter->start("sphere projection");
   const std::int64_t chunk = 4096;
   const std::int64_t chunks = (std::int64_t(n) + chunk - 1) / chunk;
   for (std::int64_t first_chunk = 0; first_chunk < chunks; first_chunk += 16) {
@@ -162,11 +174,12 @@ Parameterization parameterize(const TrackedSurface& surface, const Parameterizat
     parallel_for(begin, end, 1024, [&](std::int64_t i) {
       const Vec3& x = surface.positions[std::size_t(i)];
       const Vec3 nrm = glm::normalize(surface.normals[std::size_t(i)]);
-      Vec3 d;
+      Vec3 d(0.0);
       switch (options.projection) {
       case SphereProjection::Radial: d = x - c; break;
       case SphereProjection::RayCast: d = ray_cast_direction(x, nrm, c, radius); break;
       case SphereProjection::Normal: d = nrm; break;
+      case SphereProjection::Harmonic: break; // handled above
       }
       const double len = glm::length(d);
       result.directions[std::size_t(i)] = len > 0.0 ? d / len : result.frame.pole;

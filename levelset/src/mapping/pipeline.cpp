@@ -57,15 +57,20 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
     }
     return *fans;
   };
-  TrackedSurface input{model.positions, model.normals};
+  std::vector<double> radii = model.radii;
+  if (radii.size() != model.size()) radii = estimate_radii(model.positions);
+  TrackedSurface input{model.positions, model.normals, radii};
   const Vec3 c0 = options.sphere.center.value_or(centroid(model.positions));
   out.evolution.star_fraction_before = star_shaped_fraction(input, c0);
   FirstEvolution mode = options.first;
+  // The harmonic projection is one-to-one for any closed genus-0 surface: no first evolution needed.
   if (mode == FirstEvolution::Auto)
-    mode = out.evolution.star_fraction_before >= 1.0 ? FirstEvolution::None : FirstEvolution::StarShaped;
+    mode = out.evolution.star_fraction_before >= 1.0 || options.sphere.projection == SphereProjection::Harmonic
+               ? FirstEvolution::None
+               : FirstEvolution::StarShaped;
 
   if (mode == FirstEvolution::None) {
-    out.tracked = std::move(input);
+    out.tracked = input; // kept: the harmonic fallback maps the input surface
   } else {
 #if SURFELTEX_HAVE_EVOLVE_PIPELINE
     EvolveOptions eo;
@@ -78,8 +83,6 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
       eo.grid.resolution = first_evolution_resolution(model.size());
     eo.max_steps = options.max_steps;
     eo.interrupter = interrupter;
-    std::vector<double> radii = model.radii;
-    if (radii.size() != model.size()) radii = estimate_radii(model.positions);
     EvolveResult r;
     if (mode == FirstEvolution::StarShaped) {
       // Chunked: check star-shapedness every `check_every` steps and stop at max_steps
@@ -140,6 +143,7 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
     }
     out.tracked.positions = std::move(r.positions);
     out.tracked.normals = std::move(r.normals);
+    out.tracked.radii = std::move(radii);
     out.evolution.ran = true;
     out.evolution.steps = r.stats.steps;
     out.evolution.time = r.stats.time;
@@ -157,14 +161,44 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
   const Vec3 c1 = options.sphere.center.value_or(centroid(out.tracked.positions));
   out.evolution.star_fraction_after = star_shaped_fraction(out.tracked, c1);
   const auto t0 = std::chrono::steady_clock::now();
-  out.param = parameterize(out.tracked, options.sphere, interrupter);
+  HarmonicStats harmonic;
+  out.param = parameterize(out.tracked, options.sphere, interrupter, &harmonic);
+  if (options.sphere.projection == SphereProjection::Harmonic) out.harmonic = harmonic;
   out.seconds_projection = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (options.repair_folds) {
+  auto repair = [&](Parameterization& param) {
     if (interrupter != nullptr) interrupter->start("repair");
-    out.repair = repair_foldovers(surface_fans(), out.param.directions, options.repair, interrupter);
-    out.repair.seconds += seconds_fans; // the fans are part of the repair's cost
+    RepairStats stats = repair_foldovers(surface_fans(), param.directions, options.repair, interrupter);
     if (interrupter != nullptr) interrupter->end();
+    return stats;
+  };
+  auto folded_surfels = [&](const Parameterization& param) {
+    const std::vector<std::uint8_t> folded = find_folds(surface_fans(), param.directions);
+    return static_cast<std::size_t>(std::count(folded.begin(), folded.end(), std::uint8_t{1}));
+  };
+  if (options.repair_folds) out.repair = repair(out.param);
+  if (options.harmonic_fallback && options.sphere.projection != SphereProjection::Harmonic) {
+    const std::size_t folded = options.repair_folds ? out.repair.folded_after : folded_surfels(out.param);
+    if (folded > 0) {
+      const auto t1 = std::chrono::steady_clock::now();
+      ParameterizationOptions harmonic_options = options.sphere;
+      harmonic_options.projection = SphereProjection::Harmonic;
+      Parameterization candidate = parameterize(input, harmonic_options, interrupter, &harmonic);
+      out.seconds_projection += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+      RepairStats candidate_repair;
+      if (options.repair_folds) candidate_repair = repair(candidate);
+      out.harmonic = harmonic;
+      out.fallback_folded = options.repair_folds ? candidate_repair.folded_after : folded_surfels(candidate);
+      if (*out.fallback_folded < folded) {
+        out.fallback_kept = true;
+        candidate_repair.seconds += out.repair.seconds;
+        out.param = std::move(candidate);
+        out.repair = candidate_repair;
+      } else {
+        out.repair.seconds += candidate_repair.seconds;
+      }
+    }
   }
+  out.repair.seconds += seconds_fans; // the fans are part of the repair's cost
   return out;
 }
 

@@ -89,6 +89,22 @@ TEST_F(SurfeltexCli, DemoWritesTexturedModelAndRenders) {
   EXPECT_GT(stats["inputs"][0]["mapping"]["surfels_per_texture"][1].get<int>(), 0); // the anchored patch
 }
 
+TEST_F(SurfeltexCli, HarmonicProjectionNeedsNoFirstEvolution) {
+  const Result r = run("parameterize -q --projection harmonic --harmonic-resolution 48 " + model("sphere.xyzn") +
+                       " -o " + path("sphere.param.sfl") + " --mesh " + model("sphere.off") + " --stats " +
+                       path("stats.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "stats.json"))["inputs"][0];
+  const auto& p = stats["parameterization"];
+  EXPECT_EQ(p["projection"], "harmonic");
+  EXPECT_EQ(p["first_evolution"], "none"); // auto: the field lines need no star-shaped surface
+  EXPECT_EQ(p["harmonic"]["grid"]["dims"][0], 48 + 7);
+  EXPECT_GT(p["harmonic"]["unknowns"].get<int>(), 0);
+  EXPECT_EQ(p["harmonic"]["stalled"], 0);
+  EXPECT_EQ(stats["quality"]["mesh"]["flipped"], 0);
+  EXPECT_EQ(stats["quality"]["mapped"], stats["quality"]["surfels"]);
+}
+
 TEST_F(SurfeltexCli, ImportParameterizeQualityMapRender) {
   ASSERT_EQ(run("import -q " + model("sphere.off") + " -o " + path("sphere.sfl")).code, 0);
   ASSERT_EQ(run("parameterize -q --first-evolution none " + path("sphere.sfl") + " -o " + path("sphere.param.sfl")).code,

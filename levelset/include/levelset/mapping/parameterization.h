@@ -19,6 +19,7 @@
 
 #include "levelset/grid_geometry.h"
 #include "levelset/interrupter.h"
+#include "levelset/mapping/harmonic_projection.h"
 
 #include <glm/vec2.hpp>
 
@@ -37,15 +38,19 @@ using Vec2 = glm::dvec2; ///< (theta, phi) or (u, v)
 struct TrackedSurface {
   std::vector<Vec3> positions;
   std::vector<Vec3> normals;
+  /// Splat radii (#S), for the surface's SDF in the harmonic projection; empty: estimated
+  /// from the neighbour spacing.
+  std::vector<double> radii{};
 };
 
-/// How the (mean-)convex tracked surface is carried onto the bounding sphere.
+/// How the tracked surface is carried onto the bounding sphere.
 enum class SphereProjection {
-  Radial,  ///< d = normalize(x - c): one-to-one iff star-shaped about c (default)
-  RayCast, ///< d = normalize(x + t n - c) with |x + t n - c| = R (ray along the normal to the bounding sphere)
-  Normal,  ///< d = n: constant-speed normal motion run to infinity (the Gauss map); one-to-one iff convex
+  Radial,   ///< d = normalize(x - c): one-to-one iff star-shaped about c (default)
+  RayCast,  ///< d = normalize(x + t n - c) with |x + t n - c| = R (ray along the normal to the bounding sphere)
+  Normal,   ///< d = n: constant-speed normal motion run to infinity (the Gauss map); one-to-one iff convex
+  Harmonic, ///< along the field lines of a harmonic field out to a sphere (harmonic_projection.h): any shape
 };
-[[nodiscard]] std::string_view to_string(SphereProjection p);            ///< "radial", "raycast", "normal"
+[[nodiscard]] std::string_view to_string(SphereProjection p);            ///< "radial", "raycast", "normal", "harmonic"
 [[nodiscard]] SphereProjection projection_from_string(std::string_view); ///< @throw std::invalid_argument
 [[nodiscard]] std::string_view display_name(SphereProjection p);          ///< "Radial projection", ...
 
@@ -85,6 +90,7 @@ struct ParameterizationOptions {
   std::optional<std::size_t> pole_surfel;
   std::optional<std::size_t> zero_surfel;
   UvLayout layout = UvLayout::ThetaPhi;
+  HarmonicOptions harmonic; ///< grid and solver of SphereProjection::Harmonic
 };
 
 /// The parameterization of one model: a frame and one unit direction per surfel.
@@ -108,9 +114,11 @@ struct Parameterization {
 /// @param surface  #S tracked positions and normals (the first evolution's output)
 /// @throw std::invalid_argument on empty input, mismatched sizes, bad frame or surfel index
 /// @throw levelset::Cancelled if `interrupter` asks to stop
+/// @param harmonic_stats  filled by SphereProjection::Harmonic (may be null)
 [[nodiscard]] Parameterization parameterize(const TrackedSurface& surface,
                                             const ParameterizationOptions& options = {},
-                                            Interrupter* interrupter = nullptr);
+                                            Interrupter* interrupter = nullptr,
+                                            HarmonicStats* harmonic_stats = nullptr);
 
 /// Star-shapedness of a surface about c: the fraction of surfels with n . (x - c) > 0.
 /// 1.0 means radial projection is one-to-one (for a closed surface).

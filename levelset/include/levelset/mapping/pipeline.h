@@ -18,13 +18,15 @@
 #include "levelset/mapping/surfel_model.h"
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 
 namespace levelset::mapping {
 
 enum class FirstEvolution {
-  Auto,       ///< None if the model is already star-shaped about its centroid, else StarShaped
+  Auto,       ///< None if the model is already star-shaped about its centroid or the projection is
+              ///< harmonic, else StarShaped
   None,       ///< identity: the surfels themselves (convex / star-shaped input)
   Curvature,  ///< mean curvature flow until mean curvature >= 0 at every tracked surfel (the method's criterion)
   StarShaped, ///< mean curvature flow until n . (x - c) > 0 at every tracked surfel (radial projection one-to-one)
@@ -53,6 +55,12 @@ struct PipelineOptions {
   /// Fold-over repair on the sphere after the projection (repair.h); surfels only, no mesh.
   bool repair_folds = true;
   RepairOptions repair;
+  /// When the chosen projection (after the repair) leaves folded surfels, also map the input
+  /// surface by the harmonic projection (harmonic_projection.h, its own repair after it) and
+  /// keep whichever folds fewer surfels. The harmonic map never folds in exact arithmetic, but
+  /// it tears where field lines part around a saddle of the field, so neither wins everywhere
+  /// (camel: 5719 flipped mesh triangles by the flow, 1044 by the field lines; spot: 0 and 123).
+  bool harmonic_fallback = true;
 };
 
 /// Figures of the first evolution (zeros / false when it did not run).
@@ -78,6 +86,10 @@ struct ModelParameterization {
   double seconds_projection = 0.0;
   TrackedSurface tracked;   ///< the first evolution's output (the input itself for None)
   FirstEvolutionStats evolution;
+  std::optional<HarmonicStats> harmonic; ///< figures of SphereProjection::Harmonic (chosen or fallback)
+  /// The harmonic fallback ran: folded surfels of its result (after its repair), and whether it was kept.
+  std::optional<std::size_t> fallback_folded;
+  bool fallback_kept = false;
 };
 
 /// The first evolution's default grid: 64 cells along the longest axis, more for densely
