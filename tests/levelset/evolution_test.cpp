@@ -40,6 +40,29 @@ double signed_sphere_error(double h, Accuracy accuracy, double r0, double a, dou
   return radius_stats(zero_crossings(phi), Vec3(0.0)).mean - exact;
 }
 
+/// Error of the zero crossings of a centred sphere after curvature flow by the extension
+/// (half-width 5, reinitialisation on demand): signed error of their mean radius, and their
+/// rms distance from the exact radius (which also sees a front that is no longer round).
+struct FrontError {
+  double mean = 0.0, rms = 0.0;
+};
+FrontError extension_front_error(double h, Accuracy accuracy, double r0, double b, double t_end) {
+  const SphereShape sphere(Vec3(0.0), r0, h);
+  auto phi = LevelSet::from_source(centred_grid(h, r0 + 0.25), 5.0, sphere);
+  EvolutionOptions opt;
+  opt.motion.curvature_coefficient = b;
+  opt.accuracy = accuracy;
+  opt.curvature_speed = CurvatureSpeed::Extension;
+  Evolution evo(phi, opt);
+  evo.advance_to(t_end);
+  EXPECT_EQ(check_level_set(phi), "");
+  const double exact = std::sqrt(r0 * r0 - 4 * b * t_end);
+  const std::vector<Vec3> front = zero_crossings(phi);
+  double squares = 0.0;
+  for (const Vec3& p : front) squares += (glm::length(p) - exact) * (glm::length(p) - exact);
+  return {radius_stats(front, Vec3(0.0)).mean - exact, std::sqrt(squares / double(front.size()))};
+}
+
 double sphere_error(double h, Accuracy accuracy, double r0, double a, double b, double t_end, double half_width = 3.0) {
   return std::abs(signed_sphere_error(h, accuracy, r0, a, b, t_end, half_width));
 }
@@ -77,18 +100,40 @@ TEST(Evolution, SphereUnderCurvatureFlowConvergesToTheAnalyticRadius) {
   EXPECT_LT(wide_fine, 5e-6);
 }
 
+TEST(Evolution, SphereUnderCurvatureFlowByExtensionConvergesAtSecondOrder) {
+  // The extension moves every band node with the front's fourth-order curvature at its
+  // closest point, so neither the band's edge nor the O(h^2) bias of the 3x3x3 stencil
+  // reaches the front. R0 = 1 to t = 0.04 (the front moves 1.3 / 2.6 voxels, past a
+  // reinitialisation). Float, measured: Low 3.37e-5 -> 8.26e-6 (mean) and 3.70e-5 -> 8.89e-6
+  // (rms); VeryHigh 2.64e-6 -> 8.35e-7 and 1.55e-5 -> 3.36e-6. With the 3x3x3 front curvature
+  // the rms went at order 1.9 here and 0.9 from 1/32 to 1/48 (docs/numerics.md).
+  const double r0 = 1.0, b = 1.0, t = 0.04;
+  for (Accuracy acc : {Accuracy::Low, Accuracy::High, Accuracy::VeryHigh}) { // Medium = Low without a hyperbolic term
+    const FrontError coarse = extension_front_error(1.0 / 16, acc, r0, b, t);
+    const FrontError fine = extension_front_error(1.0 / 32, acc, r0, b, t);
+    const double mean_order = std::log2(std::abs(coarse.mean) / std::abs(fine.mean));
+    const double rms_order = std::log2(coarse.rms / fine.rms);
+    std::printf("extension %-10s mean %.3e -> %.3e (order %.2f), rms %.3e -> %.3e (order %.2f)\n", to_string(acc),
+                coarse.mean, fine.mean, mean_order, coarse.rms, fine.rms, rms_order);
+    EXPECT_GT(mean_order, 1.5) << to_string(acc);
+    EXPECT_GT(rms_order, 1.9) << to_string(acc);
+    EXPECT_LT(fine.rms, 1e-5) << to_string(acc);
+  }
+}
+
 TEST(Evolution, CurvatureByExtensionDoesNotSeeTheBandsEdge) {
   // Every band node moves with the front's curvature at its closest point, so the clamp at
   // the band's edge never enters a curvature stencil: a band of half-width 5 and one of 9
   // give the same front. The node scheme, High: 2.5e-5 against 1.9e-5 at h = 1/16 and
-  // -7.0e-7 against 4.1e-6 at 1/32; the extension: -1.7e-6 and 7.8e-7 with either band.
+  // -7.0e-7 against 4.1e-6 at 1/32; the extension: -4.3e-6 and -1.6e-7 with either band
+  // (-1.7e-6 and 7.8e-7 with the 3x3x3 front curvature).
   const double r0 = 1.0, b = 1.0, t = 0.01;
   for (const double h : {1.0 / 16, 1.0 / 32}) {
     const double narrow = signed_sphere_error(h, Accuracy::High, r0, 0.0, b, t, 5.0, CurvatureSpeed::Extension);
     const double wide = signed_sphere_error(h, Accuracy::High, r0, 0.0, b, t, 9.0, CurvatureSpeed::Extension);
     std::printf("extension h=1/%.0f err(half-width 5)=%.4e err(9)=%.4e\n", 1.0 / h, narrow, wide);
     EXPECT_NEAR(narrow, wide, 1e-8);
-    EXPECT_LT(std::abs(narrow), 2.5e-6);
+    EXPECT_LT(std::abs(narrow), 6e-6);
   }
 }
 

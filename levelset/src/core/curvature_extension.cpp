@@ -38,6 +38,37 @@ Real tile_box_curvature(const Real* c, Real inv_h) {
   return box_curvature(box, inv_h);
 }
 
+/// Mean curvature of the tile node at c by fourth-order central differences: 5-point first
+/// and second derivatives, mixed ones as 5-point differences of 5-point differences. The
+/// front curvature sets the front's speed directly, and the 3x3x3 box's O(h^2) bias (it
+/// underestimates kappa by 1.05e-4, 3.0e-5, 1.3e-5 relative on an exact sphere at h = 1/16,
+/// 1/32, 1/48) is what held the extension's order down (docs/numerics.md). Needs +-2 nodes,
+/// which the half-width-5 band has within reach of the front.
+template <typename Real>
+double tile_fourth_order_curvature(const Real* c, double inv_h) {
+  constexpr std::ptrdiff_t stride[3] = {1, kTileStrideY, kTileStrideZ};
+  auto first = [](const Real* p, std::ptrdiff_t s) {
+    return (8.0 * (double(p[s]) - double(p[-s])) - (double(p[2 * s]) - double(p[-2 * s]))) / 12.0;
+  };
+  double g[3], hess[3][3];
+  for (int a = 0; a < 3; ++a) {
+    const std::ptrdiff_t s = stride[a];
+    g[a] = first(c, s) * inv_h;
+    hess[a][a] = (-double(c[2 * s]) + 16.0 * double(c[s]) - 30.0 * double(c[0]) + 16.0 * double(c[-s]) -
+                  double(c[-2 * s])) /
+                 12.0 * inv_h * inv_h;
+  }
+  for (int a = 0; a < 3; ++a)
+    for (int b = a + 1; b < 3; ++b) {
+      const std::ptrdiff_t sa = stride[a], sb = stride[b];
+      const double mixed = (8.0 * (first(c + sb, sa) - first(c - sb, sa)) - (first(c + 2 * sb, sa) - first(c - 2 * sb, sa))) /
+                           12.0 * inv_h * inv_h;
+      hess[a][b] = hess[b][a] = mixed;
+    }
+  return mean_curvature(g[0], g[1], g[2], hess[0][0], hess[1][1], hess[2][2], hess[0][1], hess[0][2], hess[1][2],
+                        1e-20);
+}
+
 /// h * dphi/dx along the tile stride s: central, or one-sided where one neighbour is clamped
 /// to the band's value. A clamped node no longer moves, so its value is not the distance once
 /// the front has moved towards it; a central difference over it tilts the closest point, and
@@ -59,7 +90,7 @@ void front_curvatures(const SparseGrid<Real>& grid, const Real* in, std::vector<
   kappa.assign(std::size_t(grid.block_count()) * kBlockVoxels, std::numeric_limits<Real>::quiet_NaN());
   parallel_for(0, grid.block_count(), 16, [&](std::int64_t b) {
     alignas(64) Real tile[kTileVoxels];
-    gather_tile<1>(grid, in, b, tile);
+    gather_tile<2>(grid, in, b, tile);
     Real* k = kappa.data() + b * kBlockVoxels;
     double front = 0.0;
     for (int z = 0; z < kBlockSize; ++z)
@@ -67,7 +98,7 @@ void front_curvatures(const SparseGrid<Real>& grid, const Real* in, std::vector<
         for (int x = 0; x < kBlockSize; ++x) {
           const Real* c = tile + tile_index(x, y, z);
           if (!(std::abs(c[0]) < reach)) continue;
-          const double kv = std::clamp(double(tile_box_curvature(c, Real(inv_h))), -inv_h, inv_h);
+          const double kv = std::clamp(tile_fourth_order_curvature(c, inv_h), -inv_h, inv_h);
           k[local_index(x, y, z)] = Real(kv);
           if (std::abs(double(c[0])) < h) front = std::max(front, std::abs(kv));
         }
