@@ -47,7 +47,7 @@ struct EvolveCli {
   std::optional<int> resolution;
   double cfl = 0.5;
   std::optional<int> reinit_every;
-  std::string curvature_speed = "node";
+  std::string curvature_speed = "auto";
   int threads = 0;
   std::int64_t max_steps = 20000;
   bool no_topology = false;
@@ -169,9 +169,11 @@ levelset::EvolveOptions options_from(const EvolveCli& c) {
   o.evolution.cfl = c.cfl;
   if (c.reinit_every) o.evolution.reinit_every = *c.reinit_every;
   o.evolution.curvature_speed = levelset::curvature_speed_from_string(c.curvature_speed);
+  const bool curvature_only = !m.has_convection() && m.normal_speed == 0.0 && m.curvature_coefficient > 0.0;
+  if (o.evolution.curvature_speed == levelset::CurvatureSpeed::Auto)
+    o.evolution.curvature_speed = curvature_only ? levelset::CurvatureSpeed::Extension : levelset::CurvatureSpeed::Node;
   if (o.evolution.curvature_speed == levelset::CurvatureSpeed::Extension) {
-    if (m.has_convection() || m.normal_speed != 0.0 || !(m.curvature_coefficient > 0.0))
-      throw UsageProblem("--curvature-speed extension needs --motion curvature with no --speed");
+    if (!curvature_only) throw UsageProblem("--curvature-speed extension needs --motion curvature with no --speed");
     // its curvature nodes need a band half-width >= 4; 5 lets the front move ~1.8 voxels
     // between reinitialisations (docs/numerics.md)
     o.band_half_width = 5.0;
@@ -197,7 +199,8 @@ levelset::EvolveOptions options_from(const EvolveCli& c) {
   return o;
 }
 
-nlohmann::json stats_json(const levelset::EvolveStats& s, const EvolveCli& c, bool resumed) {
+nlohmann::json stats_json(const levelset::EvolveStats& s, const EvolveCli& c, levelset::CurvatureSpeed curvature_speed,
+                          bool resumed) {
   nlohmann::json j;
   j["input"] = c.input;
   j["output"] = c.output;
@@ -227,7 +230,7 @@ nlohmann::json stats_json(const levelset::EvolveStats& s, const EvolveCli& c, bo
   j["repaired_normals"] = s.repaired_normals;
   j["topology_rejections"] = s.topology_rejections;
   j["reinitializations"] = s.reinitializations;
-  j["curvature_speed"] = c.curvature_speed;
+  j["curvature_speed"] = levelset::to_string(curvature_speed);
   j["resumed_from_state"] = resumed;
   j["threads"] = levelset::thread_count();
   return j;
@@ -261,6 +264,9 @@ int run(const EvolveCli& c) {
     if (state.input_fingerprint != fingerprint || state.surfels.size() != surfels.positions.size())
       throw std::runtime_error(c.state + ": the state belongs to another input (surfels differ from " + c.input +
                                "); delete it to evolve again");
+    // --curvature-speed auto continues a state of the node scheme's 3-voxel band on the node scheme
+    if (c.curvature_speed == "auto" && state.level_set->half_width() < options.band_half_width)
+      options.evolution.curvature_speed = levelset::CurvatureSpeed::Node;
     if (options.evolution.curvature_speed == levelset::CurvatureSpeed::Extension &&
         state.level_set->half_width() < options.band_half_width)
       throw std::runtime_error(
@@ -310,7 +316,7 @@ int run(const EvolveCli& c) {
     write_text_file(c.slice_csv, [&](std::ostream& out) { result.level_set->write_slice_csv(out, c.slice_axis, index); });
   }
   if (!c.stats.empty())
-    write_text_file(c.stats, [&](std::ostream& out) { out << stats_json(result.stats, c, resumed).dump(2) << "\n"; });
+    write_text_file(c.stats, [&](std::ostream& out) { out << stats_json(result.stats, c, options.evolution.curvature_speed, resumed).dump(2) << "\n"; });
   if (!c.quiet)
     std::cerr << c.input << " -> " << c.output << ": " << result.stats.steps << " steps, t = " << result.stats.time
               << ", grid " << result.stats.grid.dims.x << "x" << result.stats.grid.dims.y << "x"
@@ -349,9 +355,10 @@ Runner setup(CLI::App& app) {
                  "Reinitialise every N steps (0: only once the front may have moved a voxel) [5]")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--curvature-speed", c->curvature_speed,
-                 "node (each band node's own curvature) | extension (the front's curvature at the node's closest "
-                 "point: more accurate, 5-voxel band, curvature motion only) [node]")
-      ->check(CLI::IsMember({"node", "extension"}));
+                 "auto (extension for curvature motion alone, else node) | node (each band node's own curvature, "
+                 "3-voxel band) | extension (the front's curvature at the node's closest point: second order, "
+                 "5-voxel band, curvature motion only) [auto]")
+      ->check(CLI::IsMember({"auto", "node", "extension"}));
   app.add_option("--threads", c->threads, "Worker threads [all]")->check(CLI::NonNegativeNumber);
   app.add_option("--max-steps", c->max_steps, "Give up an --until run after N steps [20000]")
       ->check(CLI::PositiveNumber);

@@ -45,20 +45,24 @@ enum class Accuracy {
 
 /// Which curvature moves a band node under the curvature term -b kappa.
 enum class CurvatureSpeed {
-  /// The mean curvature of the node's own level set, by central differences (the default).
-  /// Near the band's edge that stencil reads the clamp, and the error it makes there reaches
-  /// the front over time: the observed order with a 3-voxel band is 1.3 (docs/numerics.md).
+  /// Extension where it applies (curvature the only motion term, band half-width >= 5),
+  /// else Node (the default). Evolution::options() reports the one chosen.
+  Auto,
+  /// The mean curvature of the node's own level set, by central differences. Near the
+  /// band's edge that stencil reads the clamp, and the error it makes there reaches the
+  /// front over time: the observed order with a 3-voxel band is 1.3 (docs/numerics.md).
   Node,
   /// The mean curvature of the front at the node's closest point (velocity extension,
   /// Adalsteinsson & Sethian 1999): the speed is constant along the normals, so a distance
   /// function stays one and the band's edge never enters a curvature stencil. Nodes where
-  /// phi is not a distance (| |grad phi| - 1 | >= 0.3) keep their own curvature. Needs a band
-  /// half-width >= 4 and curvature as the only motion term (no convection, normal speed or
-  /// volume preservation).
+  /// phi is not a distance (| |grad phi| - 1 | >= 0.3) keep their own curvature. The front
+  /// curvature is fourth-order: second order on the shrinking sphere (docs/numerics.md).
+  /// Needs a band half-width >= 4 and curvature as the only motion term (no convection,
+  /// normal speed or volume preservation).
   Extension,
 };
 
-[[nodiscard]] const char* to_string(CurvatureSpeed s);                ///< "node", "extension"
+[[nodiscard]] const char* to_string(CurvatureSpeed s);                ///< "auto", "node", "extension"
 [[nodiscard]] CurvatureSpeed curvature_speed_from_string(std::string_view s); ///< throws
 
 /// Settings of an Evolution.
@@ -83,7 +87,7 @@ struct EvolutionOptions {
   /// With reinit_every = 0 the level set is reinitialised only when needed.
   bool reinit_when_thin = true;
   int reinit_iterations = 0;       ///< pseudo-time iterations per reinitialisation; 0 = auto (2 x band)
-  CurvatureSpeed curvature_speed = CurvatureSpeed::Node;
+  CurvatureSpeed curvature_speed = CurvatureSpeed::Auto;
   bool preserve_topology = false;  ///< Han–Xu–Prince simple-point constraint on sign changes
   int threads = 0;                 ///< > 0: set_thread_count(threads) on construction; 0: keep
   double max_dt = std::numeric_limits<double>::infinity(); ///< upper bound on a step's dt

@@ -42,6 +42,7 @@ const char* display_name(Accuracy a) {
 
 const char* to_string(CurvatureSpeed s) {
   switch (s) {
+  case CurvatureSpeed::Auto: return "auto";
   case CurvatureSpeed::Node: return "node";
   case CurvatureSpeed::Extension: return "extension";
   }
@@ -49,9 +50,10 @@ const char* to_string(CurvatureSpeed s) {
 }
 
 CurvatureSpeed curvature_speed_from_string(std::string_view s) {
+  if (s == "auto") return CurvatureSpeed::Auto;
   if (s == "node") return CurvatureSpeed::Node;
   if (s == "extension") return CurvatureSpeed::Extension;
-  throw std::invalid_argument("unknown curvature speed '" + std::string(s) + "' (node, extension)");
+  throw std::invalid_argument("unknown curvature speed '" + std::string(s) + "' (auto, node, extension)");
 }
 
 TimeScheme time_scheme(Accuracy a) {
@@ -258,9 +260,15 @@ EvolutionT<Real>::EvolutionT(LevelSetT<Real>& level_set, EvolutionOptions option
     throw std::invalid_argument("evolution: curvature coefficient b must be >= 0");
   if (options_.reinit_distance < 0.0) throw std::invalid_argument("evolution: reinit_distance must be >= 0");
   if (!(options_.max_dt > 0.0)) throw std::invalid_argument("evolution: max_dt must be positive");
+  const Motion& m = options_.motion;
+  const bool curvature_only =
+      !m.has_convection() && m.normal_speed == 0.0 && !m.volume_preserving && m.curvature_coefficient > 0.0;
+  if (options_.curvature_speed == CurvatureSpeed::Auto)
+    options_.curvature_speed = curvature_only && ls_->half_width() >= detail::kExtensionAutoHalfWidth
+                                   ? CurvatureSpeed::Extension
+                                   : CurvatureSpeed::Node;
   if (options_.curvature_speed == CurvatureSpeed::Extension) {
-    const Motion& m = options_.motion;
-    if (m.has_convection() || m.normal_speed != 0.0 || m.volume_preserving || !(m.curvature_coefficient > 0.0))
+    if (!curvature_only)
       throw std::invalid_argument("evolution: the extension curvature speed needs curvature as the only motion term");
     if (ls_->half_width() < detail::kExtensionMinHalfWidth)
       throw std::invalid_argument("evolution: the extension curvature speed needs a band half-width >= 4 voxels");

@@ -154,13 +154,33 @@ TEST_F(EvolveCli, CurvatureByExtensionFollowsTheShrinkingSphere) {
   EXPECT_FALSE(fs::exists(path("n.sfl")));
   // a state evolved on the node scheme's 3-voxel band cannot continue with the extension
   const std::string node_state = " --state '" + path("node.bin") + "' -q";
-  ASSERT_EQ(run("'" + kSphere + "' -o '" + path("node.sfl") + "' --steps 2" + node_state).code, 0);
+  ASSERT_EQ(run("'" + kSphere + "' -o '" + path("node.sfl") + "' --steps 2 --curvature-speed node" + node_state).code, 0);
   const Outcome narrow =
       run("'" + kSphere + "' -o '" + path("ext.sfl") + "' --steps 4 --curvature-speed extension" + node_state);
   EXPECT_EQ(narrow.code, 1);
   EXPECT_NE(narrow.err.find("node.bin: the state's band is 3 voxels wide"), std::string::npos)
       << narrow.err;
   EXPECT_FALSE(fs::exists(path("ext.sfl")));
+  // ... while the default (auto) continues it on the node scheme
+  const Outcome resumed = run("'" + kSphere + "' -o '" + path("auto.sfl") + "' --steps 4 --stats '" +
+                              path("auto.json") + "'" + node_state);
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  std::ifstream auto_file(path("auto.json"));
+  EXPECT_EQ(nlohmann::json::parse(auto_file)["curvature_speed"], "node");
+}
+
+TEST_F(EvolveCli, CurvatureMotionDefaultsToTheExtension) {
+  const Outcome r = run("'" + kSphere + "' -o '" + path("out.sfl") + "' --steps 2 --stats '" + path("s.json") +
+                        "' --state '" + path("s.bin") + "' -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream stats_file(path("s.json"));
+  EXPECT_EQ(nlohmann::json::parse(stats_file)["curvature_speed"], "extension");
+  EXPECT_EQ(levelset::load_state(path("s.bin")).level_set->half_width(), 5.0);
+  const Outcome normal = run("'" + kSphere + "' -o '" + path("n.sfl") + "' --motion normal --speed 1 --steps 2 --stats '" +
+                             path("n.json") + "' -q");
+  ASSERT_EQ(normal.code, 0) << normal.err;
+  std::ifstream normal_file(path("n.json"));
+  EXPECT_EQ(nlohmann::json::parse(normal_file)["curvature_speed"], "node");
 }
 
 TEST_F(EvolveCli, UsageErrorsExitTwo) {
