@@ -2,6 +2,8 @@
 // analytic radius laws on a sphere, and the star / a dumbbell evolving to mean-convexity
 // without topology change, every surfel kept, on the surface and distinct.
 #include "levelset/evolve_pipeline.h"
+#include "levelset/analytic_shapes.h"
+#include "test_grids.h"
 
 #include "xyzn_test_io.h"
 
@@ -150,6 +152,37 @@ TEST(EvolvePipeline, ShrinkingSphereFollowsCurvatureFlowLaw) {
   expect_tracked_surface(r, s.positions.size());
   // curvature at the tracked surfels is that of the sphere: 2 / R
   for (double k : r.curvatures) EXPECT_NEAR(k, 2.0 / expected, 0.1 * (2.0 / expected));
+}
+
+// The issue's "measured both on the zero level set and on the mean radius of the tracked
+// surfels": surfels on an exact sphere R0 = 1, the exact SDF on a 5-voxel band (so the
+// curvature flow runs by the extension), reinitialised on demand, to t = 0.02. The surfels
+// sit on the zero set of the trilinear interpolant of phi, which lies O(h^2) off the front
+// (about h^2 / 4R): measured -7.0e-4 -> -1.7e-4 (order 2.03) to t = 0.04, the front itself
+// within 1e-5.
+TEST(EvolvePipeline, TrackedSurfelsFollowTheShrinkingSphereAtSecondOrder) {
+  const double t = 0.02, exact = std::sqrt(1.0 - 4.0 * t);
+  double errors[2] = {0.0, 0.0};
+  int level = 0;
+  for (const double h : {1.0 / 16, 1.0 / 32}) {
+    LevelSet phi = LevelSet::from_source(levelset::test::centred_grid(h, 1.25), 5.0, SphereShape(Vec3(0.0), 1.0, h));
+    const Sample s = fibonacci_sphere(500, 1.0);
+    std::vector<TrackedSurfel> surfels;
+    for (const Vec3& p : s.positions)
+      surfels.push_back({p, p, Index3(glm::floor(phi.geometry().world_to_index(p))), glm::normalize(p)});
+    EvolveOptions o;
+    o.stop = StopCriterion::Time;
+    o.stop_time = t;
+    o.evolution.reinit_every = 0;
+    const EvolveResult r = continue_evolution(std::move(phi), std::move(surfels), 0, 0.0, o);
+    ASSERT_EQ(r.positions.size(), s.positions.size());
+    EXPECT_EQ(r.stats.unconverged, 0u);
+    errors[level++] = mean_radius(r.positions) - exact;
+  }
+  const double order = std::log2(std::abs(errors[0]) / std::abs(errors[1]));
+  std::printf("tracked surfels: mean radius error %.3e -> %.3e, order %.2f\n", errors[0], errors[1], order);
+  EXPECT_GT(order, 1.6);
+  EXPECT_LT(std::abs(errors[1]), 0.01 / 32); // the trilinear zero set: O(h^2)
 }
 
 TEST(EvolvePipeline, NormalMotionFollowsLinearLaw) {
