@@ -45,14 +45,16 @@ const Accuracy kAll[] = {Accuracy::Low, Accuracy::Medium, Accuracy::High, Accura
 } // namespace
 
 TEST(Evolution2D, CircleUnderCurvatureFlow) {
-  // Observed ~1.3 (not 2 as in 3D): dt ~ h^2 makes the number of reinitialisations grow
-  // as 1/h^2 and each one perturbs the front slightly (docs/numerics.md).
+  // Observed 1.78 / 1.69 / 1.67 (Low = Medium / High / VeryHigh), not 2: dt ~ h^2 makes the
+  // number of reinitialisations (every 5 steps) grow as 1/h^2 and each one perturbs the front
+  // slightly (docs/numerics.md). With forward Euler in the reinitialisation's pseudo-time
+  // it was 1.26 / 1.38 / 1.35.
   for (Accuracy acc : kAll) {
     const double e1 = circle_error(33, acc, 0.3, 0.0, 1.0, 0.02), e2 = circle_error(65, acc, 0.3, 0.0, 1.0, 0.02);
     const double order = std::log2(e1 / e2);
     std::printf("2D curvature %-10s %.3e %.3e order %.2f\n", to_string(acc), e1, e2, order);
-    EXPECT_LT(e2, 2e-3) << to_string(acc);
-    EXPECT_GT(order, 1.0) << to_string(acc);
+    EXPECT_LT(e2, 2e-4) << to_string(acc);
+    EXPECT_GT(order, 1.5) << to_string(acc);
   }
 }
 

@@ -105,23 +105,35 @@ void reinitialize(Grid2& phi, double half_width, int iterations, SpatialScheme s
       dist[n] = p * h / std::max(std::sqrt(gx * gx + gy * gy), 1e-6 * h);
     }
   }
-  std::vector<double> next = v;
-  for (int it = 0; it < iterations; ++it) {
+  // TVD-RK3 in pseudo-time, as in 3D: forward Euler is unstable with WENO5 for this
+  // Hamilton–Jacobi equation, and every call roughened a distance function further.
+  auto euler_stage = [&](const std::vector<double>& in, const std::vector<double>& start, const RkStage& rk,
+                         std::vector<double>& out) {
     for (std::size_t n = 0; n < band.size(); ++n) {
       const std::size_t k = band[n];
       const int i = int(k % std::size_t(d.x)), j = int(k / std::size_t(d.x));
-      double out;
+      double stepped;
       if (!std::isnan(dist[n])) {
-        out = v[k] - dtau * inv_h * (sign[n] * std::abs(v[k]) - dist[n]);
+        stepped = in[k] - dtau * inv_h * (sign[n] * std::abs(in[k]) - dist[n]);
       } else {
         double dmx, dpx, dmy, dpy;
-        derivatives(scheme, v, d, i, j, inv_h, dmx, dpx, dmy, dpy);
+        derivatives(scheme, in, d, i, j, inv_h, dmx, dpx, dmy, dpy);
         const double g2 = godunov_axis_sqr(sign[n] > 0, dmx, dpx) + godunov_axis_sqr(sign[n] > 0, dmy, dpy);
-        out = v[k] - dtau * sign[n] * (std::sqrt(g2) - 1.0);
+        stepped = in[k] - dtau * sign[n] * (std::sqrt(g2) - 1.0);
       }
-      next[k] = std::clamp(out, -bg, bg);
+      out[k] = std::clamp(rk.alpha == 0.0 ? stepped : rk.alpha * start[k] + rk.beta * stepped, -bg, bg);
     }
-    for (std::size_t k : band) v[k] = next[k];
+  };
+  std::vector<double> start = v, stage_a = v, stage_b = v;
+  const int stages = stage_count(TimeScheme::TvdRk3);
+  for (int it = 0; it < iterations; ++it) {
+    for (std::size_t k : band) start[k] = v[k];
+    const std::vector<double>* in = &start;
+    for (int s = 0; s < stages; ++s) {
+      std::vector<double>& out = s == stages - 1 ? v : (s == 0 ? stage_a : stage_b);
+      euler_stage(*in, start, rk_stage(TimeScheme::TvdRk3, s), out);
+      in = &out;
+    }
   }
   for (std::size_t k : band)
     if ((phi0[k] < 0) != (v[k] < 0)) v[k] = phi0[k] < 0 ? -1e-3 * h : 1e-3 * h;
