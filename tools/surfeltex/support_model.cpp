@@ -73,7 +73,7 @@ void ParameterizeCli::add_to(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--harmonic-resolution", harmonic_resolution,
                  "Harmonic projection: grid cells across the outer sphere's diameter")
-      ->check(CLI::Range(8, 1024))
+      ->check(CLI::Range(8, lm::HarmonicOptions::kMaxResolution))
       ->capture_default_str();
   app.add_option("--pole", pole, "Pole axis (theta = 0) as x,y,z [default 0,0,1]")->delimiter(',')->expected(3);
   app.add_option("--zero", zero, "phi = 0 direction as x,y,z [default 1,0,0]")->delimiter(',')->expected(3);

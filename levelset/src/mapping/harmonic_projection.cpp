@@ -244,8 +244,12 @@ std::vector<Vec3> harmonic_directions(const std::vector<Vec3>& positions, const 
   if (positions.empty()) throw std::invalid_argument("harmonic projection: no surfels");
   if (normals.size() != positions.size() || radii.size() != positions.size())
     throw std::invalid_argument("harmonic projection: positions, normals and radii differ in count");
-  if (options.resolution < 8 || options.resolution > 1024)
-    throw std::invalid_argument("harmonic projection: resolution must be in [8, 1024]");
+  // About 64 bytes per grid node (phi, rho, u, the search direction, the gradients, the
+  // solver's vectors): 512 cells need 9 GB, the default 128 about 160 MB.
+  constexpr int max_resolution = HarmonicOptions::kMaxResolution;
+  if (options.resolution < 8 || options.resolution > max_resolution)
+    throw std::invalid_argument("harmonic projection: resolution must be in [8, " + std::to_string(max_resolution) +
+                                "]");
   if (!(options.outer_radius_scale > 1.0))
     throw std::invalid_argument("harmonic projection: the outer sphere must be larger than the model");
   if (!(options.step_voxels > 0.0) || !(options.tolerance > 0.0) || options.max_iterations < 1)

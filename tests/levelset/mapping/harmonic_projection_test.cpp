@@ -89,6 +89,9 @@ TEST(HarmonicProjection, RejectsBadInputAndCancels) {
   HarmonicOptions coarse;
   coarse.resolution = 4;
   EXPECT_THROW((void)harmonic_directions(m.positions, m.normals, m.radii, Vec3(0.0), coarse), std::invalid_argument);
+  HarmonicOptions huge; // a dense grid of ~9 GB and more is refused before anything is allocated
+  huge.resolution = HarmonicOptions::kMaxResolution + 1;
+  EXPECT_THROW((void)harmonic_directions(m.positions, m.normals, m.radii, Vec3(0.0), huge), std::invalid_argument);
   HarmonicOptions tight;
   tight.resolution = 32;
   tight.max_iterations = 3;

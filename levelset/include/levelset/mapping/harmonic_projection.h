@@ -31,7 +31,8 @@
 namespace levelset::mapping {
 
 struct HarmonicOptions {
-  int resolution = 128;            ///< grid cells across the outer sphere's diameter
+  static constexpr int kMaxResolution = 512; ///< bounds the dense grid's memory (about 9 GB there)
+  int resolution = 128;            ///< grid cells across the outer sphere's diameter, 8 to kMaxResolution
   double outer_radius_scale = 1.5; ///< R_out / (largest distance of a surfel from the centre)
   double tolerance = 1e-10;        ///< conjugate gradients: stop at |r| <= tolerance |b|
   int max_iterations = 20000;
