@@ -171,6 +171,24 @@ TEST(Evolution, CurvatureByExtensionKeepsTheBandADistanceNearTheClamp) {
   EXPECT_LT(worst, 2e-4);
 }
 
+TEST(Evolution, CurvatureSpeedAutoTakesTheExtensionWhereItIsSafe) {
+  const double h = 1.0 / 16;
+  const SphereShape sphere(Vec3(0.0), 0.5, h);
+  auto narrow = LevelSet::from_source(centred_grid(h, 0.75), 3.0, sphere);
+  auto wide = LevelSet::from_source(centred_grid(h, 0.75), 5.0, sphere);
+  EvolutionOptions opt;
+  opt.motion.curvature_coefficient = 1.0;
+  ASSERT_EQ(opt.curvature_speed, CurvatureSpeed::Auto);
+  EXPECT_EQ(Evolution(wide, opt).options().curvature_speed, CurvatureSpeed::Extension);
+  EXPECT_EQ(Evolution(narrow, opt).options().curvature_speed, CurvatureSpeed::Node);
+  opt.preserve_topology = true;
+  EXPECT_EQ(Evolution(wide, opt).options().curvature_speed, CurvatureSpeed::Node);
+  opt.preserve_topology = false;
+  opt.motion.normal_speed = 0.5;
+  EXPECT_EQ(Evolution(wide, opt).options().curvature_speed, CurvatureSpeed::Node);
+  EXPECT_EQ(curvature_speed_from_string(to_string(CurvatureSpeed::Auto)), CurvatureSpeed::Auto);
+}
+
 TEST(Evolution, CurvatureByExtensionRejectsWhatItCannotDo) {
   const double h = 1.0 / 16;
   const SphereShape sphere(Vec3(0.0), 0.5, h);

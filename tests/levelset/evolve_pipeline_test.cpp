@@ -174,6 +174,7 @@ TEST(EvolvePipeline, TrackedSurfelsFollowTheShrinkingSphereAtSecondOrder) {
     o.stop = StopCriterion::Time;
     o.stop_time = t;
     o.evolution.reinit_every = 0;
+    o.evolution.curvature_speed = CurvatureSpeed::Extension;
     const EvolveResult r = continue_evolution(std::move(phi), std::move(surfels), 0, 0.0, o);
     ASSERT_EQ(r.positions.size(), s.positions.size());
     EXPECT_EQ(r.stats.unconverged, 0u);

@@ -170,8 +170,10 @@ levelset::EvolveOptions options_from(const EvolveCli& c) {
   if (c.reinit_every) o.evolution.reinit_every = *c.reinit_every;
   o.evolution.curvature_speed = levelset::curvature_speed_from_string(c.curvature_speed);
   const bool curvature_only = !m.has_convection() && m.normal_speed == 0.0 && m.curvature_coefficient > 0.0;
+  // auto: the extension for curvature motion without topology preservation (as the library's Auto)
   if (o.evolution.curvature_speed == levelset::CurvatureSpeed::Auto)
-    o.evolution.curvature_speed = curvature_only ? levelset::CurvatureSpeed::Extension : levelset::CurvatureSpeed::Node;
+    o.evolution.curvature_speed =
+        curvature_only && c.no_topology ? levelset::CurvatureSpeed::Extension : levelset::CurvatureSpeed::Node;
   if (o.evolution.curvature_speed == levelset::CurvatureSpeed::Extension) {
     if (!curvature_only) throw UsageProblem("--curvature-speed extension needs --motion curvature with no --speed");
     // its curvature nodes need a band half-width >= 4; 5 lets the front move ~1.8 voxels
@@ -355,7 +357,8 @@ Runner setup(CLI::App& app) {
                  "Reinitialise every N steps (0: only once the front may have moved a voxel) [5]")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--curvature-speed", c->curvature_speed,
-                 "auto (extension for curvature motion alone, else node) | node (each band node's own curvature, "
+                 "auto (extension for curvature motion alone with --no-topology, else node) | node (each band "
+                 "node's own curvature, "
                  "3-voxel band) | extension (the front's curvature at the node's closest point: second order, "
                  "5-voxel band, curvature motion only) [auto]")
       ->check(CLI::IsMember({"auto", "node", "extension"}));

@@ -45,8 +45,9 @@ enum class Accuracy {
 
 /// Which curvature moves a band node under the curvature term -b kappa.
 enum class CurvatureSpeed {
-  /// Extension where it applies (curvature the only motion term, band half-width >= 5),
-  /// else Node (the default). Evolution::options() reports the one chosen.
+  /// Extension where it applies and is safe (curvature the only motion term, band
+  /// half-width >= 5, no topology preservation), else Node (the default).
+  /// Evolution::options() reports the one chosen.
   Auto,
   /// The mean curvature of the node's own level set, by central differences. Near the
   /// band's edge that stencil reads the clamp, and the error it makes there reaches the

@@ -263,10 +263,14 @@ EvolutionT<Real>::EvolutionT(LevelSetT<Real>& level_set, EvolutionOptions option
   const Motion& m = options_.motion;
   const bool curvature_only =
       !m.has_convection() && m.normal_speed == 0.0 && !m.volume_preserving && m.curvature_coefficient > 0.0;
+  // Not under topology preservation: where the constraint holds a thin part, phi is no
+  // distance and the tracked surfels there did not converge onto the extension's front
+  // (camel: 6359 of 9770 off the surface; docs/numerics.md).
   if (options_.curvature_speed == CurvatureSpeed::Auto)
-    options_.curvature_speed = curvature_only && ls_->half_width() >= detail::kExtensionAutoHalfWidth
-                                   ? CurvatureSpeed::Extension
-                                   : CurvatureSpeed::Node;
+    options_.curvature_speed =
+        curvature_only && !options_.preserve_topology && ls_->half_width() >= detail::kExtensionAutoHalfWidth
+            ? CurvatureSpeed::Extension
+            : CurvatureSpeed::Node;
   if (options_.curvature_speed == CurvatureSpeed::Extension) {
     if (!curvature_only)
       throw std::invalid_argument("evolution: the extension curvature speed needs curvature as the only motion term");

@@ -161,17 +161,21 @@ TEST_F(EvolveCli, CurvatureByExtensionFollowsTheShrinkingSphere) {
   EXPECT_NE(narrow.err.find("node.bin: the state's band is 3 voxels wide"), std::string::npos)
       << narrow.err;
   EXPECT_FALSE(fs::exists(path("ext.sfl")));
-  // ... while the default (auto) continues it on the node scheme
-  const Outcome resumed = run("'" + kSphere + "' -o '" + path("auto.sfl") + "' --steps 4 --stats '" +
+  // ... while auto continues it on the node scheme
+  const Outcome resumed = run("'" + kSphere + "' -o '" + path("auto.sfl") + "' --steps 4 --no-topology --stats '" +
                               path("auto.json") + "'" + node_state);
   ASSERT_EQ(resumed.code, 0) << resumed.err;
   std::ifstream auto_file(path("auto.json"));
   EXPECT_EQ(nlohmann::json::parse(auto_file)["curvature_speed"], "node");
 }
 
-TEST_F(EvolveCli, CurvatureMotionDefaultsToTheExtension) {
-  const Outcome r = run("'" + kSphere + "' -o '" + path("out.sfl") + "' --steps 2 --stats '" + path("s.json") +
-                        "' --state '" + path("s.bin") + "' -q");
+TEST_F(EvolveCli, CurvatureSpeedAutoTakesTheExtensionWithoutTopologyPreservation) {
+  const Outcome kept = run("'" + kSphere + "' -o '" + path("k.sfl") + "' --steps 2 --stats '" + path("k.json") + "' -q");
+  ASSERT_EQ(kept.code, 0) << kept.err;
+  std::ifstream kept_file(path("k.json"));
+  EXPECT_EQ(nlohmann::json::parse(kept_file)["curvature_speed"], "node"); // topology preservation is on by default
+  const Outcome r = run("'" + kSphere + "' -o '" + path("out.sfl") + "' --steps 2 --no-topology --stats '" +
+                        path("s.json") + "' --state '" + path("s.bin") + "' -q");
   ASSERT_EQ(r.code, 0) << r.err;
   std::ifstream stats_file(path("s.json"));
   EXPECT_EQ(nlohmann::json::parse(stats_file)["curvature_speed"], "extension");
