@@ -171,11 +171,17 @@ TEST(Evolution, CurvatureByExtensionKeepsTheBandADistanceNearTheClamp) {
   EXPECT_LT(worst, 2e-4);
 }
 
-TEST(Evolution, CurvatureSpeedAutoTakesTheExtensionWhereItIsSafe) {
+namespace {
+/// The sphere R = 0.5 at h = 1/16 on a band of `half_width` voxels.
+LevelSet small_sphere(double half_width) {
   const double h = 1.0 / 16;
-  const SphereShape sphere(Vec3(0.0), 0.5, h);
-  auto narrow = LevelSet::from_source(centred_grid(h, 0.75), 3.0, sphere);
-  auto wide = LevelSet::from_source(centred_grid(h, 0.75), 5.0, sphere);
+  return LevelSet::from_source(centred_grid(h, 0.75), half_width, SphereShape(Vec3(0.0), 0.5, h));
+}
+} // namespace
+
+TEST(Evolution, CurvatureSpeedAutoTakesTheExtensionWhereItIsSafe) {
+  auto narrow = small_sphere(3.0);
+  auto wide = small_sphere(5.0);
   EvolutionOptions opt;
   opt.motion.curvature_coefficient = 1.0;
   ASSERT_EQ(opt.curvature_speed, CurvatureSpeed::Auto);
@@ -190,10 +196,8 @@ TEST(Evolution, CurvatureSpeedAutoTakesTheExtensionWhereItIsSafe) {
 }
 
 TEST(Evolution, CurvatureByExtensionRejectsWhatItCannotDo) {
-  const double h = 1.0 / 16;
-  const SphereShape sphere(Vec3(0.0), 0.5, h);
-  auto thin = LevelSet::from_source(centred_grid(h, 0.75), 3.0, sphere);
-  auto wide = LevelSet::from_source(centred_grid(h, 0.75), 4.0, sphere);
+  auto thin = small_sphere(3.0);
+  auto wide = small_sphere(4.0);
   EvolutionOptions opt;
   opt.motion.curvature_coefficient = 1.0;
   opt.curvature_speed = CurvatureSpeed::Extension;
