@@ -3,6 +3,7 @@
 #include "levelset/parallel.h"
 #include "levelset/schemes.h"
 #include "levelset/stencils.h"
+#include "levelset/trilinear.h"
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -17,26 +18,6 @@
 #include <ostream>
 
 namespace levelset {
-
-namespace {
-
-/// Trilinear interpolation of node_fn(Index3) at continuous index-space position q.
-template <typename T, typename NodeFn>
-T trilinear(const Vec3& q, NodeFn&& node_fn) {
-  const Vec3 fl = glm::floor(q);
-  const Index3 i0(fl);
-  const Vec3 f = q - fl;
-  T result{};
-  for (int c = 0; c < 8; ++c) {
-    const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
-    const double w = (dx ? f.x : 1.0 - f.x) * (dy ? f.y : 1.0 - f.y) * (dz ? f.z : 1.0 - f.z);
-    if (w == 0.0) continue;
-    result += T(node_fn(i0 + Index3(dx, dy, dz)) * w);
-  }
-  return result;
-}
-
-} // namespace
 
 // ---------------------------------------------------------------------------------------
 // LevelSetSampler

@@ -5,7 +5,9 @@
 #include "levelset/level_set.h"
 #include "levelset/parallel.h"
 #include "levelset/surfel_sdf.h"
+#include "levelset/trilinear.h"
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
@@ -217,22 +219,8 @@ std::vector<glm::vec3> node_gradients(const DenseGrid& grid, const std::vector<d
 
 /// Trilinear interpolation of the node gradients at a world point (clamped to the grid).
 glm::dvec3 interpolate_gradient(const DenseGrid& grid, const std::vector<glm::vec3>& grad, const Vec3& p) {
-  const Vec3 x = grid.geometry.world_to_index(p);
-  Index3 base;
-  Vec3 t;
-  for (int a = 0; a < 3; ++a) {
-    const double hi = double(grid.geometry.dims[a] - 1);
-    const double xa = std::clamp(x[a], 0.0, hi);
-    base[a] = std::min(int(std::floor(xa)), grid.geometry.dims[a] - 2);
-    t[a] = xa - double(base[a]);
-  }
-  glm::dvec3 g(0.0);
-  for (int corner = 0; corner < 8; ++corner) {
-    const int di = corner & 1, dj = (corner >> 1) & 1, dk = (corner >> 2) & 1;
-    const double w = (di ? t.x : 1.0 - t.x) * (dj ? t.y : 1.0 - t.y) * (dk ? t.z : 1.0 - t.z);
-    g += w * glm::dvec3(grad[std::size_t(grid.id(base.x + di, base.y + dj, base.z + dk))]);
-  }
-  return g;
+  const Vec3 q = glm::clamp(grid.geometry.world_to_index(p), Vec3(0.0), Vec3(grid.geometry.dims - Index3(1)));
+  return trilinear<glm::dvec3>(q, [&](const Index3& n) { return glm::dvec3(grad[std::size_t(grid.id(n.x, n.y, n.z))]); });
 }
 
 } // namespace
