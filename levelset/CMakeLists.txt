@@ -24,6 +24,7 @@ if(levelset_mapping_sources)
   include(SurfeltexOpenImageIO)
   find_package(nlohmann_json REQUIRED)
   find_package(Qhull REQUIRED)
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE)
   add_library(levelset_mapping ${levelset_mapping_sources})
   add_library(levelset::mapping ALIAS levelset_mapping)
   target_compile_features(levelset_mapping PUBLIC cxx_std_20)
@@ -32,6 +33,6 @@ if(levelset_mapping_sources)
     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(levelset_mapping
     PUBLIC levelset::levelset sfl::sfl
-    PRIVATE surfeltex::openimageio nlohmann_json::nlohmann_json Qhull::qhull_r
+    PRIVATE surfeltex::openimageio nlohmann_json::nlohmann_json Qhull::qhull_r Eigen3::Eigen
             nanoflann::nanoflann surfeltex_warnings)
 endif()

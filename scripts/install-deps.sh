@@ -12,7 +12,7 @@ packages=(
   libglm-dev libnanoflann-dev libomp-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev
   libopenimageio-dev openimageio-tools
-  libqhull-dev libassimp-dev
+  libqhull-dev libassimp-dev libeigen3-dev
   qtbase5-dev libqt5opengl5-dev qtbase5-dev-tools
   libgl1-mesa-dev libgl1-mesa-dri xvfb xauth
 )

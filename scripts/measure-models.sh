@@ -15,8 +15,8 @@ extra=("$@")
 out=${OUT:-$(mktemp -d)}
 mkdir -p "$out"
 models=${MODELS:-"bunny bunny_coarse camel gaspra igea phobos sphere spot star triceratops"}
-echo "| model | surfels | mapped | flipped triangles | local fold-overs | folded before -> after repair (moved) | evolve steps (star-shaped) | sdf s | evolve s | projection s | repair s | quality s | total s | angle dist. mean / p95 (deg) | area dist. mean / p95 |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| model | surfels | mapped | flipped triangles | local fold-overs | folded before -> after repair (moved) | fallbacks: folded | projection kept | evolve steps (star-shaped) | sdf s | evolve s | projection s | repair s | quality s | total s | angle dist. mean / p95 (deg) | area dist. mean / p95 |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 for m in $models; do
   stats="$out/$m.json"
   if ! "$exe" parameterize -q "$dir/$m.xyzn" -o "$out/$m.param.sfl" --mesh "$dir/$m.off" --stats "$stats" \
@@ -30,9 +30,12 @@ r = json.load(open(sys.argv[1]))["inputs"][0]
 p = r.get("parameterization", {}); q = r.get("quality", {}); mesh = q.get("mesh", {}); sec = r.get("seconds", {})
 rep = p.get("repair", {})
 total = sum(v for k, v in sec.items() if k != "write")
+fallbacks = ", ".join(f"{name} {p[name + '_fallback']['folded']}" for name in ("tutte", "harmonic")
+                      if name + "_fallback" in p) or "-"
 star = "yes" if p.get("stop_reached", p.get("star_fraction_after", 0) >= 1.0) else "no"
 print(f"| {sys.argv[2]} | {q.get('surfels')} | {q.get('mapped')} | {mesh.get('flipped')} / {mesh.get('triangles')} | "
       f"{q.get('local_foldovers')} | {rep.get('folded_before', '-')} -> {rep.get('folded_after', '-')} ({rep.get('moved', 0)}) | "
+      f"{fallbacks} | {p.get('projection')} | "
       f"{p.get('steps', 0)} ({star}) | {p.get('seconds_sdf', 0):.2f} | {p.get('seconds_evolve', 0):.2f} | "
       f"{p.get('seconds_projection', 0):.2f} | {rep.get('seconds', 0):.2f} | {sec.get('quality', 0):.2f} | {total:.2f} | "
       f"{mesh.get('angle_distortion_deg_mean', 0):.2f} / {mesh.get('angle_distortion_deg_p95', 0):.2f} | "

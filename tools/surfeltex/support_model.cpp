@@ -68,8 +68,9 @@ void ParameterizeCli::add_to(CLI::App& app) {
   app.add_option("--projection", projection,
                  "Second evolution to the sphere: radial (from the centre), raycast (along the normal), "
                  "normal (constant-speed normal motion = Gauss map), harmonic (field lines of a harmonic "
-                 "field out to a sphere; any genus-0 shape, no first evolution needed)")
-      ->check(CLI::IsMember({"radial", "raycast", "normal", "harmonic"}))
+                 "field out to a sphere; any genus-0 shape, no first evolution needed), tutte (convex-combination "
+                 "embedding of the surfels' neighbour graph; no first evolution either)")
+      ->check(CLI::IsMember({"radial", "raycast", "normal", "harmonic", "tutte"}))
       ->capture_default_str();
   app.add_option("--harmonic-resolution", harmonic_resolution,
                  "Harmonic projection: grid cells across the outer sphere's diameter")
@@ -86,6 +87,8 @@ void ParameterizeCli::add_to(CLI::App& app) {
       ->check(CLI::Range(-1, 4096))
       ->capture_default_str();
   app.add_flag("--no-repair", no_repair, "Skip the fold-over repair on the sphere after the projection");
+  app.add_flag("--no-tutte-fallback", no_tutte_fallback,
+               "Do not try the Tutte embedding when the chosen projection leaves folded surfels");
   app.add_flag("--no-harmonic-fallback", no_harmonic_fallback,
                "Do not try the harmonic projection when the chosen one leaves folded surfels");
   app.add_option("--max-steps", max_steps, "Step limit of the first evolution (star: stops there, the repair does the rest)")
@@ -108,6 +111,7 @@ lm::PipelineOptions ParameterizeCli::options() const {
   o.sphere.harmonic.resolution = harmonic_resolution;
   o.max_steps = max_steps;
   o.repair_folds = !no_repair;
+  o.tutte_fallback = !no_tutte_fallback;
   o.harmonic_fallback = !no_harmonic_fallback;
   return o;
 }
@@ -174,7 +178,24 @@ lm::Parameterization run_parameterize(LoadedModel& model, const ParameterizeCli&
                      {"seconds_solve", h.seconds_solve},
                      {"seconds_trace", h.seconds_trace}};
   }
-  if (r.fallback_folded) p["harmonic_fallback"] = {{"folded", *r.fallback_folded}, {"kept", r.fallback_kept}};
+  if (r.tutte) {
+    const lm::TutteStats& t = *r.tutte;
+    p["tutte"] = {{"pole", t.pole},
+                  {"unknowns", t.unknowns},
+                  {"candidate_edges", t.candidate_edges},
+                  {"crossing_edges", t.crossing_edges},
+                  {"twisted_edges", t.twisted_edges},
+                  {"faces", t.faces},
+                  {"edges", t.edges},
+                  {"unreachable", t.unreachable},
+                  {"balance_iterations", t.balance_iterations},
+                  {"centroid_offset", t.centroid_offset},
+                  {"seconds_graph", t.seconds_graph},
+                  {"seconds_solve", t.seconds_solve},
+                  {"seconds_balance", t.seconds_balance}};
+  }
+  for (const lm::FallbackOutcome& f : r.fallbacks)
+    p[std::string(lm::to_string(f.projection)) + "_fallback"] = {{"folded", f.folded}, {"kept", f.kept}};
   if (o.repair_folds) {
     p["repair"] = {{"folded_before", r.repair.folded_before}, {"folded_after", r.repair.folded_after},
                    {"moved", r.repair.moved},                 {"rounds", r.repair.rounds},

@@ -41,6 +41,7 @@ std::string_view to_string(SphereProjection p) {
   case SphereProjection::RayCast: return "raycast";
   case SphereProjection::Normal: return "normal";
   case SphereProjection::Harmonic: return "harmonic";
+  case SphereProjection::Tutte: return "tutte";
   }
   throw std::invalid_argument("unknown sphere projection");
 }
@@ -50,7 +51,9 @@ SphereProjection projection_from_string(std::string_view s) {
   if (s == "raycast" || s == "ray-cast") return SphereProjection::RayCast;
   if (s == "normal" || s == "gauss") return SphereProjection::Normal;
   if (s == "harmonic") return SphereProjection::Harmonic;
-  throw std::invalid_argument("unknown sphere projection '" + std::string(s) + "' (radial, raycast, normal, harmonic)");
+  if (s == "tutte") return SphereProjection::Tutte;
+  throw std::invalid_argument("unknown sphere projection '" + std::string(s) +
+                              "' (radial, raycast, normal, harmonic, tutte)");
 }
 
 std::string_view display_name(SphereProjection p) {
@@ -59,6 +62,7 @@ std::string_view display_name(SphereProjection p) {
   case SphereProjection::RayCast: return "Ray cast along the normal";
   case SphereProjection::Normal: return "Constant-speed normal motion (Gauss map)";
   case SphereProjection::Harmonic: return "Field lines of a harmonic field";
+  case SphereProjection::Tutte: return "Tutte embedding of the surfel graph";
   }
   throw std::invalid_argument("unknown sphere projection");
 }
@@ -129,13 +133,12 @@ double star_shaped_fraction(const TrackedSurface& surface, const Vec3& center) {
   return double(good) / double(surface.positions.size());
 }
 
-Parameterization parameterize(const TrackedSurface& surface, const ParameterizationOptions& options,
-                              Interrupter* interrupter, HarmonicStats* harmonic_stats) {
+namespace {
+
+/// The frame of a parameterization of `surface` (centre, pole, phi = 0, radius) as set by `options`.
+SphereFrame sphere_frame(const TrackedSurface& surface, const ParameterizationOptions& options) {
   const std::size_t n = surface.positions.size();
   if (n == 0) throw std::invalid_argument("parameterize: no surfels");
-  if (surface.normals.size() != n)
-    throw std::invalid_argument("parameterize: " + std::to_string(n) + " positions but " +
-                                std::to_string(surface.normals.size()) + " normals");
   const Vec3 c = options.center.value_or(centroid(surface.positions));
   double radius = 0.0;
   for (const Vec3& p : surface.positions) radius = std::max(radius, glm::length(p - c));
@@ -148,9 +151,23 @@ Parameterization parameterize(const TrackedSurface& surface, const Parameterizat
                                   std::to_string(n) + " surfels)");
     return surface.positions[*index] - c;
   };
+  return SphereFrame::from_axes(c, surfel_direction(options.pole_surfel, options.pole, "pole"),
+                                surfel_direction(options.zero_surfel, options.zero, "phi = 0"), radius);
+}
+
+} // namespace
+
+Parameterization parameterize(const TrackedSurface& surface, const ParameterizationOptions& options,
+                              Interrupter* interrupter, ProjectionStats* stats) {
+  const std::size_t n = surface.positions.size();
+  if (n == 0) throw std::invalid_argument("parameterize: no surfels");
+  if (surface.normals.size() != n)
+    throw std::invalid_argument("parameterize: " + std::to_string(n) + " positions but " +
+                                std::to_string(surface.normals.size()) + " normals");
   Parameterization result;
-  result.frame = SphereFrame::from_axes(c, surfel_direction(options.pole_surfel, options.pole, "pole"),
-                                        surfel_direction(options.zero_surfel, options.zero, "phi = 0"), radius);
+  result.frame = sphere_frame(surface, options);
+  const Vec3 c = result.frame.center;
+  const double radius = result.frame.radius;
   result.projection = options.projection;
   result.layout = options.layout;
   result.directions.resize(n);
@@ -159,8 +176,13 @@ Parameterization parameterize(const TrackedSurface& surface, const Parameterizat
       throw std::invalid_argument("parameterize: " + std::to_string(n) + " positions but " +
                                   std::to_string(surface.radii.size()) + " radii");
     const std::vector<double> radii = surface.radii.empty() ? estimate_radii(surface.positions) : surface.radii;
-    result.directions =
-        harmonic_directions(surface.positions, surface.normals, radii, c, options.harmonic, interrupter, harmonic_stats);
+    result.directions = harmonic_directions(surface.positions, surface.normals, radii, c, options.harmonic,
+                                            interrupter, stats != nullptr ? &stats->harmonic : nullptr);
+    return result;
+  }
+  if (options.projection == SphereProjection::Tutte) {
+    result.directions = tutte_directions(surface.positions, surface.normals, c, interrupter,
+                                         stats != nullptr ? &stats->tutte : nullptr);
     return result;
   }
 
@@ -179,7 +201,8 @@ Parameterization parameterize(const TrackedSurface& surface, const Parameterizat
       case SphereProjection::Radial: d = x - c; break;
       case SphereProjection::RayCast: d = ray_cast_direction(x, nrm, c, radius); break;
       case SphereProjection::Normal: d = nrm; break;
-      case SphereProjection::Harmonic: break; // handled above
+      case SphereProjection::Harmonic:
+      case SphereProjection::Tutte: break; // handled above
       }
       const double len = glm::length(d);
       result.directions[std::size_t(i)] = len > 0.0 ? d / len : result.frame.pole;

@@ -52,7 +52,8 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
   auto surface_fans = [&]() -> const SurfaceFans& {
     if (!fans) {
       const auto t0 = std::chrono::steady_clock::now();
-      fans = build_surface_fans(model.positions, model.normals, options.repair.neighbours, interrupter);
+      fans = build_surface_fans(model.positions, model.normals, options.repair.neighbours, interrupter,
+                                options.repair.max_neighbours);
       seconds_fans = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
     return *fans;
@@ -63,14 +64,15 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
   const Vec3 c0 = options.sphere.center.value_or(centroid(model.positions));
   out.evolution.star_fraction_before = star_shaped_fraction(input, c0);
   FirstEvolution mode = options.first;
-  // The harmonic projection is one-to-one for any closed genus-0 surface: no first evolution needed.
+  // The harmonic and Tutte projections take any closed genus-0 surface: no first evolution needed.
   if (mode == FirstEvolution::Auto)
-    mode = out.evolution.star_fraction_before >= 1.0 || options.sphere.projection == SphereProjection::Harmonic
+    mode = out.evolution.star_fraction_before >= 1.0 || options.sphere.projection == SphereProjection::Harmonic ||
+                       options.sphere.projection == SphereProjection::Tutte
                ? FirstEvolution::None
                : FirstEvolution::StarShaped;
 
   if (mode == FirstEvolution::None) {
-    out.tracked = input; // kept: the harmonic fallback maps the input surface
+    out.tracked = input; // kept: the fallbacks map the input surface
   } else {
 #if SURFELTEX_HAVE_EVOLVE_PIPELINE
     EvolveOptions eo;
@@ -161,9 +163,10 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
   const Vec3 c1 = options.sphere.center.value_or(centroid(out.tracked.positions));
   out.evolution.star_fraction_after = star_shaped_fraction(out.tracked, c1);
   const auto t0 = std::chrono::steady_clock::now();
-  HarmonicStats harmonic;
-  out.param = parameterize(out.tracked, options.sphere, interrupter, &harmonic);
-  if (options.sphere.projection == SphereProjection::Harmonic) out.harmonic = harmonic;
+  ProjectionStats projection_stats;
+  out.param = parameterize(out.tracked, options.sphere, interrupter, &projection_stats);
+  if (options.sphere.projection == SphereProjection::Harmonic) out.harmonic = projection_stats.harmonic;
+  if (options.sphere.projection == SphereProjection::Tutte) out.tutte = projection_stats.tutte;
   out.seconds_projection = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   auto repair = [&](Parameterization& param) {
     if (interrupter != nullptr) interrupter->start("repair");
@@ -176,27 +179,41 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
     return static_cast<std::size_t>(std::count(folded.begin(), folded.end(), std::uint8_t{1}));
   };
   if (options.repair_folds) out.repair = repair(out.param);
-  if (options.harmonic_fallback && options.sphere.projection != SphereProjection::Harmonic) {
-    const std::size_t folded = options.repair_folds ? out.repair.folded_after : folded_surfels(out.param);
-    if (folded > 0) {
-      const auto t1 = std::chrono::steady_clock::now();
-      ParameterizationOptions harmonic_options = options.sphere;
-      harmonic_options.projection = SphereProjection::Harmonic;
-      Parameterization candidate = parameterize(input, harmonic_options, interrupter, &harmonic);
-      out.seconds_projection += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-      RepairStats candidate_repair;
-      if (options.repair_folds) candidate_repair = repair(candidate);
-      out.harmonic = harmonic;
-      out.fallback_folded = options.repair_folds ? candidate_repair.folded_after : folded_surfels(candidate);
-      if (*out.fallback_folded < folded) {
-        out.fallback_kept = true;
-        candidate_repair.seconds += out.repair.seconds;
-        out.param = std::move(candidate);
-        out.repair = candidate_repair;
-      } else {
-        out.repair.seconds += candidate_repair.seconds;
-      }
+  std::size_t folded = options.repair_folds ? out.repair.folded_after : folded_surfels(out.param);
+
+  // The fallbacks map the input surface (a first evolution only serves the chosen projection).
+  auto map_input = [&](SphereProjection projection) {
+    ParameterizationOptions fallback_options = options.sphere;
+    fallback_options.projection = projection;
+    Parameterization p = parameterize(input, fallback_options, interrupter, &projection_stats);
+    if (projection == SphereProjection::Harmonic) out.harmonic = projection_stats.harmonic;
+    if (projection == SphereProjection::Tutte) out.tutte = projection_stats.tutte;
+    return p;
+  };
+  std::vector<SphereProjection> fallbacks;
+  if (options.tutte_fallback) fallbacks.push_back(SphereProjection::Tutte);
+  if (options.harmonic_fallback) fallbacks.push_back(SphereProjection::Harmonic);
+  for (const SphereProjection projection : fallbacks) {
+    if (folded == 0) break;
+    if (projection == options.sphere.projection) continue;
+    const auto t1 = std::chrono::steady_clock::now();
+    Parameterization candidate = map_input(projection);
+    out.seconds_projection += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    RepairStats candidate_repair;
+    if (options.repair_folds) candidate_repair = repair(candidate);
+    FallbackOutcome outcome{projection, options.repair_folds ? candidate_repair.folded_after
+                                                             : folded_surfels(candidate), false};
+    if (outcome.folded < folded) {
+      for (FallbackOutcome& earlier : out.fallbacks) earlier.kept = false;
+      outcome.kept = true;
+      folded = outcome.folded;
+      candidate_repair.seconds += out.repair.seconds;
+      out.param = std::move(candidate);
+      out.repair = candidate_repair;
+    } else {
+      out.repair.seconds += candidate_repair.seconds;
     }
+    out.fallbacks.push_back(outcome);
   }
   out.repair.seconds += seconds_fans; // the fans are part of the repair's cost
   return out;

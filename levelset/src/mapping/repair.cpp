@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -68,10 +69,11 @@ void clip(Cell& cell, const P2& q, int label, Cell& out) {
 /// Ring of one surfel: natural neighbours in the tangent plane, counter-clockwise.
 void surfel_ring(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals, std::size_t i,
                  const std::vector<Neighbor>& nn, std::vector<std::uint32_t>& ring, std::vector<std::uint8_t>& closed,
-                 std::vector<double>& weights) {
+                 std::vector<double>& weights, double& cell_radius) {
   ring.clear();
   closed.clear();
   weights.clear();
+  cell_radius = std::numeric_limits<double>::infinity();
   const Vec3 ni = normals[i];
   // Neighbours on the far side of a thin part (opposite normals) are not surface neighbours.
   std::vector<std::size_t> cand;
@@ -102,6 +104,8 @@ void surfel_ring(const std::vector<Vec3>& positions, const std::vector<Vec3>& no
     clip(cell, q[k], int(k), scratch);
     if (cell.v.size() < 3) return;
   }
+  cell_radius = 0.0;
+  for (const P2& v : cell.v) cell_radius = std::max(cell_radius, std::hypot(v.x, v.y));
   const std::size_t n = cell.label.size();
   std::vector<int> labels;
   for (std::size_t e = 0; e < n; ++e) {
@@ -217,7 +221,7 @@ void check_sizes(const std::vector<Vec3>& positions, const std::vector<Vec3>& no
 } // namespace
 
 SurfaceFans build_surface_fans(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals, int neighbours,
-                               Interrupter* interrupter) {
+                               Interrupter* interrupter, int max_neighbours) {
   check_sizes(positions, normals);
   const std::size_t n = positions.size();
   const std::size_t k = std::size_t(std::max(neighbours, 4));
@@ -230,8 +234,17 @@ SurfaceFans build_surface_fans(const std::vector<Vec3>& positions, const std::ve
   const NeighborQuery tree{std::span<const Vec3>(positions)};
   detail::for_each_surfel(n, interrupter, [&](std::size_t i) {
     std::vector<Neighbor> nn;
-    tree.knn(positions[i], k + 1, nn);
-    surfel_ring(positions, normals, i, nn, rings[i], closed[i], weights[i]);
+    double cell_radius = 0.0;
+    // A point farther than twice the cell's radius cannot clip the cell; until the k nearest
+    // reach that far the ring may miss natural neighbours (anisotropic sampling: a pole
+    // surfel far from a dense ring around it), so k doubles, up to max_neighbours.
+    for (std::size_t kk = k;; kk *= 2) {
+      tree.knn(positions[i], kk + 1, nn);
+      surfel_ring(positions, normals, i, nn, rings[i], closed[i], weights[i], cell_radius);
+      if (kk * 2 > std::size_t(std::max(max_neighbours, 0)) || nn.size() < kk + 1 ||
+          2.0 * cell_radius < std::sqrt(nn.back().distance_squared))
+        break;
+    }
   });
   for (std::size_t i = 0; i < n; ++i) fans.offsets[i + 1] = fans.offsets[i] + std::uint32_t(rings[i].size());
   fans.members.reserve(fans.offsets[n]);
@@ -269,7 +282,7 @@ RepairStats repair_foldovers(const std::vector<Vec3>& positions, const std::vect
     throw std::invalid_argument("repair: " + std::to_string(positions.size()) + " surfels but " +
                                 std::to_string(directions.size()) + " directions");
   const auto t0 = Clock::now();
-  const SurfaceFans fans = build_surface_fans(positions, normals, options.neighbours, interrupter);
+  const SurfaceFans fans = build_surface_fans(positions, normals, options.neighbours, interrupter, options.max_neighbours);
   RepairStats s = repair_foldovers(fans, directions, options, interrupter);
   s.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return s;

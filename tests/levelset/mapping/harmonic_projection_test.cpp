@@ -61,11 +61,11 @@ TEST(HarmonicProjection, HorseshoeMapsWithoutFlipsWhereRadialFolds) {
   EXPECT_GT(flipped_triangles(m, parameterize(surface, o).directions), 1000u);
   o.projection = SphereProjection::Harmonic;
   o.harmonic.resolution = 96;
-  HarmonicStats stats;
+  ProjectionStats stats;
   const Parameterization p = parameterize(surface, o, nullptr, &stats);
   EXPECT_EQ(p.projection, SphereProjection::Harmonic);
   EXPECT_EQ(flipped_triangles(m, p.directions), 0u);
-  EXPECT_EQ(stats.stalled, 0u);
+  EXPECT_EQ(stats.harmonic.stalled, 0u);
 }
 
 TEST(HarmonicProjection, SameDirectionsOnAnyThreadCount) {
@@ -112,17 +112,19 @@ TEST(HarmonicProjection, PipelineFallsBackWhenRadialProjectionFolds) {
   o.sphere.projection = SphereProjection::Radial;
   o.sphere.harmonic.resolution = 96;
   o.repair_folds = false;
+  o.tutte_fallback = false;
   const ModelParameterization r = parameterize_model(m.surfels, o);
-  ASSERT_TRUE(r.fallback_folded.has_value());
-  EXPECT_TRUE(r.fallback_kept);
-  EXPECT_EQ(*r.fallback_folded, 0u);
+  ASSERT_EQ(r.fallbacks.size(), 1u);
+  EXPECT_EQ(r.fallbacks[0].projection, SphereProjection::Harmonic);
+  EXPECT_TRUE(r.fallbacks[0].kept);
+  EXPECT_EQ(r.fallbacks[0].folded, 0u);
   EXPECT_EQ(r.param.projection, SphereProjection::Harmonic);
   ASSERT_TRUE(r.harmonic.has_value());
   EXPECT_EQ(flipped_triangles(m, r.param.directions), 0u);
 
   o.harmonic_fallback = false;
   const ModelParameterization radial = parameterize_model(m.surfels, o);
-  EXPECT_FALSE(radial.fallback_folded.has_value());
+  EXPECT_TRUE(radial.fallbacks.empty());
   EXPECT_EQ(radial.param.projection, SphereProjection::Radial);
   EXPECT_GT(flipped_triangles(m, radial.param.directions), 1000u);
 }

@@ -60,7 +60,7 @@ TEST(Parameterization, DefaultUvIsThetaOverPiPhiOverTwoPi) {
   EXPECT_DOUBLE_EQ(eq.y, 0.25);
   EXPECT_EQ(uv_layout_from_string(to_string(UvLayout::PhiTheta)), UvLayout::PhiTheta);
   for (auto p : {SphereProjection::Radial, SphereProjection::RayCast, SphereProjection::Normal,
-                 SphereProjection::Harmonic})
+                 SphereProjection::Harmonic, SphereProjection::Tutte})
     EXPECT_EQ(projection_from_string(to_string(p)), p);
   EXPECT_THROW((void)projection_from_string("bogus"), std::invalid_argument);
 }

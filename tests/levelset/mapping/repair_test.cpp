@@ -163,6 +163,8 @@ TEST(FoldRepair, FirstEvolutionKeepsTheLeastFoldedStateOfAThinPartModel) {
   PipelineOptions o;
   o.resolution = 64;
   o.max_steps = 2000;
+  o.tutte_fallback = false; // the flow's own result is under test (the Tutte fallback is kept here)
+  o.harmonic_fallback = false;
   const ModelParameterization r = parameterize_model(m, o);
   EXPECT_FALSE(r.evolution.stop_reached);
   EXPECT_LT(r.evolution.steps_run, o.max_steps); // stopped by the fold patience

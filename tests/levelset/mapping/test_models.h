@@ -54,13 +54,18 @@ inline MeshedModel horseshoe(double bend = 1.2, int rings = 80, int segments = 6
     m.surfels.normals.push_back(glm::normalize(normal));
   };
   const double pi = std::numbers::pi, e = 1e-6;
-  add(0.0, 0.0, point(0.0, 0.0) - point(1e-3, 0.0));
+  // At a pole the normal points from the axis just inside it (the mean of two opposite points
+  // of a small ring) to the tip: one point of the ring alone gives a tangent.
+  auto pole_normal = [&](double t, double inward) {
+    return point(t, 0.0) - 0.5 * (point(t + inward, 0.0) + point(t + inward, pi));
+  };
+  add(0.0, 0.0, pole_normal(0.0, 1e-3));
   for (int i = 1; i < rings; ++i)
     for (int j = 0; j < segments; ++j) {
       const double t = pi * i / rings, p = 2.0 * pi * j / segments;
       add(t, p, glm::cross(point(t + e, p) - point(t - e, p), point(t, p + e) - point(t, p - e)));
     }
-  add(pi, 0.0, point(pi, 0.0) - point(pi - 1e-3, 0.0));
+  add(pi, 0.0, pole_normal(pi, -1e-3));
   const std::size_t south = m.surfels.positions.size() - 1;
   auto id = [segments](int i, int j) { return std::size_t(1 + (i - 1) * segments + j % segments); };
   for (int j = 0; j < segments; ++j) m.triangles.push_back({0, id(1, j), id(1, j + 1)});

@@ -20,6 +20,7 @@
 #include "levelset/grid_geometry.h"
 #include "levelset/interrupter.h"
 #include "levelset/mapping/harmonic_projection.h"
+#include "levelset/mapping/tutte_embedding.h"
 
 #include <glm/vec2.hpp>
 
@@ -49,8 +50,9 @@ enum class SphereProjection {
   RayCast,  ///< d = normalize(x + t n - c) with |x + t n - c| = R (ray along the normal to the bounding sphere)
   Normal,   ///< d = n: constant-speed normal motion run to infinity (the Gauss map); one-to-one iff convex
   Harmonic, ///< along the field lines of a harmonic field out to a sphere (harmonic_projection.h): any shape
+  Tutte,    ///< convex-combination embedding of the surfels' neighbour graph (tutte_embedding.h): no level set
 };
-[[nodiscard]] std::string_view to_string(SphereProjection p);            ///< "radial", "raycast", "normal", "harmonic"
+[[nodiscard]] std::string_view to_string(SphereProjection p);            ///< "radial", "raycast", "normal", "harmonic", "tutte"
 [[nodiscard]] SphereProjection projection_from_string(std::string_view); ///< @throw std::invalid_argument
 [[nodiscard]] std::string_view display_name(SphereProjection p);          ///< "Radial projection", ...
 
@@ -110,15 +112,21 @@ struct Parameterization {
 /// Default (u, v) of (theta, phi) in a layout.
 [[nodiscard]] Vec2 default_uv(const Vec2& theta_phi, UvLayout layout);
 
+/// Figures of the projections that report some (each filled by its own projection only).
+struct ProjectionStats {
+  HarmonicStats harmonic;
+  TutteStats tutte;
+};
+
 /// Second evolution + coordinates: maps the tracked surface onto the unit sphere.
 /// @param surface  #S tracked positions and normals (the first evolution's output)
 /// @throw std::invalid_argument on empty input, mismatched sizes, bad frame or surfel index
 /// @throw levelset::Cancelled if `interrupter` asks to stop
-/// @param harmonic_stats  filled by SphereProjection::Harmonic (may be null)
+/// @param stats  figures of the harmonic and Tutte projections (may be null)
 [[nodiscard]] Parameterization parameterize(const TrackedSurface& surface,
                                             const ParameterizationOptions& options = {},
                                             Interrupter* interrupter = nullptr,
-                                            HarmonicStats* harmonic_stats = nullptr);
+                                            ProjectionStats* stats = nullptr);
 
 /// Star-shapedness of a surface about c: the fraction of surfels with n . (x - c) > 0.
 /// 1.0 means radial projection is one-to-one (for a closed surface).

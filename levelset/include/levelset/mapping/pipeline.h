@@ -21,12 +21,13 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace levelset::mapping {
 
 enum class FirstEvolution {
   Auto,       ///< None if the model is already star-shaped about its centroid or the projection is
-              ///< harmonic, else StarShaped
+              ///< harmonic or tutte, else StarShaped
   None,       ///< identity: the surfels themselves (convex / star-shaped input)
   Curvature,  ///< mean curvature flow until mean curvature >= 0 at every tracked surfel (the method's criterion)
   StarShaped, ///< mean curvature flow until n . (x - c) > 0 at every tracked surfel (radial projection one-to-one)
@@ -55,10 +56,15 @@ struct PipelineOptions {
   /// Fold-over repair on the sphere after the projection (repair.h); surfels only, no mesh.
   bool repair_folds = true;
   RepairOptions repair;
-  /// When the chosen projection (after the repair) leaves folded surfels, also map the input
-  /// surface by the harmonic projection (harmonic_projection.h, its own repair after it) and
-  /// keep whichever folds fewer surfels. The harmonic map never folds in exact arithmetic, but
-  /// it tears where field lines part around a saddle of the field, so neither wins everywhere
+  /// When the chosen projection (after the repair) leaves folded surfels, the input surface is
+  /// also mapped by the fallbacks below, in this order, each repaired, until one leaves none;
+  /// the state folding fewest surfels is kept.
+  /// Tutte embedding of the surfel graph (tutte_embedding.h), cheap (bunny: 1.4 s): bunny 585
+  /// flipped mesh triangles by the flow, 0 by it; it folds where its graph has handles and
+  /// crowds long thin parts (camel: 3898 alone).
+  bool tutte_fallback = true;
+  /// Harmonic projection (harmonic_projection.h). It never folds in exact arithmetic, but it
+  /// tears where field lines part around a saddle of the field, so neither wins everywhere
   /// (camel: 5719 flipped mesh triangles by the flow, 1044 by the field lines; spot: 0 and 123).
   bool harmonic_fallback = true;
 };
@@ -80,6 +86,12 @@ struct FirstEvolutionStats {
   std::size_t folded_kept = 0;       ///< fold-overs of the kept state before the repair
 };
 
+struct FallbackOutcome {
+  SphereProjection projection = SphereProjection::Harmonic;
+  std::size_t folded = 0;
+  bool kept = false;
+};
+
 struct ModelParameterization {
   Parameterization param;
   RepairStats repair;       ///< zeros when options.repair_folds is off
@@ -87,9 +99,10 @@ struct ModelParameterization {
   TrackedSurface tracked;   ///< the first evolution's output (the input itself for None)
   FirstEvolutionStats evolution;
   std::optional<HarmonicStats> harmonic; ///< figures of SphereProjection::Harmonic (chosen or fallback)
-  /// The harmonic fallback ran: folded surfels of its result (after its repair), and whether it was kept.
-  std::optional<std::size_t> fallback_folded;
-  bool fallback_kept = false;
+  std::optional<TutteStats> tutte;       ///< figures of SphereProjection::Tutte (chosen or fallback)
+  /// The fallbacks that ran, in order: folded surfels of each result (after its repair), and
+  /// whether it was kept (at most one is; none if the chosen projection's result folds least).
+  std::vector<FallbackOutcome> fallbacks;
 };
 
 /// The first evolution's default grid: 64 cells along the longest axis, more for densely

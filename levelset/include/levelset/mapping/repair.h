@@ -65,10 +65,13 @@ struct SurfaceFans {
   [[nodiscard]] std::size_t ring_size(std::size_t i) const { return offsets[i + 1] - offsets[i]; }
 };
 
-/// Builds the fans from the surface. @param neighbours k (>= 4) nearest neighbours considered.
+/// Builds the fans from the surface. @param neighbours k (>= 4) nearest neighbours considered;
+/// @param max_neighbours if larger, k doubles up to it for a surfel whose Voronoi cell the k
+/// nearest do not pin down yet (they do not reach twice the cell's radius).
 /// @throw std::invalid_argument on mismatched sizes
 [[nodiscard]] SurfaceFans build_surface_fans(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,
-                                             int neighbours = 16, Interrupter* interrupter = nullptr);
+                                             int neighbours = 16, Interrupter* interrupter = nullptr,
+                                             int max_neighbours = 0);
 
 /// 1 for every folded surfel (see the file comment), also for surfels without a valid
 /// (finite, unit) direction. @throw std::invalid_argument on mismatched sizes
@@ -76,6 +79,7 @@ struct SurfaceFans {
 
 struct RepairOptions {
   int neighbours = 16;           ///< k of the surface fans
+  int max_neighbours = 64;       ///< k grows up to this where the sampling is anisotropic (build_surface_fans)
   int dilation = 3;              ///< rings around the folded surfels relaxed with them (first round)
   int growth = 2;                ///< further rings per round while folds remain
   int max_rounds = 40;           ///< detect + relax rounds

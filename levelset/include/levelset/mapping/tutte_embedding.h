@@ -1,0 +1,59 @@
+#pragma once
+/// @file tutte_embedding.h
+/// @brief A spherical map of the surfels straight from their neighbour graph, with no level set:
+/// the convex-combination (Tutte) embedding of a planar graph of the surfels, lifted to the sphere.
+///
+/// 1. Graph (src/mapping/surfel_graph.h): the natural-neighbour fans of repair.h, their
+///    edges kept shortest first unless they cross a shorter one, rings sorted about the
+///    normals, edges that lie twice on one face of that rotation system (handles) dropped.
+///    `faces` in the stats tells how planar it came out: surfels - edges + faces = 2 for a
+///    sphere's rotation system.
+/// 2. Plane: the surfel nearest the centre whose ring closes is sent to infinity, its ring is
+///    fixed on the unit circle, and every other surfel is the weighted mean of its ring
+///    (Floater's mean value weights), one sparse LU solve (Eigen) for both coordinates
+///    (Tutte 1963; Floater 2003 "Mean value coordinates"). On a planar 3-connected graph
+///    this is an embedding, whatever the shape.
+/// 3. Sphere: inverse stereographic projection (the removed surfel at the north pole), Möbius
+///    balancing (conformal "boosts", which keep the embedding, until the directions' centroid
+///    is the centre) against the crowding of the far side, and the rotation that best matches
+///    the radial directions normalize(x - c) (Kabsch), so the user's pole axis and phi = 0
+///    direction keep their place on the model.
+///
+/// Where the fans leave handles the map folds, and long thin parts are crowded as in any
+/// conformal-like map (camel: surfels - edges + faces = -48, 3898 flipped triangles, its legs
+/// below 1e-10 rad), so this is the pipeline's first fallback, not its default. Bunny: 585
+/// flipped triangles by the flow and repair, 0 by this alone.
+
+#include "levelset/grid_geometry.h"
+#include "levelset/interrupter.h"
+#include "levelset/mapping/repair.h"
+
+#include <cstddef>
+#include <vector>
+
+namespace levelset::mapping {
+
+struct TutteStats {
+  std::size_t pole = 0;              ///< surfel sent to the north pole before the balancing
+  std::size_t unknowns = 0;          ///< surfels solved for (all but the pole and its ring)
+  std::size_t candidate_edges = 0;   ///< distinct edges of the fans
+  std::size_t crossing_edges = 0;    ///< of them, dropped for crossing a shorter one
+  std::size_t twisted_edges = 0;     ///< dropped for lying on one face on both sides (a handle)
+  std::size_t edges = 0;             ///< edges of the planar graph
+  std::size_t faces = 0;             ///< faces of its rings' rotation system (a sphere's: surfels - edges + faces = 2)
+  std::size_t unreachable = 0;       ///< surfels with no path to the fixed ring (left at the plane's origin)
+  int balance_iterations = 0;        ///< Möbius boosts
+  double centroid_offset = 0.0;      ///< |mean direction| after the balancing
+  double seconds_graph = 0.0;
+  double seconds_solve = 0.0;
+  double seconds_balance = 0.0;
+};
+
+/// Unit sphere directions of the surfels. @param center the sphere's centre (for the final
+/// rotation only). @throw std::invalid_argument on mismatched sizes or fewer than 4 surfels,
+/// std::runtime_error if the linear system cannot be factored, levelset::Cancelled
+[[nodiscard]] std::vector<Vec3> tutte_directions(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,
+                                                 const Vec3& center, Interrupter* interrupter = nullptr,
+                                                 TutteStats* stats = nullptr);
+
+} // namespace levelset::mapping

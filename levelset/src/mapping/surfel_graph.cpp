@@ -1,0 +1,259 @@
+// Planar neighbour graph of the surfels from their fans. See surfel_graph.h.
+#include "surfel_graph.h"
+
+#include "sphere_detail.h"
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <utility>
+
+namespace levelset::mapping::detail {
+namespace {
+
+using Vec2 = glm::dvec2;
+using Rings = std::vector<std::vector<std::uint32_t>>;
+
+/// Orientation of (a, b, c) in a plane: > 0 counter-clockwise.
+double orient(const Vec2& a, const Vec2& b, const Vec2& c) {
+  return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+}
+
+/// Step 1: greedy non-crossing selection of the fan edges, shortest first.
+Rings non_crossing_edges(const SurfaceFans& fans, const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,
+                         Interrupter* interrupter, SurfelGraphStats& stats) {
+  const std::size_t n = fans.size();
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> candidates;
+  candidates.reserve(fans.members.size());
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = fans.offsets[i]; k < fans.offsets[i + 1]; ++k) {
+      const auto a = std::uint32_t(i), b = fans.members[k];
+      if (a != b) candidates.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  std::sort(candidates.begin(), candidates.end());
+  candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+  auto length2 = [&](const std::pair<std::uint32_t, std::uint32_t>& e) {
+    const Vec3 d = positions[e.first] - positions[e.second];
+    return glm::dot(d, d);
+  };
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [&](const auto& x, const auto& y) { return length2(x) < length2(y); });
+  stats.candidate_edges = candidates.size();
+
+  Rings kept(n);
+  std::vector<std::uint32_t> near;
+  std::size_t tested = 0;
+  for (const auto& [a, b] : candidates) {
+    if ((++tested & 0xffff) == 0) check_interrupt(interrupter, 20.0 * double(tested) / double(candidates.size()));
+    Vec3 normal = normals[a] + normals[b];
+    if (!(glm::length(normal) > 1e-12)) normal = normals[a];
+    normal = glm::normalize(normal);
+    const Vec3 e1 = orthogonal(normal), e2 = glm::cross(normal, e1);
+    const Vec3 origin = 0.5 * (positions[a] + positions[b]);
+    auto plane = [&](std::uint32_t v) {
+      const Vec3 d = positions[v] - origin;
+      return Vec2(glm::dot(d, e1), glm::dot(d, e2));
+    };
+    const Vec2 pa = plane(a), pb = plane(b);
+    near.clear();
+    for (const std::uint32_t end : {a, b}) {
+      for (std::uint32_t k = fans.offsets[end]; k < fans.offsets[end + 1]; ++k) near.push_back(fans.members[k]);
+      near.insert(near.end(), kept[end].begin(), kept[end].end());
+    }
+    std::sort(near.begin(), near.end());
+    near.erase(std::unique(near.begin(), near.end()), near.end());
+    bool crosses = false;
+    for (std::size_t u = 0; u < near.size() && !crosses; ++u) {
+      // Edges of the other side of a thin part overlap in the plane without crossing.
+      const std::uint32_t c = near[u];
+      if (c == a || c == b || !(glm::dot(normals[c], normal) > 0.0)) continue;
+      const Vec2 pc = plane(c);
+      for (const std::uint32_t d : kept[c]) {
+        if (d == a || d == b || !(glm::dot(normals[d], normal) > 0.0)) continue;
+        const Vec2 pd = plane(d);
+        // Proper crossing: each segment's endpoints strictly on opposite sides of the other.
+        if (orient(pa, pb, pc) * orient(pa, pb, pd) < 0.0 && orient(pc, pd, pa) * orient(pc, pd, pb) < 0.0) {
+          crosses = true;
+          break;
+        }
+      }
+    }
+    if (crosses) {
+      ++stats.crossing_edges;
+      continue;
+    }
+    kept[a].push_back(b);
+    kept[b].push_back(a);
+  }
+  return kept;
+}
+
+/// Step 2: each ring sorted counter-clockwise about the surfel's normal.
+void sort_rings(Rings& rings, const std::vector<Vec3>& positions, const std::vector<Vec3>& normals) {
+  std::vector<std::pair<double, std::uint32_t>> by_angle;
+  for (std::size_t i = 0; i < rings.size(); ++i) {
+    const Vec3 normal = glm::normalize(normals[i]);
+    const Vec3 e1 = orthogonal(normal), e2 = glm::cross(normal, e1);
+    by_angle.clear();
+    for (const std::uint32_t j : rings[i]) {
+      const Vec3 d = positions[j] - positions[i];
+      by_angle.emplace_back(std::atan2(glm::dot(d, e2), glm::dot(d, e1)), j);
+    }
+    std::sort(by_angle.begin(), by_angle.end());
+    for (std::size_t k = 0; k < by_angle.size(); ++k) rings[i][k] = by_angle[k].second;
+  }
+}
+
+/// Position of `who` in ring `of`, or the ring's size if absent.
+std::size_t slot(const Rings& rings, std::uint32_t of, std::uint32_t who) {
+  const auto& r = rings[of];
+  return std::size_t(std::find(r.begin(), r.end(), who) - r.begin());
+}
+
+/// Face label of every directed edge (i -> rings[i][k]), flattened ring by ring; returns the
+/// face count. A face is traced from (i -> j) on to (j -> the member before i in j's ring).
+std::size_t label_faces(const Rings& rings, std::vector<std::size_t>& first, std::vector<std::uint32_t>& face) {
+  const std::size_t n = rings.size();
+  first.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) first[i + 1] = first[i] + rings[i].size();
+  constexpr auto kNone = std::uint32_t(-1);
+  face.assign(first[n], kNone);
+  std::uint32_t faces = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = 0; k < rings[i].size(); ++k) {
+      if (face[first[i] + k] != kNone) continue;
+      auto from = std::uint32_t(i);
+      std::size_t at = k;
+      while (face[first[from] + at] == kNone) {
+        face[first[from] + at] = faces;
+        const std::uint32_t to = rings[from][at];
+        const std::size_t back = slot(rings, to, from);
+        const std::size_t m = rings[to].size();
+        at = (back + m - 1) % m;
+        from = to;
+      }
+      ++faces;
+    }
+  return faces;
+}
+
+/// True if b is reached from a without the edge (a, b) within `limit` surfels of a
+/// breadth-first search: the edge is then no bridge, and no part of a cut either once the
+/// other edges removed in the same pass are gone (each removal checks the rings as they are).
+bool connected_without(const Rings& rings, std::uint32_t a, std::uint32_t b, std::vector<std::uint32_t>& seen,
+                       std::size_t limit) {
+  seen.clear();
+  seen.push_back(a);
+  for (std::size_t h = 0; h < seen.size() && seen.size() < limit; ++h)
+    for (const std::uint32_t j : rings[seen[h]]) {
+      if (seen[h] == a && j == b) continue;
+      if (j == b) return true;
+      if (std::find(seen.begin(), seen.end(), j) == seen.end()) seen.push_back(j);
+    }
+  return false;
+}
+
+/// Step 3: removes edges that lie on one face on both sides (see the header).
+void untwist(Rings& rings, const std::vector<Vec3>& positions, Interrupter* interrupter, SurfelGraphStats& stats) {
+  std::vector<std::size_t> first;
+  std::vector<std::uint32_t> face, seen;
+  constexpr int kMaxPasses = 1000;
+  for (int pass = 0; pass < kMaxPasses; ++pass) {
+    check_interrupt(interrupter, 20.0 + 0.01 * pass);
+    const std::size_t faces = label_faces(rings, first, face);
+    // The longest twisted edge of each face; a surfel keeps at least three neighbours, so the
+    // graph stays connected (a bridge also lies twice on its face).
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> longest(faces, {0, 0});
+    std::vector<double> longest_length(faces, -1.0);
+    bool any = false;
+    for (std::size_t i = 0; i < rings.size(); ++i)
+      for (std::size_t k = 0; k < rings[i].size(); ++k) {
+        const std::uint32_t j = rings[i][k];
+        if (j < i || rings[i].size() <= 3 || rings[j].size() <= 3) continue;
+        const std::uint32_t f = face[first[i] + k];
+        if (face[first[j] + slot(rings, j, std::uint32_t(i))] != f) continue;
+        const double len = glm::length(positions[i] - positions[j]);
+        if (len > longest_length[f]) longest_length[f] = len, longest[f] = {std::uint32_t(i), j}, any = true;
+      }
+    if (!any) return;
+    const std::size_t removed_before = stats.twisted_edges;
+    for (std::size_t f = 0; f < faces; ++f) {
+      if (longest_length[f] < 0.0) continue;
+      const auto [a, b] = longest[f];
+      auto drop = [&](std::uint32_t of, std::uint32_t who) {
+        auto& r = rings[of];
+        const auto it = std::find(r.begin(), r.end(), who);
+        if (it == r.end()) return false;
+        r.erase(it);
+        return true;
+      };
+      if (rings[a].size() > 3 && rings[b].size() > 3 && connected_without(rings, a, b, seen, 256) && drop(a, b)) {
+        drop(b, a);
+        ++stats.twisted_edges;
+      }
+    }
+    if (stats.twisted_edges == removed_before) return;
+  }
+}
+
+/// Step 4: mean value weights w_j = (tan(a_{j-1} / 2) + tan(a_j / 2)) / |x_j - x_i|, a_j the
+/// angle at i between ring members j and j + 1 (in 3D, which keeps them positive).
+SurfelGraph weighted(const Rings& rings, const std::vector<Vec3>& positions, const std::vector<Vec3>& normals) {
+  SurfelGraph g;
+  std::vector<double> w;
+  for (std::size_t i = 0; i < rings.size(); ++i) {
+    const auto& ring = rings[i];
+    const std::size_t m = ring.size();
+    const Vec3 normal = glm::normalize(normals[i]);
+    const Vec3 e1 = orthogonal(normal), e2 = glm::cross(normal, e1);
+    auto angle_of = [&](std::uint32_t j) {
+      const Vec3 d = positions[j] - positions[i];
+      return std::atan2(glm::dot(d, e2), glm::dot(d, e1));
+    };
+    // A gap of pi or more (the surfel outside its ring's kernel) breaks the mean value weights.
+    bool star = m >= 3;
+    for (std::size_t k = 0; k < m && star; ++k) {
+      double gap = angle_of(ring[(k + 1) % m]) - angle_of(ring[k]);
+      if (gap <= 0.0) gap += 2.0 * std::numbers::pi;
+      star = gap < std::numbers::pi - 1e-6;
+    }
+    auto half_tan = [&](std::uint32_t p, std::uint32_t q) {
+      const Vec3 u = glm::normalize(positions[p] - positions[i]), v = glm::normalize(positions[q] - positions[i]);
+      return std::tan(0.5 * std::acos(std::clamp(glm::dot(u, v), -1.0, 1.0)));
+    };
+    w.assign(m, 0.0);
+    double total = 0.0;
+    for (std::size_t k = 0; k < m; ++k) {
+      const double len = std::max(glm::length(positions[ring[k]] - positions[i]), 1e-300);
+      w[k] = star ? (half_tan(ring[(k + m - 1) % m], ring[k]) + half_tan(ring[k], ring[(k + 1) % m])) / len : 1.0 / len;
+      if (!(w[k] > 0.0) || !std::isfinite(w[k])) w[k] = 1.0 / len;
+      total += w[k];
+    }
+    for (std::size_t k = 0; k < m; ++k) {
+      g.members.push_back(ring[k]);
+      g.weights.push_back(w[k] / total);
+    }
+    g.offsets.push_back(std::uint32_t(g.members.size()));
+  }
+  return g;
+}
+
+} // namespace
+
+SurfelGraph planar_surfel_graph(const SurfaceFans& fans, const std::vector<Vec3>& positions,
+                                const std::vector<Vec3>& normals, Interrupter* interrupter, SurfelGraphStats& stats) {
+  Rings rings = non_crossing_edges(fans, positions, normals, interrupter, stats);
+  sort_rings(rings, positions, normals);
+  untwist(rings, positions, interrupter, stats);
+  std::vector<std::size_t> first;
+  std::vector<std::uint32_t> face;
+  stats.faces = label_faces(rings, first, face);
+  SurfelGraph g = weighted(rings, positions, normals);
+  stats.edges = g.members.size() / 2;
+  return g;
+}
+
+} // namespace levelset::mapping::detail

@@ -1,0 +1,44 @@
+#pragma once
+// Private to the mapping code (tutte_embedding.cpp): a planar neighbour graph of the surfels,
+// built from their surface fans, with a rotation system (every ring in counter-clockwise
+// order seen from outside) that is a sphere's wherever the sampling allows.
+#include "levelset/grid_geometry.h"
+#include "levelset/interrupter.h"
+#include "levelset/mapping/repair.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace levelset::mapping::detail {
+
+/// Rings in CSR layout, with positive weights summing to 1 over each ring.
+struct SurfelGraph {
+  std::vector<std::uint32_t> offsets{0}, members;
+  std::vector<double> weights;
+  [[nodiscard]] std::size_t size() const { return offsets.size() - 1; }
+  [[nodiscard]] std::uint32_t degree(std::size_t i) const { return offsets[i + 1] - offsets[i]; }
+};
+
+struct SurfelGraphStats {
+  std::size_t candidate_edges = 0; ///< distinct edges of the fans
+  std::size_t crossing_edges = 0;  ///< dropped for crossing a shorter edge
+  std::size_t twisted_edges = 0;   ///< dropped for lying twice on one face of the rotation system
+  std::size_t edges = 0;
+  std::size_t faces = 0;           ///< a sphere's rotation system has surfels - edges + faces = 2
+};
+
+/// 1. Every fan edge, shortest first, is kept unless it crosses an edge kept before it, in
+///    the tangent plane of its midpoint (the fans are not planar where neighbouring fans
+///    disagree: both diagonals of a quad, each in some fan).
+/// 2. Each ring is sorted by angle about the surfel's normal: a rotation system.
+/// 3. Where a ring's order is wrong (normals off, a thin part seen edge-on) the rotation
+///    system gets a handle, and some edge then lies on the same face on both of its sides;
+///    removing it splits that face and removes the handle (Euler: V - E + F rises by 2).
+///    The longest such edge of each face goes, until none is left.
+/// 4. Floater's mean value weights on each ring (1 / length where a gap is pi or more).
+[[nodiscard]] SurfelGraph planar_surfel_graph(const SurfaceFans& fans, const std::vector<Vec3>& positions,
+                                              const std::vector<Vec3>& normals, Interrupter* interrupter,
+                                              SurfelGraphStats& stats);
+
+} // namespace levelset::mapping::detail

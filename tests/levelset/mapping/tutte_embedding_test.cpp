@@ -1,0 +1,124 @@
+// Tutte embedding of the surfel graph: a sphere maps close to itself (the mean value weights
+// are nearly conformal, the balancing and the rotation undo the Möbius freedom), a horseshoe
+// and the spot model map without a flipped triangle where radial projection folds them, the
+// graph is a sphere's, and the pipeline's fallback to it.
+#include "levelset/mapping/tutte_embedding.h"
+#include "levelset/mapping/parameterization.h"
+#include "levelset/mapping/pipeline.h"
+#include "levelset/mapping/quality.h"
+#include "levelset/mapping/repair.h"
+#include "test_models.h"
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+
+using namespace levelset;
+using namespace levelset::mapping;
+
+namespace {
+
+double angle_between(const Vec3& a, const Vec3& b) {
+  return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
+}
+
+std::size_t flipped_triangles(const TriangleMesh& mesh, const std::vector<Vec3>& normals,
+                              const std::vector<Vec3>& directions) {
+  return measure_mesh_quality(mesh, normals, directions).flipped;
+}
+
+std::vector<Vec3> radial(const std::vector<Vec3>& positions) {
+  const Vec3 c = centroid(positions);
+  std::vector<Vec3> d;
+  for (const Vec3& p : positions) d.push_back(glm::normalize(p - c));
+  return d;
+}
+
+} // namespace
+
+TEST(TutteEmbedding, SphereMapsCloseToItself) {
+  const SurfelModel m = mapping_test::fibonacci_sphere(3000, 2.0);
+  const SurfaceFans fans = build_surface_fans(m.positions, m.normals);
+  TutteStats stats;
+  const std::vector<Vec3> d = tutte_directions(m.positions, m.normals, Vec3(0.0), nullptr, &stats);
+  ASSERT_EQ(d.size(), m.size());
+  double worst = 0.0, sum = 0.0;
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    EXPECT_NEAR(glm::length(d[i]), 1.0, 1e-12);
+    const double error = angle_between(d[i], m.positions[i]);
+    worst = std::max(worst, error);
+    sum += error;
+  }
+  EXPECT_LT(worst, 0.16);
+  EXPECT_LT(sum / double(m.size()), 0.07);
+  // The graph's rings are a sphere's rotation system, and every surfel is reached.
+  EXPECT_EQ(std::int64_t(m.size()) - std::int64_t(stats.edges) + std::int64_t(stats.faces), 2);
+  EXPECT_EQ(stats.unreachable, 0u);
+  EXPECT_LT(stats.centroid_offset, 1e-5);
+  const std::vector<std::uint8_t> folded = find_folds(fans, d);
+  EXPECT_EQ(std::count(folded.begin(), folded.end(), std::uint8_t{1}), 0);
+}
+
+TEST(TutteEmbedding, HorseshoeMapsWithoutFlipsWhereRadialFolds) {
+  const mapping_test::MeshedModel m = mapping_test::horseshoe(1.2);
+  const TriangleMesh mesh{m.surfels.positions, m.triangles};
+  EXPECT_GT(flipped_triangles(mesh, m.surfels.normals, radial(m.surfels.positions)), 1000u);
+  const std::vector<Vec3> d = tutte_directions(m.surfels.positions, m.surfels.normals, centroid(m.surfels.positions));
+  EXPECT_EQ(flipped_triangles(mesh, m.surfels.normals, d), 0u);
+}
+
+// A real model whose radial projection folds (spot: a cow with legs, ears and horns).
+TEST(TutteEmbedding, SpotMapsWithoutFlips) {
+  const std::string xyzn = mapping_test::shared_model("spot.xyzn"), off = mapping_test::shared_model("spot.off");
+  if (!std::filesystem::exists(xyzn)) GTEST_SKIP() << "shared model data not found: " << xyzn;
+  const SurfelModel m = read_xyzn(xyzn);
+  const TriangleMesh mesh = read_off(off);
+  EXPECT_GT(flipped_triangles(mesh, m.normals, radial(m.positions)), 100u);
+  ParameterizationOptions o;
+  o.projection = SphereProjection::Tutte;
+  ProjectionStats stats;
+  const Parameterization p = parameterize(TrackedSurface{m.positions, m.normals}, o, nullptr, &stats);
+  EXPECT_EQ(p.projection, SphereProjection::Tutte);
+  EXPECT_EQ(flipped_triangles(mesh, m.normals, p.directions), 0u);
+  EXPECT_EQ(std::int64_t(m.size()) - std::int64_t(stats.tutte.edges) + std::int64_t(stats.tutte.faces), 2);
+  // Rotated onto the radial directions: the default pole and seam keep their place on the model.
+  double sum = 0.0;
+  const std::vector<Vec3> r = radial(m.positions);
+  for (std::size_t i = 0; i < m.size(); ++i) sum += angle_between(p.directions[i], r[i]);
+  EXPECT_LT(sum / double(m.size()), 0.5);
+}
+
+TEST(TutteEmbedding, BadInputAndCancellation) {
+  const SurfelModel m = mapping_test::fibonacci_sphere(500);
+  const std::vector<Vec3> fewer(m.positions.begin(), m.positions.end() - 1);
+  EXPECT_THROW((void)tutte_directions(fewer, m.normals, Vec3(0.0)), std::invalid_argument);
+  const std::vector<Vec3> three(m.positions.begin(), m.positions.begin() + 3);
+  EXPECT_THROW((void)tutte_directions(three, std::vector<Vec3>(m.normals.begin(), m.normals.begin() + 3), Vec3(0.0)),
+               std::invalid_argument);
+  struct Cancel : Interrupter {
+    bool was_interrupted(double) override { return true; }
+  } cancel;
+  EXPECT_THROW((void)tutte_directions(m.positions, m.normals, Vec3(0.0), &cancel), Cancelled);
+}
+
+// The pipeline tries the Tutte embedding first when the chosen projection folds, and stops
+// there when it leaves no folded surfel (the harmonic fallback does not run).
+TEST(TutteEmbedding, PipelineFallsBackToItFirst) {
+  const mapping_test::MeshedModel m = mapping_test::horseshoe(1.2);
+  PipelineOptions o;
+  o.first = FirstEvolution::None;
+  o.sphere.projection = SphereProjection::Radial;
+  o.repair_folds = false;
+  const ModelParameterization r = parameterize_model(m.surfels, o);
+  ASSERT_EQ(r.fallbacks.size(), 1u);
+  EXPECT_EQ(r.fallbacks[0].projection, SphereProjection::Tutte);
+  EXPECT_TRUE(r.fallbacks[0].kept);
+  EXPECT_EQ(r.fallbacks[0].folded, 0u);
+  EXPECT_EQ(r.param.projection, SphereProjection::Tutte);
+  EXPECT_TRUE(r.tutte.has_value());
+  EXPECT_FALSE(r.harmonic.has_value());
+  const TriangleMesh mesh{m.surfels.positions, m.triangles};
+  EXPECT_EQ(flipped_triangles(mesh, m.surfels.normals, r.param.directions), 0u);
+}
