@@ -185,6 +185,7 @@ lm::Parameterization run_parameterize(LoadedModel& model, const ParameterizeCli&
                   {"candidate_edges", t.candidate_edges},
                   {"crossing_edges", t.crossing_edges},
                   {"twisted_edges", t.twisted_edges},
+                  {"reordered_rings", t.reordered_rings},
                   {"faces", t.faces},
                   {"edges", t.edges},
                   {"unreachable", t.unreachable},

@@ -3,6 +3,7 @@
 
 #include "sphere_detail.h"
 
+#include <Eigen/Dense>
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 
@@ -91,20 +92,22 @@ Rings non_crossing_edges(const SurfaceFans& fans, const std::vector<Vec3>& posit
   return kept;
 }
 
+/// One ring sorted counter-clockwise about `normal`.
+void sort_ring(std::vector<std::uint32_t>& ring, std::uint32_t i, const Vec3& normal, const std::vector<Vec3>& positions) {
+  const Vec3 n = glm::normalize(normal);
+  const Vec3 e1 = orthogonal(n), e2 = glm::cross(n, e1);
+  std::vector<std::pair<double, std::uint32_t>> by_angle;
+  for (const std::uint32_t j : ring) {
+    const Vec3 d = positions[j] - positions[i];
+    by_angle.emplace_back(std::atan2(glm::dot(d, e2), glm::dot(d, e1)), j);
+  }
+  std::sort(by_angle.begin(), by_angle.end());
+  for (std::size_t k = 0; k < by_angle.size(); ++k) ring[k] = by_angle[k].second;
+}
+
 /// Step 2: each ring sorted counter-clockwise about the surfel's normal.
 void sort_rings(Rings& rings, const std::vector<Vec3>& positions, const std::vector<Vec3>& normals) {
-  std::vector<std::pair<double, std::uint32_t>> by_angle;
-  for (std::size_t i = 0; i < rings.size(); ++i) {
-    const Vec3 normal = glm::normalize(normals[i]);
-    const Vec3 e1 = orthogonal(normal), e2 = glm::cross(normal, e1);
-    by_angle.clear();
-    for (const std::uint32_t j : rings[i]) {
-      const Vec3 d = positions[j] - positions[i];
-      by_angle.emplace_back(std::atan2(glm::dot(d, e2), glm::dot(d, e1)), j);
-    }
-    std::sort(by_angle.begin(), by_angle.end());
-    for (std::size_t k = 0; k < by_angle.size(); ++k) rings[i][k] = by_angle[k].second;
-  }
+  for (std::size_t i = 0; i < rings.size(); ++i) sort_ring(rings[i], std::uint32_t(i), normals[i], positions);
 }
 
 /// Position of `who` in ring `of`, or the ring's size if absent.
@@ -199,6 +202,89 @@ void untwist(Rings& rings, const std::vector<Vec3>& positions, Interrupter* inte
   }
 }
 
+/// Faces through v: the face cycles of v's outgoing darts (every face that passes v leaves it
+/// by one), each counted once. Only these change when v's ring is reordered.
+std::size_t faces_through(const Rings& rings, std::uint32_t v, std::vector<std::pair<std::uint32_t, std::size_t>>& seen) {
+  seen.clear();
+  std::size_t faces = 0;
+  for (std::size_t k = 0; k < rings[v].size(); ++k) {
+    if (std::find(seen.begin(), seen.end(), std::pair<std::uint32_t, std::size_t>{v, k}) != seen.end()) continue;
+    ++faces;
+    std::uint32_t from = v;
+    std::size_t at = k;
+    do {
+      seen.emplace_back(from, at);
+      const std::uint32_t to = rings[from][at];
+      const std::size_t m = rings[to].size();
+      at = (slot(rings, to, from) + m - 1) % m;
+      from = to;
+    } while (!(from == v && at == k));
+  }
+  return faces;
+}
+
+/// Step 3b: rings whose angular order is wrong (the neighbourhood is not a graph over the
+/// surfel's tangent plane: lips, ear rims) pinch a face, which then passes the surfel twice.
+/// For each such surfel, reorderings are tried (sorted about the normal of the best-fitting
+/// plane of the ring, then each swap of two neighbours in the ring) and the one with the
+/// most faces through the surfel is kept if it has more than now: Euler's V - E + F rises
+/// by 2 per handle removed.
+void reorder_pinched_rings(Rings& rings, const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,
+                           Interrupter* interrupter, SurfelGraphStats& stats) {
+  std::vector<std::size_t> first;
+  std::vector<std::uint32_t> face;
+  std::vector<std::pair<std::uint32_t, std::size_t>> seen;
+  constexpr int kMaxPasses = 20;
+  for (int pass = 0; pass < kMaxPasses; ++pass) {
+    check_interrupt(interrupter, 30.0 + pass);
+    const std::size_t faces = label_faces(rings, first, face);
+    // Surfels that some face passes twice.
+    std::vector<std::uint32_t> pinched;
+    std::vector<std::uint32_t> count(faces, 0);
+    for (std::size_t i = 0; i < rings.size(); ++i) {
+      bool twice = false;
+      for (std::size_t k = 0; k < rings[i].size() && !twice; ++k) twice = ++count[face[first[i] + k]] > 1;
+      for (std::size_t k = 0; k < rings[i].size(); ++k) count[face[first[i] + k]] = 0;
+      if (twice) pinched.push_back(std::uint32_t(i));
+    }
+    std::size_t reordered = 0;
+    for (const std::uint32_t v : pinched) {
+      std::vector<std::uint32_t>& ring = rings[v];
+      const std::size_t m = ring.size();
+      if (m < 3) continue;
+      const std::vector<std::uint32_t> original = ring;
+      std::size_t best_faces = faces_through(rings, v, seen);
+      std::vector<std::uint32_t> best = original;
+      auto consider = [&]() {
+        const std::size_t f = faces_through(rings, v, seen);
+        if (f > best_faces) best_faces = f, best = ring;
+      };
+      // The plane fitted to the ring (least squares through v): its normal, facing like v's.
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (const std::uint32_t j : original) {
+        const Vec3 d = positions[j] - positions[v];
+        const Eigen::Vector3d e(d.x, d.y, d.z);
+        cov += e * e.transpose();
+      }
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+      const Eigen::Vector3d smallest = eig.eigenvectors().col(0);
+      Vec3 fitted(smallest.x(), smallest.y(), smallest.z());
+      if (glm::dot(fitted, normals[v]) < 0.0) fitted = -fitted;
+      sort_ring(ring, v, fitted, positions);
+      consider();
+      for (std::size_t k = 0; k < m; ++k) {
+        ring = original;
+        std::swap(ring[k], ring[(k + 1) % m]);
+        consider();
+      }
+      ring = best;
+      if (best != original) ++reordered;
+    }
+    stats.reordered_rings += reordered;
+    if (reordered == 0) return;
+  }
+}
+
 /// Step 4: mean value weights w_j = (tan(a_{j-1} / 2) + tan(a_j / 2)) / |x_j - x_i|, a_j the
 /// angle at i between ring members j and j + 1 (in 3D, which keeps them positive).
 SurfelGraph weighted(const Rings& rings, const std::vector<Vec3>& positions, const std::vector<Vec3>& normals) {
@@ -247,6 +333,8 @@ SurfelGraph planar_surfel_graph(const SurfaceFans& fans, const std::vector<Vec3>
                                 const std::vector<Vec3>& normals, Interrupter* interrupter, SurfelGraphStats& stats) {
   Rings rings = non_crossing_edges(fans, positions, normals, interrupter, stats);
   sort_rings(rings, positions, normals);
+  untwist(rings, positions, interrupter, stats);
+  reorder_pinched_rings(rings, positions, normals, interrupter, stats);
   untwist(rings, positions, interrupter, stats);
   std::vector<std::size_t> first;
   std::vector<std::uint32_t> face;

@@ -24,6 +24,7 @@ struct SurfelGraphStats {
   std::size_t candidate_edges = 0; ///< distinct edges of the fans
   std::size_t crossing_edges = 0;  ///< dropped for crossing a shorter edge
   std::size_t twisted_edges = 0;   ///< dropped for lying twice on one face of the rotation system
+  std::size_t reordered_rings = 0; ///< rings reordered where a face passed their surfel twice
   std::size_t edges = 0;
   std::size_t faces = 0;           ///< a sphere's rotation system has surfels - edges + faces = 2
 };
@@ -35,7 +36,10 @@ struct SurfelGraphStats {
 /// 3. Where a ring's order is wrong (normals off, a thin part seen edge-on) the rotation
 ///    system gets a handle, and some edge then lies on the same face on both of its sides;
 ///    removing it splits that face and removes the handle (Euler: V - E + F rises by 2).
-///    The longest such edge of each face goes, until none is left.
+///    The longest such edge of each face goes, until none is left. A ring in the wrong
+///    angular order (the neighbourhood is no graph over the tangent plane) pinches a face,
+///    which then passes the surfel twice; such rings are reordered where that makes more
+///    faces (camel: V - E + F from -48 to -46, phobos from 0 to 2).
 /// 4. Floater's mean value weights on each ring (1 / length where a gap is pi or more).
 [[nodiscard]] SurfelGraph planar_surfel_graph(const SurfaceFans& fans, const std::vector<Vec3>& positions,
                                               const std::vector<Vec3>& normals, Interrupter* interrupter,

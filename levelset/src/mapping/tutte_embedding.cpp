@@ -149,6 +149,7 @@ std::vector<Vec3> tutte_directions(const std::vector<Vec3>& positions, const std
   stats.candidate_edges = graph_stats.candidate_edges;
   stats.crossing_edges = graph_stats.crossing_edges;
   stats.twisted_edges = graph_stats.twisted_edges;
+  stats.reordered_rings = graph_stats.reordered_rings;
   stats.edges = graph_stats.edges;
   stats.faces = graph_stats.faces;
   stats.seconds_graph = seconds_since(t0);

@@ -5,7 +5,8 @@
 ///
 /// 1. Graph (src/mapping/surfel_graph.h): the natural-neighbour fans of repair.h, their
 ///    edges kept shortest first unless they cross a shorter one, rings sorted about the
-///    normals, edges that lie twice on one face of that rotation system (handles) dropped.
+///    normals, edges that lie twice on one face of that rotation system (handles) dropped and
+///    rings that pinch a face reordered.
 ///    `faces` in the stats tells how planar it came out: surfels - edges + faces = 2 for a
 ///    sphere's rotation system.
 /// 2. Plane: the surfel nearest the centre whose ring closes is sent to infinity, its ring is
@@ -39,6 +40,7 @@ struct TutteStats {
   std::size_t candidate_edges = 0;   ///< distinct edges of the fans
   std::size_t crossing_edges = 0;    ///< of them, dropped for crossing a shorter one
   std::size_t twisted_edges = 0;     ///< dropped for lying on one face on both sides (a handle)
+  std::size_t reordered_rings = 0;   ///< rings reordered where a face passed their surfel twice
   std::size_t edges = 0;             ///< edges of the planar graph
   std::size_t faces = 0;             ///< faces of its rings' rotation system (a sphere's: surfels - edges + faces = 2)
   std::size_t unreachable = 0;       ///< surfels with no path to the fixed ring (left at the plane's origin)
