@@ -37,11 +37,13 @@ void check(bool ok, const char* what) {
   if (!ok) throw std::runtime_error(what);
 }
 
-/// Sphere projection only (identity first evolution), per model.
-void BM_SphereProjection(benchmark::State& state, const std::string& name) {
+/// Sphere projection only (identity first evolution), per model and projection.
+void BM_SphereProjection(benchmark::State& state, const std::string& name, lm::SphereProjection projection) {
   const lm::SurfelModel& m = model(name);
+  lm::ParameterizationOptions o;
+  o.projection = projection;
   for (auto _ : state) {
-    const lm::Parameterization p = lm::parameterize({m.positions, m.normals});
+    const lm::Parameterization p = lm::parameterize({m.positions, m.normals}, o);
     check(p.size() == m.size(), "not all surfels mapped");
     benchmark::DoNotOptimize(p.directions.data());
   }
@@ -115,8 +117,12 @@ void BM_Pipeline(benchmark::State& state) {
 
 } // namespace
 
-BENCHMARK_CAPTURE(BM_SphereProjection, sphere, std::string("sphere"));
-BENCHMARK_CAPTURE(BM_SphereProjection, igea, std::string("igea"));
+BENCHMARK_CAPTURE(BM_SphereProjection, sphere, std::string("sphere"), lm::SphereProjection::Radial);
+BENCHMARK_CAPTURE(BM_SphereProjection, igea, std::string("igea"), lm::SphereProjection::Radial);
+BENCHMARK_CAPTURE(BM_SphereProjection, tutte_bunny, std::string("bunny"), lm::SphereProjection::Tutte)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SphereProjection, tutte_igea, std::string("igea"), lm::SphereProjection::Tutte)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Quality, bunny_coarse, std::string("bunny_coarse"));
 BENCHMARK_CAPTURE(BM_Quality, igea, std::string("igea"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_MapAndLookup, igea, std::string("igea"))->Unit(benchmark::kMillisecond);

@@ -105,6 +105,22 @@ TEST_F(SurfeltexCli, HarmonicProjectionNeedsNoFirstEvolution) {
   EXPECT_EQ(stats["quality"]["mapped"], stats["quality"]["surfels"]);
 }
 
+// spot (legs, ears, horns) is not star-shaped; the Tutte embedding maps it without a level set.
+TEST_F(SurfeltexCli, TutteProjectionNeedsNoFirstEvolution) {
+  const Result r = run("parameterize -q --projection tutte --no-repair " + model("spot.xyzn") + " -o " +
+                       path("spot.param.sfl") + " --mesh " + model("spot.off") + " --stats " + path("stats.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "stats.json"))["inputs"][0];
+  const auto& p = stats["parameterization"];
+  EXPECT_EQ(p["projection"], "tutte");
+  EXPECT_EQ(p["first_evolution"], "none");
+  const auto& t = p["tutte"];
+  EXPECT_EQ(p["surfels"].get<int>() - t["edges"].get<int>() + t["faces"].get<int>(), 2); // a sphere's graph
+  EXPECT_EQ(t["unreachable"], 0);
+  EXPECT_EQ(stats["quality"]["mesh"]["flipped"], 0);
+  EXPECT_EQ(stats["quality"]["mapped"], stats["quality"]["surfels"]);
+}
+
 TEST_F(SurfeltexCli, ImportParameterizeQualityMapRender) {
   ASSERT_EQ(run("import -q " + model("sphere.off") + " -o " + path("sphere.sfl")).code, 0);
   ASSERT_EQ(run("parameterize -q --first-evolution none " + path("sphere.sfl") + " -o " + path("sphere.param.sfl")).code,
