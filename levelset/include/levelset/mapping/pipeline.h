@@ -61,7 +61,7 @@ struct PipelineOptions {
   /// the state folding fewest surfels is kept.
   /// Tutte embedding of the surfel graph (tutte_embedding.h), cheap (bunny: 1.4 s): bunny 585
   /// flipped mesh triangles by the flow, 0 by it; it folds where its graph has handles and
-  /// crowds long thin parts (camel: 3898 alone).
+  /// crowds long thin parts (camel: 3888 alone).
   bool tutte_fallback = true;
   /// Harmonic projection (harmonic_projection.h). It never folds in exact arithmetic, but it
   /// tears where field lines part around a saddle of the field, so neither wins everywhere

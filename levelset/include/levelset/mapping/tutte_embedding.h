@@ -21,7 +21,7 @@
 ///    direction keep their place on the model.
 ///
 /// Where the fans leave handles the map folds, and long thin parts are crowded as in any
-/// conformal-like map (camel: surfels - edges + faces = -48, 3898 flipped triangles, its legs
+/// conformal-like map (camel: surfels - edges + faces = -46, 3888 flipped triangles, its legs
 /// below 1e-10 rad), so this is the pipeline's first fallback, not its default. Bunny: 585
 /// flipped triangles by the flow and repair, 0 by this alone.
 
