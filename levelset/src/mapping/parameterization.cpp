@@ -158,7 +158,7 @@ SphereFrame sphere_frame(const TrackedSurface& surface, const ParameterizationOp
 } // namespace
 
 Parameterization parameterize(const TrackedSurface& surface, const ParameterizationOptions& options,
-                              Interrupter* interrupter, ProjectionStats* stats) {
+                              Interrupter* interrupter, ProjectionStats* stats, const SurfaceFans* fans) {
   const std::size_t n = surface.positions.size();
   if (n == 0) throw std::invalid_argument("parameterize: no surfels");
   if (surface.normals.size() != n)
@@ -181,8 +181,10 @@ Parameterization parameterize(const TrackedSurface& surface, const Parameterizat
     return result;
   }
   if (options.projection == SphereProjection::Tutte) {
-    result.directions = tutte_directions(surface.positions, surface.normals, c, interrupter,
-                                         stats != nullptr ? &stats->tutte : nullptr);
+    TutteStats* tutte = stats != nullptr ? &stats->tutte : nullptr;
+    result.directions = fans != nullptr
+                            ? tutte_directions(*fans, surface.positions, surface.normals, c, interrupter, tutte)
+                            : tutte_directions(surface.positions, surface.normals, c, interrupter, tutte);
     return result;
   }
 

@@ -164,9 +164,17 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
   out.evolution.star_fraction_after = star_shaped_fraction(out.tracked, c1);
   const auto t0 = std::chrono::steady_clock::now();
   ProjectionStats projection_stats;
-  out.param = parameterize(out.tracked, options.sphere, interrupter, &projection_stats);
-  if (options.sphere.projection == SphereProjection::Harmonic) out.harmonic = projection_stats.harmonic;
-  if (options.sphere.projection == SphereProjection::Tutte) out.tutte = projection_stats.tutte;
+  auto record_stats = [&](SphereProjection projection) {
+    if (projection == SphereProjection::Harmonic) out.harmonic = projection_stats.harmonic;
+    if (projection == SphereProjection::Tutte) out.tutte = projection_stats.tutte;
+  };
+  // The fans are the input surface's: they serve the Tutte projection only when the tracked
+  // surface is the input itself.
+  const bool tracked_is_input = mode == FirstEvolution::None;
+  out.param = parameterize(out.tracked, options.sphere, interrupter, &projection_stats,
+                           tracked_is_input && options.sphere.projection == SphereProjection::Tutte ? &surface_fans()
+                                                                                                    : nullptr);
+  record_stats(options.sphere.projection);
   out.seconds_projection = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   auto repair = [&](Parameterization& param) {
     if (interrupter != nullptr) interrupter->start("repair");
@@ -185,9 +193,9 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
   auto map_input = [&](SphereProjection projection) {
     ParameterizationOptions fallback_options = options.sphere;
     fallback_options.projection = projection;
-    Parameterization p = parameterize(input, fallback_options, interrupter, &projection_stats);
-    if (projection == SphereProjection::Harmonic) out.harmonic = projection_stats.harmonic;
-    if (projection == SphereProjection::Tutte) out.tutte = projection_stats.tutte;
+    Parameterization p = parameterize(input, fallback_options, interrupter, &projection_stats,
+                                      projection == SphereProjection::Tutte ? &surface_fans() : nullptr);
+    record_stats(projection);
     return p;
   };
   std::vector<SphereProjection> fallbacks;

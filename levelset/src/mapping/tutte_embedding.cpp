@@ -1,6 +1,8 @@
 // Convex-combination embedding of the surface fans, lifted to the sphere. See tutte_embedding.h.
 #include "levelset/mapping/tutte_embedding.h"
 
+#include "levelset/mapping/parameterization.h"
+#include "sphere_detail.h"
 #include "surfel_graph.h"
 
 #include <Eigen/Dense>
@@ -19,10 +21,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The fans the graph starts from; k grows where the sampling is anisotropic (the horseshoe's
-// pole surfels, far from the dense ring around them, had no edge at all with k = 16).
-constexpr int kFanNeighbours = 16;
-constexpr int kFanMaxNeighbours = 64;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 /// The surfel sent to infinity: the nearest to the centre whose ring is a closed cycle of
@@ -56,9 +54,7 @@ std::size_t choose_pole(const detail::SurfelGraph& g, const std::vector<Vec3>& p
 struct Boost {
   Vec3 e1, e2, e3; // e3 = -axis
   double k;
-  Boost(const Vec3& axis, double scale) : e3(-axis), k(scale) {
-    const Vec3 t = std::abs(e3.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
-    e1 = glm::normalize(glm::cross(t, e3));
+  Boost(const Vec3& axis, double scale) : e1(detail::orthogonal(-axis)), e3(-axis), k(scale) {
     e2 = glm::cross(e3, e1);
   }
   [[nodiscard]] Vec3 operator()(const Vec3& x) const {
@@ -69,12 +65,6 @@ struct Boost {
     return (2.0 * px / (r2 + 1.0)) * e1 + (2.0 * py / (r2 + 1.0)) * e2 + ((r2 - 1.0) / (r2 + 1.0)) * e3;
   }
 };
-
-Vec3 mean_of(const std::vector<Vec3>& d) {
-  Vec3 sum(0.0);
-  for (const Vec3& x : d) sum += x;
-  return sum / double(d.size());
-}
 
 /// Möbius balancing: boosts along the centroid until the directions' centroid is (nearly) the
 /// centre; each boost's scale by golden-section search on log k.
@@ -88,7 +78,7 @@ void balance(std::vector<Vec3>& d, Interrupter* interrupter, TutteStats& stats) 
   };
   for (int it = 0; it < kMaxIterations; ++it) {
     check_interrupt(interrupter, 50.0 + 50.0 * it / kMaxIterations);
-    const Vec3 c = mean_of(d);
+    const Vec3 c = centroid(d);
     const double offset = glm::length(c);
     stats.centroid_offset = offset;
     if (!(offset > kTolerance)) return;
@@ -112,7 +102,7 @@ void balance(std::vector<Vec3>& d, Interrupter* interrupter, TutteStats& stats) 
     if (!(boosted_offset(boost) < offset)) return;
     for (Vec3& x : d) x = boost(x);
     ++stats.balance_iterations;
-    stats.centroid_offset = glm::length(mean_of(d));
+    stats.centroid_offset = glm::length(centroid(d));
   }
 }
 
@@ -134,15 +124,24 @@ void align_with(std::vector<Vec3>& d, const std::vector<Vec3>& radial) {
 } // namespace
 
 std::vector<Vec3> tutte_directions(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,
-                                   const Vec3& center, Interrupter* interrupter, TutteStats* stats_out) {
+                                   const Vec3& center, Interrupter* interrupter, TutteStats* stats) {
+  const RepairOptions fan_options;
+  const SurfaceFans fans =
+      build_surface_fans(positions, normals, fan_options.neighbours, interrupter, fan_options.max_neighbours);
+  return tutte_directions(fans, positions, normals, center, interrupter, stats);
+}
+
+std::vector<Vec3> tutte_directions(const SurfaceFans& fans, const std::vector<Vec3>& positions,
+                                   const std::vector<Vec3>& normals, const Vec3& center, Interrupter* interrupter,
+                                   TutteStats* stats_out) {
   const std::size_t n = positions.size();
-  if (normals.size() != n)
+  if (normals.size() != n || fans.size() != n)
     throw std::invalid_argument("Tutte embedding: " + std::to_string(n) + " positions but " +
-                                std::to_string(normals.size()) + " normals");
+                                std::to_string(normals.size()) + " normals and " + std::to_string(fans.size()) +
+                                " fans");
   if (n < 4) throw std::invalid_argument("Tutte embedding: fewer than 4 surfels");
   TutteStats stats;
   const auto t0 = Clock::now();
-  const SurfaceFans fans = build_surface_fans(positions, normals, kFanNeighbours, interrupter, kFanMaxNeighbours);
   if (interrupter != nullptr) interrupter->start("tutte embedding");
   detail::SurfelGraphStats graph_stats;
   const detail::SurfelGraph graph = detail::planar_surfel_graph(fans, positions, normals, interrupter, graph_stats);

@@ -123,10 +123,12 @@ struct ProjectionStats {
 /// @throw std::invalid_argument on empty input, mismatched sizes, bad frame or surfel index
 /// @throw levelset::Cancelled if `interrupter` asks to stop
 /// @param stats  figures of the harmonic and Tutte projections (may be null)
+/// @param fans   the surface's fans for the Tutte projection (built from `surface` if null)
 [[nodiscard]] Parameterization parameterize(const TrackedSurface& surface,
                                             const ParameterizationOptions& options = {},
                                             Interrupter* interrupter = nullptr,
-                                            ProjectionStats* stats = nullptr);
+                                            ProjectionStats* stats = nullptr,
+                                            const SurfaceFans* fans = nullptr);
 
 /// Star-shapedness of a surface about c: the fraction of surfels with n . (x - c) > 0.
 /// 1.0 means radial projection is one-to-one (for a closed surface).

@@ -52,10 +52,18 @@ struct TutteStats {
 };
 
 /// Unit sphere directions of the surfels. @param center the sphere's centre (for the final
-/// rotation only). @throw std::invalid_argument on mismatched sizes or fewer than 4 surfels,
+/// rotation only). The graph starts from the surfels' fans, built with RepairOptions'
+/// defaults (k from 16, growing to 64 where the sampling is anisotropic: the horseshoe's pole
+/// surfels, far from the dense ring around them, had no edge at all with k = 16).
+/// @throw std::invalid_argument on mismatched sizes or fewer than 4 surfels,
 /// std::runtime_error if the linear system cannot be factored, levelset::Cancelled
 [[nodiscard]] std::vector<Vec3> tutte_directions(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,
                                                  const Vec3& center, Interrupter* interrupter = nullptr,
                                                  TutteStats* stats = nullptr);
+
+/// The same from fans built already (build_surface_fans of these positions and normals).
+[[nodiscard]] std::vector<Vec3> tutte_directions(const SurfaceFans& fans, const std::vector<Vec3>& positions,
+                                                 const std::vector<Vec3>& normals, const Vec3& center,
+                                                 Interrupter* interrupter = nullptr, TutteStats* stats = nullptr);
 
 } // namespace levelset::mapping
