@@ -45,17 +45,24 @@ const Accuracy kAll[] = {Accuracy::Low, Accuracy::Medium, Accuracy::High, Accura
 } // namespace
 
 TEST(Evolution2D, CircleUnderCurvatureFlow) {
-  // Observed 1.78 / 1.69 / 1.67 (Low = Medium / High / VeryHigh), not 2: dt ~ h^2 makes the
-  // number of reinitialisations (every 5 steps) grow as 1/h^2 and each one perturbs the front
-  // slightly (docs/numerics.md). With forward Euler in the reinitialisation's pseudo-time
-  // it was 1.26 / 1.38 / 1.35.
+  // Central differences and dt ~ h^2: second order for every level. Measured 4.7e-4 ->
+  // 1.2e-4 -> 3.0e-5 -> 7.5e-6 (33 to 257 nodes, orders 1.97 / 2.00 / 2.00, High). Before
+  // the band went from 4 to 8 voxels the clamp's corner reached the front between the
+  // reinitialisations (every 5 steps) and the errors stalled: 4.9e-4, 1.5e-4, 8.9e-5,
+  // 1.2e-4 (orders 1.69 / 0.77 / -0.37).
+  double low_65 = 0.0;
   for (Accuracy acc : kAll) {
     const double e1 = circle_error(33, acc, 0.3, 0.0, 1.0, 0.02), e2 = circle_error(65, acc, 0.3, 0.0, 1.0, 0.02);
     const double order = std::log2(e1 / e2);
     std::printf("2D curvature %-10s %.3e %.3e order %.2f\n", to_string(acc), e1, e2, order);
-    EXPECT_LT(e2, 2e-4) << to_string(acc);
-    EXPECT_GT(order, 1.5) << to_string(acc);
+    EXPECT_LT(e2, 1.5e-4) << to_string(acc);
+    EXPECT_GT(order, 1.9) << to_string(acc);
+    if (acc == Accuracy::Low) low_65 = e2;
   }
+  // The next halving too (one level: 2622 steps), where the 4-voxel band went backwards.
+  const double low_129 = circle_error(129, Accuracy::Low, 0.3, 0.0, 1.0, 0.02);
+  std::printf("2D curvature low 129 nodes %.3e order %.2f\n", low_129, std::log2(low_65 / low_129));
+  EXPECT_GT(std::log2(low_65 / low_129), 1.9);
 }
 
 TEST(Evolution2D, CurvatureFlowReinitialisesOnDemandOnceTheFrontMovedAVoxel) {

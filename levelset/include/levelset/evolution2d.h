@@ -32,7 +32,12 @@ struct Evolution2DOptions {
   /// x (max |V|_1 + |a| + b max|kappa| over the nodes within a voxel of the front)).
   double reinit_distance = 1.0;
   int reinit_iterations = 0;     ///< 0 = auto
-  double half_width = 4.0;       ///< band half-width in voxels; |phi| is clamped to it
+  /// Band half-width in voxels; |phi| is clamped to it. The clamp's corner feeds an error
+  /// into the curvature stencils that creeps one node per step towards the front, so the
+  /// band must be wider than the steps between reinitialisations: with 4 the circle's
+  /// curvature flow did not converge (orders 1.69, 0.77, -0.37 from 33 to 257 nodes), with
+  /// 8 it converges at 2.00 (docs/numerics.md).
+  double half_width = 8.0;
   bool preserve_topology = false;
   double max_dt = std::numeric_limits<double>::infinity();
   Interrupter* interrupter = nullptr;
