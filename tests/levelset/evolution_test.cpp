@@ -21,17 +21,26 @@ using levelset::test::centred_grid;
 
 namespace {
 
-/// |mean radius of the zero crossings - exact radius| after evolving a centred sphere with
-/// the default reinitialisation (on demand) and a band of `half_width` voxels.
+/// How the sphere runs below keep their band: its half-width, the reinitialisation (0 = on
+/// demand, the default) and topology preservation.
+struct BandPolicy {
+  double half_width = 3.0;
+  int reinit_every = 0;
+  bool preserve_topology = false;
+};
+
+/// Mean radius of the zero crossings - exact radius after evolving a centred sphere.
 double signed_sphere_error(double h, Accuracy accuracy, double r0, double a, double b, double t_end,
-                           double half_width = 3.0, CurvatureSpeed speed = CurvatureSpeed::Node) {
+                           BandPolicy band = {}, CurvatureSpeed speed = CurvatureSpeed::Node) {
   const SphereShape sphere(Vec3(0.0), r0, h);
-  auto phi = LevelSet::from_source(centred_grid(h, std::max(0.75, r0 + 0.25)), half_width, sphere);
+  auto phi = LevelSet::from_source(centred_grid(h, std::max(0.75, r0 + 0.25)), band.half_width, sphere);
   EvolutionOptions opt;
   opt.motion.normal_speed = a;
   opt.motion.curvature_coefficient = b;
   opt.accuracy = accuracy;
   opt.curvature_speed = speed;
+  opt.reinit_every = band.reinit_every;
+  opt.preserve_topology = band.preserve_topology;
   Evolution evo(phi, opt);
   evo.advance_to(t_end);
   EXPECT_NEAR(evo.time(), t_end, 1e-12);
@@ -63,8 +72,8 @@ FrontError extension_front_error(double h, Accuracy accuracy, double r0, double 
   return {radius_stats(front, Vec3(0.0)).mean - exact, std::sqrt(squares / double(front.size()))};
 }
 
-double sphere_error(double h, Accuracy accuracy, double r0, double a, double b, double t_end, double half_width = 3.0) {
-  return std::abs(signed_sphere_error(h, accuracy, r0, a, b, t_end, half_width));
+double sphere_error(double h, Accuracy accuracy, double r0, double a, double b, double t_end, BandPolicy band = {}) {
+  return std::abs(signed_sphere_error(h, accuracy, r0, a, b, t_end, band));
 }
 
 const Accuracy kAllAccuracies[] = {Accuracy::Low, Accuracy::Medium, Accuracy::High, Accuracy::VeryHigh};
@@ -73,26 +82,34 @@ const Accuracy kAllAccuracies[] = {Accuracy::Low, Accuracy::Medium, Accuracy::Hi
 
 TEST(Evolution, SphereUnderCurvatureFlowConvergesToTheAnalyticRadius) {
   // R0 = 1 (16 and 32 voxels), t = 0.01: the front moves 0.3 / 0.6 voxel. Curvature is
-  // discretised by central differences and dt ~ h^2, so the scheme is second order, which a
-  // band covering the whole grid shows. With the 3-voxel band the clamp at its edge feeds an
-  // error into the front that costs order (observed 1.3 for every level, docs/numerics.md).
+  // discretised by central differences and dt ~ h^2, so the node scheme is second order for
+  // every level, here with topology preservation on, as `surfeltex evolve` runs it. The
+  // clamp at the band's edge feeds an error into the curvature stencils that creeps one node
+  // per step towards the front, so the band must outlast the steps between
+  // reinitialisations: 6 voxels and every 5 steps. Measured: Low 2.56e-5 -> 6.99e-6 (1.87),
+  // High and VeryHigh 3.28e-5 -> 8.85e-6 (1.89); Low on to h = 1/48: 3.24e-6 (order 1.90).
+  // The default 3-voxel band, reinitialised on demand, went 5.3e-5 -> 2.2e-5 -> 2.5e-5
+  // (1/16, 1/32, 1/48; docs/numerics.md): it buys speed, not this order.
   // Low and Medium share forward Euler, and with no hyperbolic term the spatial scheme is
   // unused, so their runs are identical: Medium reuses Low's (asserted identical on one grid).
   const double r0 = 1.0, b = 1.0, t = 0.01;
-  EXPECT_EQ(sphere_error(1.0 / 16, Accuracy::Low, r0, 0.0, b, t), sphere_error(1.0 / 16, Accuracy::Medium, r0, 0.0, b, t));
+  const BandPolicy accurate{.half_width = 6.0, .reinit_every = 5, .preserve_topology = true};
+  EXPECT_EQ(sphere_error(1.0 / 16, Accuracy::Low, r0, 0.0, b, t, accurate),
+            sphere_error(1.0 / 16, Accuracy::Medium, r0, 0.0, b, t, accurate));
   double coarse = 0.0, fine = 0.0;
   for (Accuracy acc : kAllAccuracies) {
     if (acc != Accuracy::Medium) {
-      coarse = sphere_error(1.0 / 16, acc, r0, 0.0, b, t);
-      fine = sphere_error(1.0 / 32, acc, r0, 0.0, b, t);
+      coarse = sphere_error(1.0 / 16, acc, r0, 0.0, b, t, accurate);
+      fine = sphere_error(1.0 / 32, acc, r0, 0.0, b, t, accurate);
     }
     const double order = std::log2(coarse / fine);
     std::printf("curvature %-10s err(1/16)=%.3e err(1/32)=%.3e order=%.2f\n", to_string(acc), coarse, fine, order);
-    EXPECT_LT(fine, 3e-5) << to_string(acc);
-    EXPECT_GT(order, 1.2) << to_string(acc);
+    EXPECT_LT(fine, 1.2e-5) << to_string(acc);
+    EXPECT_GT(order, 1.8) << to_string(acc);
   }
-  const double wide_coarse = sphere_error(1.0 / 16, Accuracy::Low, r0, 0.0, b, t, 24.0);
-  const double wide_fine = sphere_error(1.0 / 32, Accuracy::Low, r0, 0.0, b, t, 24.0);
+  const BandPolicy whole_grid{.half_width = 24.0};
+  const double wide_coarse = sphere_error(1.0 / 16, Accuracy::Low, r0, 0.0, b, t, whole_grid);
+  const double wide_fine = sphere_error(1.0 / 32, Accuracy::Low, r0, 0.0, b, t, whole_grid);
   const double wide_order = std::log2(wide_coarse / wide_fine);
   std::printf("curvature low, band over the whole grid: err(1/16)=%.3e err(1/32)=%.3e order=%.2f\n", wide_coarse,
               wide_fine, wide_order);
@@ -129,8 +146,8 @@ TEST(Evolution, CurvatureByExtensionDoesNotSeeTheBandsEdge) {
   // (-1.7e-6 and 7.8e-7 with the 3x3x3 front curvature).
   const double r0 = 1.0, b = 1.0, t = 0.01;
   for (const double h : {1.0 / 16, 1.0 / 32}) {
-    const double narrow = signed_sphere_error(h, Accuracy::High, r0, 0.0, b, t, 5.0, CurvatureSpeed::Extension);
-    const double wide = signed_sphere_error(h, Accuracy::High, r0, 0.0, b, t, 9.0, CurvatureSpeed::Extension);
+    const double narrow = signed_sphere_error(h, Accuracy::High, r0, 0.0, b, t, {.half_width = 5.0}, CurvatureSpeed::Extension);
+    const double wide = signed_sphere_error(h, Accuracy::High, r0, 0.0, b, t, {.half_width = 9.0}, CurvatureSpeed::Extension);
     std::printf("extension h=1/%.0f err(half-width 5)=%.4e err(9)=%.4e\n", 1.0 / h, narrow, wide);
     EXPECT_NEAR(narrow, wide, 1e-8);
     EXPECT_LT(std::abs(narrow), 6e-6);

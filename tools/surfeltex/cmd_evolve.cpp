@@ -47,6 +47,7 @@ struct EvolveCli {
   std::optional<int> resolution;
   double cfl = 0.5;
   std::optional<int> reinit_every;
+  std::optional<double> band;
   std::string curvature_speed = "auto";
   int threads = 0;
   std::int64_t max_steps = 20000;
@@ -179,6 +180,13 @@ levelset::EvolveOptions options_from(const EvolveCli& c) {
     // its curvature nodes need a band half-width >= 4; 5 lets the front move ~1.8 voxels
     // between reinitialisations (docs/numerics.md)
     o.band_half_width = 5.0;
+  }
+  if (c.band) {
+    const double least = o.evolution.curvature_speed == levelset::CurvatureSpeed::Extension ? 4.0 : 3.0;
+    if (*c.band < least)
+      throw UsageProblem("--band must be >= " + std::to_string(int(least)) + " voxels with --curvature-speed " +
+                         levelset::to_string(o.evolution.curvature_speed));
+    o.band_half_width = *c.band;
   }
   o.evolution.threads = c.threads;
   o.evolution.preserve_topology = !c.no_topology;
@@ -356,6 +364,10 @@ Runner setup(CLI::App& app) {
   app.add_option("--reinit-every", c->reinit_every,
                  "Reinitialise every N steps (0: only once the front may have moved a voxel) [5]")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--band", c->band,
+                 "Band half-width in voxels [3; 5 with the extension]. With 6 and a reinitialisation every 5 "
+                 "steps (the default) the node scheme is second order, on twice the voxels (docs/numerics.md)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--curvature-speed", c->curvature_speed,
                  "auto (extension for curvature motion alone with --no-topology, else node) | node (each band "
                  "node's own curvature, "

@@ -187,6 +187,19 @@ TEST_F(EvolveCli, CurvatureSpeedAutoTakesTheExtensionWithoutTopologyPreservation
   EXPECT_EQ(nlohmann::json::parse(normal_file)["curvature_speed"], "node");
 }
 
+TEST_F(EvolveCli, BandSetsTheHalfWidthOfTheEvolvedState) {
+  // --band 6 with the default reinitialisation every 5 steps: the node scheme's second-order
+  // configuration (docs/numerics.md)
+  const Outcome r = run("'" + kSphere + "' -o '" + path("out.sfl") + "' --steps 2 --band 6 --state '" +
+                        path("s.bin") + "' -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(levelset::load_state(path("s.bin")).level_set->half_width(), 6.0);
+  const std::string out = " -o '" + path("thin.sfl") + "' --steps 2";
+  EXPECT_EQ(run("'" + kSphere + "'" + out + " --band 2").code, 2);
+  EXPECT_EQ(run("'" + kSphere + "'" + out + " --band 3 --curvature-speed extension --no-topology").code, 2);
+  EXPECT_FALSE(fs::exists(path("thin.sfl")));
+}
+
 TEST_F(EvolveCli, UsageErrorsExitTwo) {
   const std::string out = " -o '" + path("out.sfl") + "'";
   EXPECT_EQ(run("'" + kSphere + "'" + out + " --time 1 --steps 2").code, 2);
