@@ -195,8 +195,11 @@ lm::Parameterization run_parameterize(LoadedModel& model, const ParameterizeCli&
                   {"seconds_solve", t.seconds_solve},
                   {"seconds_balance", t.seconds_balance}};
   }
-  for (const lm::FallbackOutcome& f : r.fallbacks)
-    p[std::string(lm::to_string(f.projection)) + "_fallback"] = {{"folded", f.folded}, {"kept", f.kept}};
+  for (const lm::FallbackOutcome& f : r.fallbacks) {
+    nlohmann::json& fallback = p[std::string(lm::to_string(f.projection)) + "_fallback"];
+    fallback = {{"folded", f.folded}, {"kept", f.kept}};
+    if (!f.error.empty()) fallback["error"] = f.error;
+  }
   if (o.repair_folds) {
     p["repair"] = {{"folded_before", r.repair.folded_before}, {"folded_after", r.repair.folded_after},
                    {"moved", r.repair.moved},                 {"rounds", r.repair.rounds},

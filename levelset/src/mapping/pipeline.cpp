@@ -205,12 +205,21 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
     if (folded == 0) break;
     if (projection == options.sphere.projection) continue;
     const auto t1 = std::chrono::steady_clock::now();
-    Parameterization candidate = map_input(projection);
+    Parameterization candidate;
+    try {
+      candidate = map_input(projection);
+    } catch (const Cancelled&) {
+      throw;
+    } catch (const std::runtime_error& e) { // the model defeats this projection, not the user's settings
+      if (interrupter != nullptr) interrupter->end();
+      out.fallbacks.push_back({projection, 0, false, e.what()});
+      continue;
+    }
     out.seconds_projection += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     RepairStats candidate_repair;
     if (options.repair_folds) candidate_repair = repair(candidate);
     FallbackOutcome outcome{projection, options.repair_folds ? candidate_repair.folded_after
-                                                             : folded_surfels(candidate), false};
+                                                             : folded_surfels(candidate), false, {}};
     if (outcome.folded < folded) {
       for (FallbackOutcome& earlier : out.fallbacks) earlier.kept = false;
       outcome.kept = true;

@@ -104,7 +104,8 @@ TEST(HarmonicProjection, RejectsBadInputAndCancels) {
   EXPECT_THROW((void)harmonic_directions(m.positions, m.normals, m.radii, Vec3(0.0), small, &cancel), Cancelled);
 }
 
-// The pipeline keeps the harmonic result when the chosen projection folds and the field lines do not.
+// The pipeline keeps the harmonic result when the chosen projection folds and the field lines do
+// not, and skips a fallback that fails.
 TEST(HarmonicProjection, PipelineFallsBackWhenRadialProjectionFolds) {
   const mapping_test::MeshedModel m = mapping_test::horseshoe(1.2);
   PipelineOptions o;
@@ -121,6 +122,17 @@ TEST(HarmonicProjection, PipelineFallsBackWhenRadialProjectionFolds) {
   EXPECT_EQ(r.param.projection, SphereProjection::Harmonic);
   ASSERT_TRUE(r.harmonic.has_value());
   EXPECT_EQ(flipped_triangles(m, r.param.directions), 0u);
+
+  // A fallback that fails (here CG stopped after one iteration) is recorded and skipped:
+  // the run keeps the chosen projection's result instead of failing.
+  PipelineOptions failing = o;
+  failing.sphere.harmonic.max_iterations = 1;
+  const ModelParameterization kept_radial = parameterize_model(m.surfels, failing);
+  ASSERT_EQ(kept_radial.fallbacks.size(), 1u);
+  EXPECT_FALSE(kept_radial.fallbacks[0].kept);
+  EXPECT_NE(kept_radial.fallbacks[0].error.find("did not converge"), std::string::npos) << kept_radial.fallbacks[0].error;
+  EXPECT_EQ(kept_radial.param.projection, SphereProjection::Radial);
+  EXPECT_EQ(kept_radial.param.directions.size(), m.surfels.size());
 
   o.harmonic_fallback = false;
   const ModelParameterization radial = parameterize_model(m.surfels, o);

@@ -90,6 +90,9 @@ struct FallbackOutcome {
   SphereProjection projection = SphereProjection::Harmonic;
   std::size_t folded = 0;
   bool kept = false;
+  /// Why the fallback could not map the model (a degenerate neighbour graph, a solver that
+  /// did not converge); empty if it ran. A failed fallback is never kept and the run goes on.
+  std::string error;
 };
 
 struct ModelParameterization {
