@@ -89,9 +89,12 @@ TEST(Evolution2D, CurvatureFlowReinitialisesOnDemandOnceTheFrontMovedAVoxel) {
 }
 
 TEST(Evolution2D, CircleUnderNormalMotion) {
-  // VeryHigh is already at 4e-6 on the coarse grid, near the measurement floor, so its
-  // order is checked loosely and its error absolutely.
-  const double min_order[] = {0.7, 0.7, 1.2, 0.8};
+  // Expected: 1 for Euler (Low; Medium shows 1.8 since ENO2's error dominates), 2 for
+  // High and VeryHigh, whose reinitialisations (Russo-Smereka's second-order subcell fix,
+  // every 5 steps and every voxel of motion) cap them at 2 - without them, on a band over
+  // the whole grid, VeryHigh goes at order 4-6. Measured 0.97 / 1.84 / 1.85 / 1.61; VeryHigh
+  // reaches 1.93 and 1.85 over the next two halvings (docs/numerics.md).
+  const double min_order[] = {0.9, 1.5, 1.7, 1.4};
   int level = 0;
   for (Accuracy acc : kAll) {
     const double e1 = circle_error(33, acc, 0.2, 1.0, 0.0, 0.15), e2 = circle_error(65, acc, 0.2, 1.0, 0.0, 0.15);
@@ -99,7 +102,7 @@ TEST(Evolution2D, CircleUnderNormalMotion) {
     std::printf("2D normal    %-10s %.3e %.3e order %.2f\n", to_string(acc), e1, e2, order);
     EXPECT_GT(order, min_order[level++]) << to_string(acc);
     if (acc == Accuracy::VeryHigh) {
-      EXPECT_LT(e2, 1e-5);
+      EXPECT_LT(e2, 3e-6); // 1e-4 voxel
     }
   }
 }

@@ -228,9 +228,10 @@ TEST(Evolution, CurvatureByExtensionRejectsWhatItCannotDo) {
 
 TEST(Evolution, SphereUnderNormalMotionConvergesAtTheSchemesOrder) {
   // a = 1: R(t) = R0 + t. Low/Medium use forward Euler (first order in dt ~ h),
-  // High/VeryHigh TVD-RK2/RK3 with ENO3/WENO5 (at least second order).
+  // High/VeryHigh TVD-RK2/RK3 with ENO3/WENO5 (at least second order). Measured 1.02 /
+  // 1.74 / 2.19 / 2.70.
   const double r0 = 0.35, a = 1.0, t = 0.15;
-  const double min_order[] = {0.7, 0.7, 1.2, 1.5};
+  const double min_order[] = {0.9, 1.5, 1.9, 2.4};
   int level = 0;
   for (Accuracy acc : kAllAccuracies) {
     const double coarse = sphere_error(1.0 / 16, acc, r0, a, 0.0, t);
