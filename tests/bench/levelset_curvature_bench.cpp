@@ -110,8 +110,9 @@ constexpr double kLongTime = 0.01;
 /// Curvature flow to the physical time kLongTime (several hundred steps, with the
 /// reinitialisations a long run has): wall ns/voxel/step, the error of the mean radius of all
 /// zero crossings and their rms deviation from it (the shape error), both relative.
-/// Arguments: threads, reinit_every, curvature speed (0: node on a 3-voxel band, 1:
-/// extension on a 5-voxel band, which it needs to keep the band's edge away from the front).
+/// Arguments: threads, reinit_every, curvature speed (0: node, 1: extension), band half-width
+/// (the node scheme's default 3, or 6, with which and every 5 steps it is second order; the
+/// extension takes 5 to keep the band's edge away from the front).
 void BM_CurvatureFlowToTime(benchmark::State& state) {
   const double h = 1.0 / 64;
   set_thread_count(int(state.range(0)));
@@ -120,7 +121,7 @@ void BM_CurvatureFlowToTime(benchmark::State& state) {
   for (auto _ : state) {
     const SphereShape sphere(Vec3(0.0), kR0, h);
     const bool extension = state.range(2) == 1;
-    auto phi = LevelSet::from_source(sphere_domain(h), extension ? 5.0 : 3.0, sphere);
+    auto phi = LevelSet::from_source(sphere_domain(h), double(state.range(3)), sphere);
     EvolutionOptions opt;
     opt.motion.curvature_coefficient = 1.0;
     opt.accuracy = Accuracy::Low;
@@ -149,12 +150,15 @@ void BM_CurvatureFlowToTime(benchmark::State& state) {
   state.counters["rel_radius_error"] = error;
   state.counters["rel_rms_deviation"] = shape;
   results()["ours t=0.01 t=" + std::to_string(state.range(0)) + " reinit=" + std::to_string(state.range(1)) +
-            (state.range(2) == 1 ? " extension" : "")] = {ns, error};
+            (state.range(2) == 1 ? " extension" : "") +
+            (state.range(2) == 0 && state.range(3) != 3 ? " band=" + std::to_string(state.range(3)) : "")] = {ns,
+                                                                                                           error};
   set_thread_count(0);
 }
 BENCHMARK(BM_CurvatureFlowToTime)
-    ->ArgsProduct({{2}, {5, 20, 0}, {0}})
-    ->Args({2, 0, 1})
+    ->ArgsProduct({{2}, {5, 20, 0}, {0}, {3}})
+    ->Args({2, 5, 0, 6})
+    ->Args({2, 0, 1, 5})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
@@ -294,7 +298,7 @@ int main(int argc, char** argv) {
   benchmark::Shutdown();
   std::printf("\n%-34s %18s %18s\n", "run", "ns/voxel/step", "rel. radius error");
   for (const auto& [key, v] : results()) std::printf("%-34s %18.1f %18.2e\n", key.c_str(), v.first, v.second);
-  for (const char* run : {"0", "5", "20", "0 extension"}) {
+  for (const char* run : {"0", "5", "20", "5 band=6", "0 extension"}) {
     const auto ours = results().find(std::string("ours t=0.01 t=2 reinit=") + run);
     const auto vdb = results().find("openvdb t=0.01 t=2");
     if (ours != results().end() && vdb != results().end())
