@@ -86,8 +86,8 @@ TEST(Evolution, SphereUnderCurvatureFlowConvergesToTheAnalyticRadius) {
   // every level, here with topology preservation on, as `surfeltex evolve` runs it. The
   // clamp at the band's edge feeds an error into the curvature stencils that creeps one node
   // per step towards the front, so the band must outlast the steps between
-  // reinitialisations: 6 voxels and every 5 steps. Measured: Low 2.56e-5 -> 6.99e-6 (1.87),
-  // High and VeryHigh 3.28e-5 -> 8.85e-6 (1.89); Low on to h = 1/48: 3.24e-6 (order 1.90).
+  // reinitialisations: 6 voxels and every 5 steps. Measured: Low 2.46e-5 -> 6.68e-6 (1.88),
+  // High and VeryHigh 3.13e-5 -> 8.33e-6 (1.91); Low on to h = 1/48: 2.81e-6 (order 2.1).
   // The default 3-voxel band, reinitialised on demand, went 5.3e-5 -> 2.2e-5 -> 2.5e-5
   // (1/16, 1/32, 1/48; docs/numerics.md): it buys speed, not this order.
   // Low and Medium share forward Euler, and with no hyperbolic term the spatial scheme is
