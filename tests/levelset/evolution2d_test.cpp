@@ -45,8 +45,8 @@ const Accuracy kAll[] = {Accuracy::Low, Accuracy::Medium, Accuracy::High, Accura
 } // namespace
 
 TEST(Evolution2D, CircleUnderCurvatureFlow) {
-  // Central differences and dt ~ h^2: second order for every level. Measured 4.7e-4 ->
-  // 1.2e-4 -> 3.0e-5 -> 7.5e-6 (33 to 257 nodes, orders 1.97 / 2.00 / 2.00, High). Before
+  // Central differences and dt ~ h^2: second order for every level. Measured 4.5e-4 ->
+  // 1.1e-4 -> 2.8e-5 -> 7.1e-6 (33 to 257 nodes, orders 1.98 / 2.01 / 1.98, High). Before
   // the band went from 4 to 8 voxels the clamp's corner reached the front between the
   // reinitialisations (every 5 steps) and the errors stalled: 4.9e-4, 1.5e-4, 8.9e-5,
   // 1.2e-4 (orders 1.69 / 0.77 / -0.37).
@@ -92,8 +92,8 @@ TEST(Evolution2D, CircleUnderNormalMotion) {
   // Expected: 1 for Euler (Low; Medium shows 1.8 since ENO2's error dominates), 2 for
   // High and VeryHigh, whose reinitialisations (Russo-Smereka's second-order subcell fix,
   // every 5 steps and every voxel of motion) cap them at 2 - without them, on a band over
-  // the whole grid, VeryHigh goes at order 4-6. Measured 0.97 / 1.84 / 1.85 / 1.61; VeryHigh
-  // reaches 1.93 and 1.85 over the next two halvings (docs/numerics.md).
+  // the whole grid, VeryHigh goes at order 4-6. Measured 0.97 / 1.84 / 1.86 / 1.63; VeryHigh
+  // reaches 1.98 and 2.37 over the next two halvings (docs/numerics.md).
   const double min_order[] = {0.9, 1.5, 1.7, 1.4};
   int level = 0;
   for (Accuracy acc : kAll) {
