@@ -415,7 +415,7 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
     moved_since_reinit_ = 0.0;
     ReinitOptions ro;
     // Periodic reinitialisations only touch up a field that is still nearly a distance: 4
-    // iterations, or half the band's width if less. On the 6-voxel band every 5 steps, 4
+    // iterations, or the half-width + 1 if fewer. On the 6-voxel band every 5 steps, 4
     // were as accurate as the 7 this took before (the sphere at h = 1/16, 1/32, 1/48:
     // 2.5e-5, 6.7e-6, 2.8e-6 against 2.6e-5, 7.0e-6, 3.2e-6) in 2.6x less time; 2 lost
     // order at 1/48. One on demand repairs a drifted band, so it sweeps the whole band
