@@ -182,7 +182,8 @@ levelset::EvolveOptions options_from(const EvolveCli& c) {
     o.band_half_width = 5.0;
   }
   if (c.band) {
-    const double least = o.evolution.curvature_speed == levelset::CurvatureSpeed::Extension ? 4.0 : 3.0;
+    const double least =
+        o.evolution.curvature_speed == levelset::CurvatureSpeed::Extension ? levelset::kExtensionMinHalfWidth : 3.0;
     if (*c.band < least)
       throw UsageProblem("--band must be >= " + std::to_string(int(least)) + " voxels with --curvature-speed " +
                          levelset::to_string(o.evolution.curvature_speed));
@@ -367,7 +368,7 @@ Runner setup(CLI::App& app) {
   app.add_option("--band", c->band,
                  "Band half-width in voxels [3; 5 with the extension]. With 6 and a reinitialisation every 5 "
                  "steps (the default) the node scheme is second order, on twice the voxels (docs/numerics.md)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(levelset::kMinBandHalfWidth, levelset::kMaxBandHalfWidth));
   app.add_option("--curvature-speed", c->curvature_speed,
                  "auto (extension for curvature motion alone with --no-topology, else node) | node (each band "
                  "node's own curvature, "

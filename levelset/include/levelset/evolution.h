@@ -44,6 +44,10 @@ enum class Accuracy {
 [[nodiscard]] SpatialScheme spatial_scheme(Accuracy a);
 
 /// Which curvature moves a band node under the curvature term -b kappa.
+/// Smallest band half-width (voxels) CurvatureSpeed::Extension supports: the curvature nodes'
+/// fourth-order stencils reach 1.75 h + 2 h from the front.
+inline constexpr double kExtensionMinHalfWidth = 4.0;
+
 enum class CurvatureSpeed {
   /// Extension where it applies and is safe (curvature the only motion term, band
   /// half-width >= 5, no topology preservation), else Node (the default).

@@ -102,6 +102,10 @@ private:
   const NodeFields* fields_;
 };
 
+/// Band half-widths (voxels) a level set accepts, and its state files hold.
+inline constexpr double kMinBandHalfWidth = 2.0;
+inline constexpr double kMaxBandHalfWidth = 64.0;
+
 /// Narrow-band signed distance field on a block-sparse grid.
 /// @tparam Real float (default, `LevelSet`) or double (`LevelSetD`).
 template <typename Real>
@@ -110,8 +114,8 @@ public:
   using value_type = Real;
 
   /// An empty level set (everything outside) on `geometry`.
-  /// @param half_width band half-width in voxels (>= 2; 3 is the usual choice, the
-  ///        stored values are clamped to +-half_width * spacing).
+  /// @param half_width band half-width in voxels, in [kMinBandHalfWidth, kMaxBandHalfWidth]
+  ///        (3 is the usual choice; the stored values are clamped to +-half_width * spacing).
   LevelSetT(const GridGeometry& geometry, double half_width);
 
   /// Builds phi from `source`: activates the blocks within the band around its seed points,

@@ -20,9 +20,6 @@
 
 namespace levelset::detail {
 
-/// Smallest band half-width (voxels) the extension supports: the curvature nodes' fourth-order
-/// stencils reach 1.75 h + 2 h from the front.
-inline constexpr double kExtensionMinHalfWidth = 4.0;
 /// Band half-width from which CurvatureSpeed::Auto picks the extension: 5 lets the front
 /// move about 1.8 voxels between reinitialisations before the stencils read the clamp.
 inline constexpr double kExtensionAutoHalfWidth = 5.0;

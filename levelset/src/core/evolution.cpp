@@ -274,7 +274,7 @@ EvolutionT<Real>::EvolutionT(LevelSetT<Real>& level_set, EvolutionOptions option
   if (options_.curvature_speed == CurvatureSpeed::Extension) {
     if (!curvature_only)
       throw std::invalid_argument("evolution: the extension curvature speed needs curvature as the only motion term");
-    if (ls_->half_width() < detail::kExtensionMinHalfWidth)
+    if (ls_->half_width() < kExtensionMinHalfWidth)
       throw std::invalid_argument("evolution: the extension curvature speed needs a band half-width >= 4 voxels");
   }
   if (options_.threads > 0) set_thread_count(options_.threads);

@@ -140,7 +140,7 @@ Vec3 LevelSetSampler<Real>::velocity(const Vec3& p) const {
 
 template <typename Real>
 LevelSetT<Real>::LevelSetT(const GridGeometry& geometry, double half_width) : half_width_(half_width) {
-  if (!(half_width >= 2.0) || !(half_width <= 64.0))
+  if (!(half_width >= kMinBandHalfWidth) || !(half_width <= kMaxBandHalfWidth))
     throw std::invalid_argument("LevelSet: band half-width must be in [2, 64] voxels");
   grid_ = SparseGrid<Real>(geometry, Real(half_width * geometry.spacing));
   grid_.update_neighbors();
@@ -444,7 +444,7 @@ LevelSetT<Real> LevelSetT<Real>::load(std::istream& in) {
   if (g.dims.x <= 0 || g.dims.y <= 0 || g.dims.z <= 0 || g.dims.x > kMaxDim || g.dims.y > kMaxDim ||
       g.dims.z > kMaxDim)
     throw LevelSetFormatError("level set stream: grid dimensions out of range");
-  if (!(half_width >= 2.0 && half_width <= 64.0))
+  if (!(half_width >= kMinBandHalfWidth && half_width <= kMaxBandHalfWidth))
     throw LevelSetFormatError("level set stream: band half-width out of range");
   LevelSetT ls(g, half_width);
   SparseGrid<Real>& grid = ls.grid_;

@@ -196,6 +196,7 @@ TEST_F(EvolveCli, BandSetsTheHalfWidthOfTheEvolvedState) {
   EXPECT_EQ(levelset::load_state(path("s.bin")).level_set->half_width(), 6.0);
   const std::string out = " -o '" + path("thin.sfl") + "' --steps 2";
   EXPECT_EQ(run("'" + kSphere + "'" + out + " --band 2").code, 2);
+  EXPECT_EQ(run("'" + kSphere + "'" + out + " --band 100").code, 2); // beyond what a level set holds
   EXPECT_EQ(run("'" + kSphere + "'" + out + " --band 3 --curvature-speed extension --no-topology").code, 2);
   EXPECT_FALSE(fs::exists(path("thin.sfl")));
 }
