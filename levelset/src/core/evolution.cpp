@@ -414,14 +414,10 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
   if (by_count || by_distance || by_thinning) {
     moved_since_reinit_ = 0.0;
     ReinitOptions ro;
-    // Periodic reinitialisations only touch up a field that is still nearly a distance: 4
-    // iterations, or the half-width + 1 if fewer. On the 6-voxel band every 5 steps, 4
-    // were as accurate as the 7 this took before (the sphere at h = 1/16, 1/32, 1/48:
-    // 2.5e-5, 6.7e-6, 2.8e-6 against 2.6e-5, 7.0e-6, 3.2e-6), the sphere bench 1.6x faster; 2 lost
-    // order at 1/48. One on demand repairs a drifted band, so it sweeps the whole band
-    // (measured: 4 iterations there left a 1e-5 R radius error per call on the h = 1/64
-    // sphere, 8 about 3e-6, docs/numerics.md).
-    const int sweep = by_count ? std::min(int(std::ceil(ls_->half_width())) + 1, 4)
+    // One on demand repairs a drifted band, so it sweeps the whole band (measured: 4
+    // iterations there left a 1e-5 R radius error per call on the h = 1/64 sphere, 8 about
+    // 3e-6, docs/numerics.md).
+    const int sweep = by_count ? periodic_reinit_iterations(ls_->half_width())
                                : int(std::ceil(2.0 * ls_->half_width())) + 2;
     ro.iterations = options_.reinit_iterations > 0 ? options_.reinit_iterations : sweep;
     reinitialize(*ls_, ro);

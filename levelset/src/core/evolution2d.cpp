@@ -1,5 +1,7 @@
 #include "levelset/evolution2d.h"
 
+#include "levelset/reinitialize.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -275,12 +277,9 @@ void Evolution2D::take_step(double dt) {
   const bool by_count = options_.reinit_every > 0 && steps_ % options_.reinit_every == 0;
   if (by_count || (options_.reinit_distance > 0.0 && moved_ >= options_.reinit_distance)) {
     moved_ = 0.0;
-    // As in 3D, a periodic call touches up a field that is still nearly a distance: 4
-    // iterations (circle curvature flow on the 8-voxel band: the same errors as with 9,
-    // 4.5e-4 -> 7.1e-6 at 33-257 nodes, in half the time); one by distance sweeps the band.
-    const int sweep = int(std::ceil(options_.half_width)) + 1;
     const int iterations = options_.reinit_iterations > 0 ? options_.reinit_iterations
-                                                          : (by_count ? std::min(sweep, 4) : sweep);
+                           : by_count                     ? periodic_reinit_iterations(options_.half_width)
+                                                          : int(std::ceil(options_.half_width)) + 1;
     reinitialize(*phi_, options_.half_width, iterations);
     ++reinitializations_;
   }
