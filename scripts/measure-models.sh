@@ -30,7 +30,7 @@ r = json.load(open(sys.argv[1]))["inputs"][0]
 p = r.get("parameterization", {}); q = r.get("quality", {}); mesh = q.get("mesh", {}); sec = r.get("seconds", {})
 rep = p.get("repair", {})
 total = sum(v for k, v in sec.items() if k != "write")
-fallbacks = ", ".join(f"{name} {p[name + '_fallback']['folded']}" for name in ("tutte", "harmonic")
+fallbacks = ", ".join(f"{name} {p[name + '_fallback'].get('folded', 'failed')}" for name in ("tutte", "harmonic")
                       if name + "_fallback" in p) or "-"
 star = "yes" if p.get("stop_reached", p.get("star_fraction_after", 0) >= 1.0) else "no"
 print(f"| {sys.argv[2]} | {q.get('surfels')} | {q.get('mapped')} | {mesh.get('flipped')} / {mesh.get('triangles')} | "

@@ -88,7 +88,7 @@ struct FirstEvolutionStats {
 
 struct FallbackOutcome {
   SphereProjection projection = SphereProjection::Harmonic;
-  std::size_t folded = 0;
+  std::size_t folded = 0; ///< folded surfels of its result after its repair (0 if it failed)
   bool kept = false;
   /// Why the fallback could not map the model (a degenerate neighbour graph, a solver that
   /// did not converge); empty if it ran. A failed fallback is never kept and the run goes on.
