@@ -131,7 +131,7 @@ MeshQuality measure_mesh_quality(const TriangleMesh& mesh, const std::vector<Vec
     // file's counter-clockwise-from-outside convention.
     double s_surf = 1.0;
     if (!normals.empty()) s_surf = glm::dot(n_surf, normals[tri[0]] + normals[tri[1]] + normals[tri[2]]) >= 0 ? 1 : -1;
-    const double s_sph = glm::dot(n_sph, a + b + c) >= 0 ? 1.0 : -1.0;
+    const double s_sph = detail::spherical_orientation(a, b, c) >= 0 ? 1.0 : -1.0;
     if (s_surf != s_sph) ++q.flipped;
     a_surf[t] = 0.5 * glm::length(n_surf);
     a_sph[t] = 0.5 * glm::length(n_sph);

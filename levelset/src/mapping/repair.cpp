@@ -268,7 +268,7 @@ std::vector<std::uint8_t> find_folds(const SurfaceFans& fans, const std::vector<
   for (std::size_t i = 0; i < n; ++i) invalid[i] = valid_direction(directions[i]) ? 0 : 1;
   std::vector<std::uint8_t> folded = invalid;
   for (const auto& t : fans.consensus) {
-    const bool positive = glm::dot(directions[t[0]], glm::cross(directions[t[1]], directions[t[2]])) > 0.0;
+    const bool positive = detail::spherical_orientation(directions[t[0]], directions[t[1]], directions[t[2]]) > 0.0;
     if (positive && invalid[t[0]] == 0 && invalid[t[1]] == 0 && invalid[t[2]] == 0) continue;
     for (std::uint32_t v : t) folded[v] = 1;
   }

@@ -20,6 +20,14 @@ inline Vec3 orthogonal(const Vec3& n) {
   return glm::normalize(glm::cross(n, a));
 }
 
+/// Orientation of the spherical triangle (a, b, c) of unit vectors: > 0 counter-clockwise seen
+/// from outside. Written with edge vectors: the triple product a . (b x c) is the same number,
+/// but for directions 1e-10 apart (a limb crowded by a conformal-like map) its cross product
+/// is all rounding (camel's Tutte map: 2025 of 18172 graph triangles "folded" that way, 52 here).
+inline double spherical_orientation(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return glm::dot(glm::cross(b - a, c - a), a + b + c);
+}
+
 /// A surfel is mapped when its sphere direction is finite and unit.
 inline bool valid_direction(const Vec3& d) {
   const double l = glm::length(d);

@@ -285,7 +285,268 @@ void reorder_pinched_rings(Rings& rings, const std::vector<Vec3>& positions, con
   }
 }
 
-/// Step 4: mean value weights w_j = (tan(a_{j-1} / 2) + tan(a_j / 2)) / |x_j - x_i|, a_j the
+/// Step 5 (see the header): cuts the handles the local steps leave, shortest first.
+class HandleCutter {
+public:
+  HandleCutter(Rings& rings, Interrupter* interrupter) : rings_(rings), interrupter_(interrupter) {}
+
+  /// Cuts until the rotation system is a sphere's or no cycle is found; returns the cuts.
+  std::size_t run(std::size_t& removed_edges) {
+    std::size_t cuts = 0;
+    for (;;) {
+      check_interrupt(interrupter_, 40.0 + std::min(9.0, 0.1 * double(cuts)));
+      index();
+      const std::int64_t euler = std::int64_t(rings_.size()) - std::int64_t(edges_.size()) + std::int64_t(faces_);
+      if (euler >= 2 || !homology_basis()) return cuts;
+      const std::vector<std::uint32_t> cycle = shortest_nonseparating_cycle();
+      if (cycle.empty()) return cuts;
+      const Rings before = rings_;
+      for (const std::uint32_t e : cycle) {
+        drop(edges_[e].a, edges_[e].b);
+        drop(edges_[e].b, edges_[e].a);
+      }
+      std::vector<std::size_t> first;
+      std::vector<std::uint32_t> face;
+      const std::size_t faces_after = label_faces(rings_, first, face);
+      const std::int64_t euler_after =
+          std::int64_t(rings_.size()) - std::int64_t(edges_.size() - cycle.size()) + std::int64_t(faces_after);
+      if (euler_after != euler + 2 || !connected()) { // a separating walk after all: keep the graph
+        rings_ = before;
+        return cuts;
+      }
+      removed_edges += cycle.size();
+      ++cuts;
+    }
+  }
+
+private:
+  struct Edge {
+    std::uint32_t a, b;    // a < b
+    std::uint32_t fa, fb;  // faces of the darts a -> b and b -> a
+  };
+  static constexpr std::size_t kMaxWords = 4; // up to 256 generators per round (sound: see homology_basis)
+  static constexpr int kMaxDepth = 48;        // breadth-first radius in faces
+
+  Rings& rings_;
+  Interrupter* interrupter_;
+  std::vector<Edge> edges_;
+  std::size_t faces_ = 0;
+  std::vector<std::vector<std::uint32_t>> face_edges_; // edges around each face (dual adjacency)
+  std::size_t words_ = 0;
+  std::vector<std::uint64_t> mask_; // per edge: the generator cycles it lies on, words_ words each
+
+  void drop(std::uint32_t of, std::uint32_t who) {
+    auto& r = rings_[of];
+    r.erase(std::find(r.begin(), r.end(), who));
+  }
+
+  void index() {
+    std::vector<std::size_t> first;
+    std::vector<std::uint32_t> face;
+    faces_ = label_faces(rings_, first, face);
+    edges_.clear();
+    for (std::size_t i = 0; i < rings_.size(); ++i)
+      for (std::size_t k = 0; k < rings_[i].size(); ++k) {
+        const std::uint32_t j = rings_[i][k];
+        if (j < i) continue;
+        edges_.push_back({std::uint32_t(i), j, face[first[i] + k], face[first[j] + slot(rings_, j, std::uint32_t(i))]});
+      }
+    face_edges_.assign(faces_, {});
+    for (std::uint32_t e = 0; e < edges_.size(); ++e) {
+      face_edges_[edges_[e].fa].push_back(e);
+      if (edges_[e].fb != edges_[e].fa) face_edges_[edges_[e].fb].push_back(e);
+    }
+  }
+
+  bool connected() const {
+    std::vector<std::uint8_t> seen(rings_.size(), 0);
+    std::vector<std::uint32_t> queue{0};
+    seen[0] = 1;
+    for (std::size_t q = 0; q < queue.size(); ++q)
+      for (const std::uint32_t j : rings_[queue[q]])
+        if (!seen[j]) seen[j] = 1, queue.push_back(j);
+    return queue.size() == rings_.size();
+  }
+
+  /// Tree-cotree (Eppstein 2003): a spanning tree C of the faces, a spanning tree T of the
+  /// surfels over the edges C does not cross, and the 2g edges left over; leftover edge l
+  /// closes the cycle (l + the T path between its ends), and together these span Z2
+  /// homology. A cycle of faces crossing the edges S separates the surface iff it crosses
+  /// every generator an even number of times: mask_[e] marks the generators through e, and
+  /// S is non-separating iff the masks over S do not cancel. Fewer words than generators
+  /// miss some cycles but never call a separating one non-separating.
+  bool homology_basis() {
+    const std::size_t n = rings_.size();
+    std::vector<std::uint8_t> in_cotree(edges_.size(), 0), in_tree(edges_.size(), 0);
+    std::vector<std::uint8_t> face_seen(faces_, 0);
+    std::vector<std::uint32_t> queue{0};
+    face_seen[0] = 1;
+    for (std::size_t q = 0; q < queue.size(); ++q)
+      for (const std::uint32_t e : face_edges_[queue[q]]) {
+        const std::uint32_t other = edges_[e].fa == queue[q] ? edges_[e].fb : edges_[e].fa;
+        if (!face_seen[other]) face_seen[other] = 1, in_cotree[e] = 1, queue.push_back(other);
+      }
+    // T by breadth-first search over the other edges, with parent edges and visiting order.
+    std::vector<std::vector<std::uint32_t>> incident(n);
+    for (std::uint32_t e = 0; e < edges_.size(); ++e)
+      if (!in_cotree[e]) incident[edges_[e].a].push_back(e), incident[edges_[e].b].push_back(e);
+    constexpr auto kNone = std::uint32_t(-1);
+    std::vector<std::uint32_t> parent_edge(n, kNone), order{0};
+    std::vector<std::uint8_t> seen(n, 0);
+    seen[0] = 1;
+    for (std::size_t q = 0; q < order.size(); ++q)
+      for (const std::uint32_t e : incident[order[q]]) {
+        const std::uint32_t other = edges_[e].a == order[q] ? edges_[e].b : edges_[e].a;
+        if (!seen[other]) seen[other] = 1, in_tree[e] = 1, parent_edge[other] = e, order.push_back(other);
+      }
+    if (order.size() != n) return false;
+    std::vector<std::uint32_t> leftover;
+    for (std::uint32_t e = 0; e < edges_.size(); ++e)
+      if (!in_cotree[e] && !in_tree[e]) leftover.push_back(e);
+    if (leftover.empty()) return false;
+    words_ = std::min(kMaxWords, (leftover.size() + 63) / 64);
+    const std::size_t generators = std::min(leftover.size(), 64 * words_);
+    mask_.assign(edges_.size() * words_, 0);
+    // A tree edge (v, parent) lies on generator l iff exactly one end of l is below v.
+    std::vector<std::uint64_t> below(n * words_, 0);
+    for (std::size_t g = 0; g < generators; ++g) {
+      const std::uint32_t e = leftover[g];
+      const std::uint64_t bit = std::uint64_t(1) << (g % 64);
+      mask_[e * words_ + g / 64] ^= bit;
+      below[edges_[e].a * words_ + g / 64] ^= bit;
+      below[edges_[e].b * words_ + g / 64] ^= bit;
+    }
+    for (std::size_t q = order.size(); q-- > 1;) {
+      const std::uint32_t v = order[q], e = parent_edge[v];
+      const std::uint32_t up = edges_[e].a == v ? edges_[e].b : edges_[e].a;
+      for (std::size_t w = 0; w < words_; ++w) {
+        mask_[e * words_ + w] = below[v * words_ + w];
+        below[up * words_ + w] ^= below[v * words_ + w];
+      }
+    }
+    return true;
+  }
+
+  /// Breadth-first search over the faces from every face; the first pair of search branches
+  /// that meet across an edge with masks that do not cancel closes a non-separating cycle.
+  /// The shortest over all roots (in edges crossed) is returned as its edges.
+  std::vector<std::uint32_t> shortest_nonseparating_cycle() {
+    constexpr auto kNone = std::uint32_t(-1);
+    std::vector<std::uint32_t> depth(faces_, kNone), parent(faces_, kNone), touched;
+    std::vector<std::uint64_t> face_mask(faces_ * words_, 0);
+    std::size_t best_length = 2 * kMaxDepth + 2;
+    std::uint32_t best_root = kNone;
+    auto search = [&](std::uint32_t root, std::size_t limit, std::uint32_t* closing) -> std::size_t {
+      for (const std::uint32_t f : touched) depth[f] = kNone;
+      touched.assign(1, root);
+      depth[root] = 0, parent[root] = kNone;
+      std::fill_n(face_mask.begin() + std::ptrdiff_t(root * words_), words_, 0);
+      for (std::size_t q = 0; q < touched.size(); ++q) {
+        const std::uint32_t u = touched[q];
+        if (2 * depth[u] + 1 >= limit) break;
+        for (const std::uint32_t e : face_edges_[u]) {
+          if (e == parent[u]) continue;
+          const std::uint32_t v = edges_[e].fa == u ? edges_[e].fb : edges_[e].fa;
+          if (depth[v] == kNone) {
+            depth[v] = depth[u] + 1, parent[v] = e;
+            for (std::size_t w = 0; w < words_; ++w)
+              face_mask[v * words_ + w] = face_mask[u * words_ + w] ^ mask_[e * words_ + w];
+            touched.push_back(v);
+            continue;
+          }
+          bool crosses = false;
+          for (std::size_t w = 0; w < words_ && !crosses; ++w)
+            crosses = (face_mask[u * words_ + w] ^ face_mask[v * words_ + w] ^ mask_[e * words_ + w]) != 0;
+          if (crosses) {
+            if (closing != nullptr) *closing = e;
+            return depth[u] + depth[v] + 1;
+          }
+        }
+      }
+      return 0;
+    };
+    for (std::uint32_t root = 0; root < faces_; ++root) {
+      const std::size_t length = search(root, best_length, nullptr);
+      if (length != 0 && length < best_length) best_length = length, best_root = root;
+      if ((root & 0x3ff) == 0) check_interrupt(interrupter_, 40.0);
+    }
+    if (best_root == kNone) return {};
+    std::uint32_t closing = kNone;
+    search(best_root, 2 * kMaxDepth + 2, &closing); // deterministic: the same first crossing
+    // The edges crossed: the closing one and both tree paths back to their common face.
+    std::vector<std::uint32_t> cycle{closing};
+    std::uint32_t u = edges_[closing].fa, v = edges_[closing].fb;
+    while (u != v) {
+      std::uint32_t& deeper = depth[u] >= depth[v] ? u : v;
+      const std::uint32_t e = parent[deeper];
+      cycle.push_back(e);
+      deeper = edges_[e].fa == deeper ? edges_[e].fb : edges_[e].fa;
+    }
+    std::sort(cycle.begin(), cycle.end());
+    cycle.erase(std::unique(cycle.begin(), cycle.end()), cycle.end());
+    return cycle;
+  }
+};
+
+/// Step 6: every face of more than three sides is triangulated by ear clipping, the shortest
+/// chord first, never a chord that is an edge already. A planar graph whose faces are all
+/// triangles (and has no double edges) is 3-connected, which Tutte's theorem needs: the cuts
+/// and the dropped edges leave surfels of degree 1 or 2 and pairs of surfels that separate a
+/// limb (triceratops' horn: 8 such pairs), where the embedding degenerates onto a segment and
+/// the orientation of its triangles is rounding. A chord inside a face keeps the rotation
+/// system planar: at each end it enters the ring in the gap the face occupies there.
+std::size_t triangulate_faces(Rings& rings, const std::vector<Vec3>& positions, Interrupter* interrupter) {
+  std::vector<std::size_t> first;
+  std::vector<std::uint32_t> face;
+  const std::size_t faces = label_faces(rings, first, face);
+  // The faces' walks, from the labels: one dart per face starts its walk.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> start(faces, {std::uint32_t(-1), 0});
+  std::vector<std::uint32_t> length(faces, 0);
+  for (std::size_t i = 0; i < rings.size(); ++i)
+    for (std::size_t k = 0; k < rings[i].size(); ++k) {
+      const std::uint32_t f = face[first[i] + k];
+      if (length[f]++ == 0) start[f] = {std::uint32_t(i), rings[i][k]};
+    }
+  auto adjacent = [&](std::uint32_t a, std::uint32_t b) {
+    return std::find(rings[a].begin(), rings[a].end(), b) != rings[a].end();
+  };
+  std::size_t chords = 0;
+  std::vector<std::uint32_t> walk;
+  for (std::size_t f = 0; f < faces; ++f) {
+    if (length[f] <= 3) continue;
+    if ((f & 0xfff) == 0) check_interrupt(interrupter, 45.0);
+    walk.clear();
+    std::uint32_t from = start[f].first, to = start[f].second;
+    for (std::uint32_t s = 0; s < length[f]; ++s) {
+      walk.push_back(from);
+      const std::size_t m = rings[to].size();
+      const std::uint32_t next = rings[to][(slot(rings, to, from) + m - 1) % m];
+      from = to, to = next;
+    }
+    while (walk.size() > 3) {
+      const std::size_t k = walk.size();
+      std::size_t best = k;
+      double best_length = 0.0;
+      for (std::size_t i = 0; i < k; ++i) {
+        const std::uint32_t a = walk[(i + k - 1) % k], c = walk[(i + 1) % k];
+        if (a == c || adjacent(a, c)) continue;
+        const double len = glm::length(positions[a] - positions[c]);
+        if (best == k || len < best_length) best = i, best_length = len;
+      }
+      if (best == k) break;
+      // Ear (p2 -> a -> b -> c -> c2): the chord a-c goes before p2 in a's ring and before b in c's.
+      const std::uint32_t p2 = walk[(best + k - 2) % k], a = walk[(best + k - 1) % k], b = walk[best],
+                          c = walk[(best + 1) % k];
+      rings[a].insert(rings[a].begin() + std::ptrdiff_t(slot(rings, a, p2)), c);
+      rings[c].insert(rings[c].begin() + std::ptrdiff_t(slot(rings, c, b)), a);
+      walk.erase(walk.begin() + std::ptrdiff_t(best));
+      ++chords;
+    }
+  }
+  return chords;
+}
+
+/// Step 7: mean value weights w_j = (tan(a_{j-1} / 2) + tan(a_j / 2)) / |x_j - x_i|, a_j the
 /// angle at i between ring members j and j + 1 (in 3D, which keeps them positive).
 SurfelGraph weighted(const Rings& rings, const std::vector<Vec3>& positions, const std::vector<Vec3>& normals) {
   SurfelGraph g;
@@ -336,6 +597,8 @@ SurfelGraph planar_surfel_graph(const SurfaceFans& fans, const std::vector<Vec3>
   untwist(rings, positions, interrupter, stats);
   reorder_pinched_rings(rings, positions, normals, interrupter, stats);
   untwist(rings, positions, interrupter, stats);
+  stats.handle_cuts = HandleCutter(rings, interrupter).run(stats.cut_edges);
+  stats.chords = triangulate_faces(rings, positions, interrupter);
   std::vector<std::size_t> first;
   std::vector<std::uint32_t> face;
   stats.faces = label_faces(rings, first, face);

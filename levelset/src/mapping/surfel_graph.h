@@ -25,6 +25,9 @@ struct SurfelGraphStats {
   std::size_t crossing_edges = 0;  ///< dropped for crossing a shorter edge
   std::size_t twisted_edges = 0;   ///< dropped for lying twice on one face of the rotation system
   std::size_t reordered_rings = 0; ///< rings reordered where a face passed their surfel twice
+  std::size_t handle_cuts = 0;     ///< handles cut along a shortest non-separating cycle of faces (step 5)
+  std::size_t cut_edges = 0;       ///< edges those cuts removed
+  std::size_t chords = 0;          ///< edges added to triangulate the faces of more than three sides (step 6)
   std::size_t edges = 0;
   std::size_t faces = 0;           ///< a sphere's rotation system has surfels - edges + faces = 2
 };
@@ -40,7 +43,15 @@ struct SurfelGraphStats {
 ///    angular order (the neighbourhood is no graph over the tangent plane) pinches a face,
 ///    which then passes the surfel twice; such rings are reordered where that makes more
 ///    faces (camel: V - E + F from -48 to -46, phobos from 0 to 2).
-/// 4. Floater's mean value weights on each ring (1 / length where a gap is pi or more).
+/// 5. Handles the local steps leave (camel: 24, triceratops: 3) are cut along the shortest
+///    non-separating cycle of faces, one at a time: its edges go, its faces merge into an
+///    annulus whose two sides become two faces (V - E + F rises by 2). Found by breadth-first
+///    search over the faces from every face; tree-cotree Z2 homology tells the cycles that
+///    separate (no gain) from those that do not. 35 of camel's 38 cut edges are in no
+///    triangle of its mesh.
+/// 6. Faces of more than three sides are triangulated (shortest chord first), so the graph is
+///    3-connected as Tutte's theorem needs.
+/// 7. Floater's mean value weights on each ring (1 / length where a gap is pi or more).
 [[nodiscard]] SurfelGraph planar_surfel_graph(const SurfaceFans& fans, const std::vector<Vec3>& positions,
                                               const std::vector<Vec3>& normals, Interrupter* interrupter,
                                               SurfelGraphStats& stats);

@@ -149,6 +149,9 @@ std::vector<Vec3> tutte_directions(const SurfaceFans& fans, const std::vector<Ve
   stats.crossing_edges = graph_stats.crossing_edges;
   stats.twisted_edges = graph_stats.twisted_edges;
   stats.reordered_rings = graph_stats.reordered_rings;
+  stats.handle_cuts = graph_stats.handle_cuts;
+  stats.cut_edges = graph_stats.cut_edges;
+  stats.chords = graph_stats.chords;
   stats.edges = graph_stats.edges;
   stats.faces = graph_stats.faces;
   stats.seconds_graph = seconds_since(t0);
@@ -243,7 +246,7 @@ std::vector<Vec3> tutte_directions(const SurfaceFans& fans, const std::vector<Ve
   // (counter-clockwise seen from outside) positive.
   std::size_t positive = 0, negative = 0;
   for (const auto& t : fans.consensus) {
-    const double det = glm::dot(d[t[0]], glm::cross(d[t[1]], d[t[2]]));
+    const double det = detail::spherical_orientation(d[t[0]], d[t[1]], d[t[2]]);
     positive += det > 0.0, negative += det < 0.0;
   }
   if (negative > positive)

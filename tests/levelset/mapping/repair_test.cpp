@@ -284,3 +284,33 @@ TEST(FoldRepair, InvalidDirectionsCountAsFoldedAndAreRepaired) {
   EXPECT_LT(angle_between(d[100], m.positions[100]), 0.1);
   EXPECT_LT(angle_between(d[700], m.positions[700]), 0.1);
 }
+
+// Triangles a conformal-like map crowds into 1e-11 rad (camel's legs under the Tutte
+// embedding) keep their orientation in the fold test, and so do those of the mesh measure:
+// written as a triple product a . (b x c), the sign is rounding at that size.
+TEST(FoldRepair, CrowdedTrianglesKeepTheirOrientation) {
+  constexpr std::size_t kTriangles = 500;
+  SurfaceFans fans;
+  std::vector<Vec3> directions, positions, normals;
+  TriangleMesh mesh;
+  for (std::size_t t = 0; t < kTriangles; ++t) {
+    const double lat = 1.3 * std::sin(0.37 * double(t)), lon = 0.91 * double(t);
+    const Vec3 a(std::cos(lat) * std::cos(lon), std::cos(lat) * std::sin(lon), std::sin(lat));
+    const Vec3 e1 = glm::normalize(glm::cross(a, Vec3(0.3, 0.5, 0.8))), e2 = glm::cross(a, e1);
+    const double size = 1e-11 * (1.0 + 0.5 * std::cos(double(t)));
+    const auto base = std::uint32_t(directions.size());
+    for (const Vec3& d : {a, glm::normalize(a + size * e1), glm::normalize(a + size * e2)}) {
+      directions.push_back(d);
+      positions.push_back(d);
+      normals.push_back(d);
+    }
+    fans.consensus.push_back({base, base + 1, base + 2}); // counter-clockwise about a
+    mesh.triangles.push_back({base, base + 1, base + 2});
+  }
+  fans.offsets.assign(directions.size() + 1, 0);
+  EXPECT_EQ(count(find_folds(fans, directions)), 0u);
+  mesh.vertices = positions;
+  EXPECT_EQ(measure_mesh_quality(mesh, normals, directions).flipped, 0u);
+  for (auto& t : fans.consensus) std::swap(t[1], t[2]); // every one mirrored
+  EXPECT_EQ(count(find_folds(fans, directions)), directions.size());
+}

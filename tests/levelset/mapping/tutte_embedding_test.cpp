@@ -90,6 +90,25 @@ TEST(TutteEmbedding, SpotMapsWithoutFlips) {
   EXPECT_LT(sum / double(m.size()), 0.5);
 }
 
+// Camel: its fans' graph has handles where legs and the neck are thin (surfels - edges + faces
+// = -46 after the local steps). The cuts along shortest non-separating cycles of faces and the
+// chords make it a sphere's triangulation, which the embedding then maps with 35 flipped
+// triangles of the model's mesh (all where the two triangulations take different diagonals);
+// with the handles left in it flipped 3888.
+TEST(TutteEmbedding, CamelGraphBecomesASpheresTriangulation) {
+  const std::string xyzn = mapping_test::shared_model("camel.xyzn"), off = mapping_test::shared_model("camel.off");
+  if (!std::filesystem::exists(xyzn)) GTEST_SKIP() << "shared model data not found: " << xyzn;
+  const SurfelModel m = read_xyzn(xyzn);
+  const TriangleMesh mesh = read_off(off);
+  TutteStats stats;
+  const std::vector<Vec3> d = tutte_directions(m.positions, m.normals, centroid(m.positions), nullptr, &stats);
+  EXPECT_GT(stats.handle_cuts, 10u);
+  EXPECT_EQ(std::int64_t(m.size()) - std::int64_t(stats.edges) + std::int64_t(stats.faces), 2);
+  EXPECT_EQ(2 * stats.edges, 3 * stats.faces); // every face a triangle
+  EXPECT_EQ(stats.unreachable, 0u);
+  EXPECT_LT(flipped_triangles(mesh, m.normals, d), 100u);
+}
+
 TEST(TutteEmbedding, BadInputAndCancellation) {
   const SurfelModel m = mapping_test::fibonacci_sphere(500);
   const std::vector<Vec3> fewer(m.positions.begin(), m.positions.end() - 1);

@@ -5,10 +5,10 @@
 ///
 /// 1. Graph (src/mapping/surfel_graph.h): the natural-neighbour fans of repair.h, their
 ///    edges kept shortest first unless they cross a shorter one, rings sorted about the
-///    normals, edges that lie twice on one face of that rotation system (handles) dropped and
-///    rings that pinch a face reordered.
-///    `faces` in the stats tells how planar it came out: surfels - edges + faces = 2 for a
-///    sphere's rotation system.
+///    normals, edges that lie twice on one face of that rotation system dropped and rings
+///    that pinch a face reordered; the handles left then cut along shortest non-separating
+///    cycles of faces, and every face triangulated. `faces` in the stats tells how planar it
+///    came out: surfels - edges + faces = 2 for a sphere's rotation system.
 /// 2. Plane: the surfel nearest the centre whose ring closes is sent to infinity, its ring is
 ///    fixed on the unit circle, and every other surfel is the weighted mean of its ring
 ///    (Floater's mean value weights), one sparse LU solve (Eigen) for both coordinates
@@ -20,10 +20,12 @@
 ///    the radial directions normalize(x - c) (Kabsch), so the user's pole axis and phi = 0
 ///    direction keep their place on the model.
 ///
-/// Where the fans leave handles the map folds, and long thin parts are crowded as in any
-/// conformal-like map (camel: surfels - edges + faces = -46, 3888 flipped triangles, its legs
-/// below 1e-10 rad), so this is the pipeline's first fallback, not its default. Bunny: 585
-/// flipped triangles by the flow and repair, 0 by this alone.
+/// Long thin parts are crowded as in any conformal-like map (camel's legs into 1e-13 rad, area
+/// distortion up to 1e22), and where the graph and a surface triangulation take different
+/// diagonals in such places a triangle of the latter can flip (camel: 35 of 19536 triangles of
+/// its mesh; 3888 before the handle cuts and chords, with surfels - edges + faces = -46). So
+/// this is the pipeline's first fallback, not its default. Bunny: 585 flipped triangles by the
+/// flow and repair, 0 by this alone.
 
 #include "levelset/grid_geometry.h"
 #include "levelset/interrupter.h"
@@ -41,6 +43,9 @@ struct TutteStats {
   std::size_t crossing_edges = 0;    ///< of them, dropped for crossing a shorter one
   std::size_t twisted_edges = 0;     ///< dropped for lying on one face on both sides (a handle)
   std::size_t reordered_rings = 0;   ///< rings reordered where a face passed their surfel twice
+  std::size_t handle_cuts = 0;       ///< handles left after that, cut along a shortest non-separating cycle of faces
+  std::size_t cut_edges = 0;         ///< edges those cuts removed
+  std::size_t chords = 0;            ///< edges added to triangulate the faces of more than three sides
   std::size_t edges = 0;             ///< edges of the planar graph
   std::size_t faces = 0;             ///< faces of its rings' rotation system (a sphere's: surfels - edges + faces = 2)
   std::size_t unreachable = 0;       ///< surfels with no path to the fixed ring (left at the plane's origin)
