@@ -546,6 +546,8 @@ std::size_t triangulate_faces(Rings& rings, const std::vector<Vec3>& positions, 
   return chords;
 }
 
+constexpr double kMinCotangentWeight = 0.01, kMaxCotangentWeight = 1e6;
+
 /// Step 7: mean value weights w_j = (tan(a_{j-1} / 2) + tan(a_j / 2)) / |x_j - x_i|, a_j the
 /// angle at i between ring members j and j + 1 (in 3D, which keeps them positive).
 SurfelGraph weighted(const Rings& rings, const std::vector<Vec3>& positions, const std::vector<Vec3>& normals) {
@@ -579,9 +581,24 @@ SurfelGraph weighted(const Rings& rings, const std::vector<Vec3>& positions, con
       if (!(w[k] > 0.0) || !std::isfinite(w[k])) w[k] = 1.0 / len;
       total += w[k];
     }
+    // Cotangent weights: the angles facing the edge (i, j) in the ring's triangles on either side.
+    auto cot_at = [&](std::uint32_t apex, std::uint32_t j) {
+      const Vec3 u = positions[i] - positions[apex], v = positions[j] - positions[apex];
+      return glm::dot(u, v) / std::max(glm::length(glm::cross(u, v)), 1e-300);
+    };
+    std::vector<double> c(m);
+    double c_total = 0.0;
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::uint32_t j = ring[k];
+      c[k] = 0.5 * (cot_at(ring[(k + m - 1) % m], j) + cot_at(ring[(k + 1) % m], j));
+      // Raised where negative or NaN, capped where a triangle is degenerate (a collinear ring pair).
+      c[k] = c[k] > kMinCotangentWeight ? std::min(c[k], kMaxCotangentWeight) : kMinCotangentWeight;
+      c_total += c[k];
+    }
     for (std::size_t k = 0; k < m; ++k) {
       g.members.push_back(ring[k]);
       g.weights.push_back(w[k] / total);
+      g.cotangent_weights.push_back(c[k] / c_total);
     }
     g.offsets.push_back(std::uint32_t(g.members.size()));
   }

@@ -12,10 +12,11 @@
 
 namespace levelset::mapping::detail {
 
-/// Rings in CSR layout, with positive weights summing to 1 over each ring.
+/// Rings in CSR layout, with two sets of positive weights summing to 1 over each ring.
 struct SurfelGraph {
   std::vector<std::uint32_t> offsets{0}, members;
-  std::vector<double> weights;
+  std::vector<double> weights;           ///< Floater's mean value weights
+  std::vector<double> cotangent_weights; ///< (cot a + cot b) / 2 of the angles facing the edge, at least 0.01
   [[nodiscard]] std::size_t size() const { return offsets.size() - 1; }
   [[nodiscard]] std::uint32_t degree(std::size_t i) const { return offsets[i + 1] - offsets[i]; }
 };
@@ -51,7 +52,12 @@ struct SurfelGraphStats {
 ///    triangle of its mesh.
 /// 6. Faces of more than three sides are triangulated (shortest chord first), so the graph is
 ///    3-connected as Tutte's theorem needs.
-/// 7. Floater's mean value weights on each ring (1 / length where a gap is pi or more).
+/// 7. Floater's mean value weights on each ring (1 / length where a gap is pi or more), and
+///    the cotangent weights of the ring's triangles, the discrete conformal ones, raised to
+///    0.01 where they are smaller (an obtuse pair of angles makes them negative, and Tutte's
+///    theorem wants positive weights). On the 3D star the cotangent weights' map has an angle
+///    distortion of 1.5 degrees (mean) against 8.0 for the mean value weights', on gaspra 1.1
+///    against 20.5, on phobos 7.6 against 45 (and 0 flipped triangles against 17).
 [[nodiscard]] SurfelGraph planar_surfel_graph(const SurfaceFans& fans, const std::vector<Vec3>& positions,
                                               const std::vector<Vec3>& normals, Interrupter* interrupter,
                                               SurfelGraphStats& stats);

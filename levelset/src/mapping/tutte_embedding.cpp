@@ -195,62 +195,73 @@ std::vector<Vec3> tutte_directions(const SurfaceFans& fans, const std::vector<Ve
     }
   stats.unknowns = std::size_t(unknowns);
 
-  std::vector<Eigen::Triplet<double>> entries;
-  entries.reserve(graph.members.size() + std::size_t(unknowns));
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(unknowns, 2);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int64_t row = column[i];
-    if (row < 0) continue;
-    double total = 0.0; // without the pole, which is at infinity
-    for (std::uint32_t k = graph.offsets[i]; k < graph.offsets[i + 1]; ++k)
-      if (graph.members[k] != pole) total += graph.weights[k];
-    entries.emplace_back(row, row, 1.0);
-    for (std::uint32_t k = graph.offsets[i]; k < graph.offsets[i + 1]; ++k) {
-      const std::size_t j = graph.members[k];
-      if (j == pole) continue;
-      const double w = graph.weights[k] / total;
-      if (column[j] >= 0) {
-        entries.emplace_back(row, column[j], -w);
-      } else { // fixed on the circle, or unreachable (at the origin)
-        rhs(row, 0) += w * plane_x[j];
-        rhs(row, 1) += w * plane_y[j];
+  // One convex-combination solve per set of ring weights (the same sparsity every time),
+  // lifted to the sphere by the inverse stereographic projection from the north pole. The
+  // ring's order fixes the orientation only up to a mirror: the consensus triangles
+  // (counter-clockwise seen from outside) are made positive by majority, and the number left
+  // negative is returned.
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+  bool analysed = false;
+  auto embed = [&](const std::vector<double>& weights, std::vector<Vec3>& d) {
+    std::vector<Eigen::Triplet<double>> entries;
+    entries.reserve(graph.members.size() + std::size_t(unknowns));
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(unknowns, 2);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::int64_t row = column[i];
+      if (row < 0) continue;
+      double total = 0.0; // without the pole, which is at infinity
+      for (std::uint32_t k = graph.offsets[i]; k < graph.offsets[i + 1]; ++k)
+        if (graph.members[k] != pole) total += weights[k];
+      entries.emplace_back(row, row, 1.0);
+      for (std::uint32_t k = graph.offsets[i]; k < graph.offsets[i + 1]; ++k) {
+        const std::size_t j = graph.members[k];
+        if (j == pole) continue;
+        const double w = weights[k] / total;
+        if (column[j] >= 0) {
+          entries.emplace_back(row, column[j], -w);
+        } else { // fixed on the circle, or unreachable (at the origin)
+          rhs(row, 0) += w * plane_x[j];
+          rhs(row, 1) += w * plane_y[j];
+        }
       }
     }
-  }
+    Eigen::SparseMatrix<double> system(unknowns, unknowns);
+    system.setFromTriplets(entries.begin(), entries.end());
+    system.makeCompressed();
+    if (!analysed) lu.analyzePattern(system), analysed = true;
+    lu.factorize(system);
+    if (lu.info() != Eigen::Success)
+      throw std::runtime_error("Tutte embedding: the linear system of " + std::to_string(unknowns) +
+                               " surfels cannot be factored (" + lu.lastErrorMessage() + ")");
+    const Eigen::MatrixXd solution = lu.solve(rhs);
+    d.assign(n, Vec3(0.0, 0.0, 1.0)); // the pole's
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i == pole) continue;
+      const double x = column[i] >= 0 ? solution(column[i], 0) : plane_x[i];
+      const double y = column[i] >= 0 ? solution(column[i], 1) : plane_y[i];
+      const double r2 = x * x + y * y;
+      d[i] = Vec3(2.0 * x / (r2 + 1.0), 2.0 * y / (r2 + 1.0), (r2 - 1.0) / (r2 + 1.0));
+    }
+    std::size_t positive = 0, negative = 0;
+    for (const auto& t : fans.consensus) {
+      const double det = detail::spherical_orientation(d[t[0]], d[t[1]], d[t[2]]);
+      positive += det > 0.0, negative += det <= 0.0;
+    }
+    if (negative > positive)
+      for (Vec3& x : d) x.y = -x.y;
+    return std::min(positive, negative);
+  };
   check_interrupt(interrupter, 5.0);
-  Eigen::SparseMatrix<double> system(unknowns, unknowns);
-  system.setFromTriplets(entries.begin(), entries.end());
-  system.makeCompressed();
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-  lu.compute(system);
-  if (lu.info() != Eigen::Success)
-    throw std::runtime_error("Tutte embedding: the linear system of " + std::to_string(unknowns) +
-                             " surfels cannot be factored (" + lu.lastErrorMessage() + ")");
-  const Eigen::MatrixXd solution = lu.solve(rhs);
-  for (std::size_t i = 0; i < n; ++i)
-    if (column[i] >= 0) plane_x[i] = solution(column[i], 0), plane_y[i] = solution(column[i], 1);
+  // Cotangent weights first (nearer conformal); the mean value weights where they fold less.
+  std::vector<Vec3> d;
+  stats.folded_cotangent = embed(graph.cotangent_weights, d);
+  if (stats.folded_cotangent > 0) {
+    std::vector<Vec3> d_mean_value;
+    stats.folded_mean_value = embed(graph.weights, d_mean_value);
+    if (stats.folded_mean_value < stats.folded_cotangent) d = std::move(d_mean_value), stats.cotangent = false;
+  }
   stats.seconds_solve = seconds_since(t_solve);
   check_interrupt(interrupter, 50.0);
-
-  // Inverse stereographic projection from the north pole.
-  std::vector<Vec3> d(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (i == pole) {
-      d[i] = Vec3(0.0, 0.0, 1.0);
-      continue;
-    }
-    const double x = plane_x[i], y = plane_y[i], r2 = x * x + y * y;
-    d[i] = Vec3(2.0 * x / (r2 + 1.0), 2.0 * y / (r2 + 1.0), (r2 - 1.0) / (r2 + 1.0));
-  }
-  // The ring's order fixes the orientation only up to a mirror: make the consensus triangles
-  // (counter-clockwise seen from outside) positive.
-  std::size_t positive = 0, negative = 0;
-  for (const auto& t : fans.consensus) {
-    const double det = detail::spherical_orientation(d[t[0]], d[t[1]], d[t[2]]);
-    positive += det > 0.0, negative += det < 0.0;
-  }
-  if (negative > positive)
-    for (Vec3& x : d) x.y = -x.y;
 
   const auto t1 = Clock::now();
   balance(d, interrupter, stats);

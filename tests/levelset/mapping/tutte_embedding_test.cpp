@@ -1,4 +1,4 @@
-// Tutte embedding of the surfel graph: a sphere maps close to itself (the mean value weights
+// Tutte embedding of the surfel graph: a sphere maps close to itself (the cotangent weights
 // are nearly conformal, the balancing and the rotation undo the Möbius freedom), a horseshoe
 // and the spot model map without a flipped triangle where radial projection folds them, the
 // graph is a sphere's, and the pipeline's fallback to it.
@@ -51,8 +51,12 @@ TEST(TutteEmbedding, SphereMapsCloseToItself) {
     worst = std::max(worst, error);
     sum += error;
   }
-  EXPECT_LT(worst, 0.16);
-  EXPECT_LT(sum / double(m.size()), 0.07);
+  // The cotangent weights' map (kept: it folds nothing) is within 0.02 rad (mean 0.016); the
+  // mean value weights' was within 0.16 (mean 0.05).
+  EXPECT_TRUE(stats.cotangent);
+  EXPECT_EQ(stats.folded_cotangent, 0u);
+  EXPECT_LT(worst, 0.03);
+  EXPECT_LT(sum / double(m.size()), 0.02);
   // The graph's rings are a sphere's rotation system, and every surfel is reached.
   EXPECT_EQ(std::int64_t(m.size()) - std::int64_t(stats.edges) + std::int64_t(stats.faces), 2);
   EXPECT_EQ(stats.unreachable, 0u);

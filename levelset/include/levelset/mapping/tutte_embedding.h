@@ -10,10 +10,12 @@
 ///    cycles of faces, and every face triangulated. `faces` in the stats tells how planar it
 ///    came out: surfels - edges + faces = 2 for a sphere's rotation system.
 /// 2. Plane: the surfel nearest the centre whose ring closes is sent to infinity, its ring is
-///    fixed on the unit circle, and every other surfel is the weighted mean of its ring
-///    (Floater's mean value weights), one sparse LU solve (Eigen) for both coordinates
-///    (Tutte 1963; Floater 2003 "Mean value coordinates"). On a planar 3-connected graph
-///    this is an embedding, whatever the shape.
+///    fixed on the unit circle, and every other surfel is the weighted mean of its ring, one
+///    sparse LU solve (Eigen) for both coordinates (Tutte 1963; Floater 2003 "Mean value
+///    coordinates"). On a planar 3-connected graph with positive weights this is an
+///    embedding, whatever the shape. The cotangent weights (raised to 0.01 where negative)
+///    come nearest to conformal; the mean value weights are kept instead where they fold
+///    fewer consensus triangles (camel, whose legs the cotangent map crowds below rounding).
 /// 3. Sphere: inverse stereographic projection (the removed surfel at the north pole), Möbius
 ///    balancing (conformal "boosts", which keep the embedding, until the directions' centroid
 ///    is the centre) against the crowding of the far side, and the rotation that best matches
@@ -49,6 +51,9 @@ struct TutteStats {
   std::size_t edges = 0;             ///< edges of the planar graph
   std::size_t faces = 0;             ///< faces of its rings' rotation system (a sphere's: surfels - edges + faces = 2)
   std::size_t unreachable = 0;       ///< surfels with no path to the fixed ring (left at the plane's origin)
+  bool cotangent = true;             ///< the cotangent weights' map was kept (else the mean value weights')
+  std::size_t folded_cotangent = 0;  ///< consensus triangles negative in the cotangent weights' map
+  std::size_t folded_mean_value = 0; ///< the same for the mean value weights (tried only if the former folds)
   int balance_iterations = 0;        ///< Möbius boosts
   double centroid_offset = 0.0;      ///< |mean direction| after the balancing
   double seconds_graph = 0.0;
