@@ -250,6 +250,36 @@ TEST(EvolvePipeline, DumbbellEvolvesToNonnegativeCurvatureWithoutPinching) {
   EXPECT_EQ(t.euler, 1);
 }
 
+// Camel's legs are held by the topology constraint as thin strands that retract along their
+// axis faster than their surfels move (those move across it): without reseating, the
+// surface leaves them behind, beyond the band; with it (the default) every surfel stays on it.
+TEST(EvolvePipeline, CamelLegSurfelsStayOnTheSurface) {
+  const auto model = testing::load_xyzn(testing::shared_model("camel"));
+  EvolveOptions o; // the default grid (170^3): coarser ones do not resolve the legs to begin with
+  o.stop = StopCriterion::Steps;
+  o.stop_steps = 60;
+  o.evolution.reinit_every = 5; // as surfeltex evolve
+  auto off_by_more_than = [&](const EvolveResult& r, double voxels) {
+    const auto field = r.level_set->sampler();
+    const double h = r.level_set->geometry().spacing;
+    std::size_t n = 0;
+    for (const TrackedSurfel& t : r.surfels) n += std::abs(field.value(t.position)) > voxels * h ? 1 : 0;
+    return n;
+  };
+  EvolveOptions lost = o;
+  lost.tracker.reseat_distance = 0.0;
+  const EvolveResult left = evolve_surfels(model.positions, model.normals, model.radii, lost);
+  EXPECT_GT(off_by_more_than(left, 1.0), 100u);
+  const EvolveResult r = evolve_surfels(model.positions, model.normals, model.radii, o);
+  EXPECT_GT(r.stats.reseated_surfels, 0u);
+  // Within the reseat distance (0.5 voxel) of phi = 0, all kept and distinct; at this step 45
+  // are still between 0.01 and 0.5 voxel (where the legs are held, phi is no distance).
+  EXPECT_EQ(off_by_more_than(r, 0.5), 0u);
+  EXPECT_LT(off_by_more_than(r, 0.01), 100u);
+  EXPECT_EQ(r.stats.surfels_out, model.positions.size());
+  EXPECT_EQ(r.stats.coincident_pairs, 0u);
+}
+
 TEST(EvolvePipeline, RejectsBadInputAndOptions) {
   const Sample s = fibonacci_sphere(100, 1.0);
   EXPECT_THROW((void)evolve_surfels({}, {}, {}), std::invalid_argument);

@@ -216,6 +216,52 @@ TEST(SurfelTracker, CloseSurfelsArePushedApartOnTheSurface) {
   for (std::size_t i = 0; i < points.size(); ++i) EXPECT_LT(glm::length(s[i].position - points[i]), 0.01 * h);
 }
 
+// The unit sphere with phi clamped to +-3 voxels, flat beyond as in the narrow band.
+class BandClampedSphere final : public FieldSampler {
+public:
+  BandClampedSphere() {
+    g_.origin = Vec3(-2.0);
+    g_.spacing = 0.05;
+    g_.dims = Index3(81);
+  }
+  double value(const Vec3& p) const override {
+    return std::clamp(glm::length(p) - 1.0, -kBand * g_.spacing, kBand * g_.spacing);
+  }
+  Vec3 gradient(const Vec3& p) const override {
+    return std::abs(glm::length(p) - 1.0) < kBand * g_.spacing ? glm::normalize(p) : Vec3(0.0);
+  }
+  double curvature(const Vec3& p) const override { return 2.0 / glm::length(p); }
+  Vec3 velocity(const Vec3&) const override { return Vec3(0.0); }
+  const GridGeometry& geometry() const override { return g_; }
+
+private:
+  static constexpr double kBand = 3.0;
+  GridGeometry g_;
+};
+
+// Surfels the surface left beyond the band (no gradient to follow back) are put at the
+// nearest surfel that is on it and projected from there; with reseating off they stay lost.
+TEST(SurfelTracker, SurfelsLeftBeyondTheBandAreReseatedOnTheSurface) {
+  const BandClampedSphere field;
+  const double h = field.geometry().spacing;
+  auto points = sphere_points(200, 1.0, Vec3(0.0));
+  for (std::size_t i = 0; i < points.size(); i += 10) points[i] *= 1.0 + 5.0 * h; // 20 lost
+  SurfelTrackerOptions off;
+  off.reseat_distance = 0.0;
+  SurfelTracker stays(points, {}, off);
+  EXPECT_EQ(stays.project(field), 20u);
+  EXPECT_EQ(stays.reseated_total(), 0u);
+
+  SurfelTracker tracker(points);
+  EXPECT_EQ(tracker.project(field), 0u);
+  EXPECT_EQ(tracker.reseated_total(), 20u);
+  for (const double r : tracker.residuals(field)) EXPECT_LT(std::abs(r), 1e-3 * h);
+  // Each lands next to where it was lost (at the nearest surfel on the surface, 0.25 apart
+  // on this sphere), not anywhere.
+  for (std::size_t i = 0; i < points.size(); i += 10)
+    EXPECT_LT(glm::length(tracker.surfels()[i].position - points[i]), 0.5);
+}
+
 TEST(SurfelTracker, RejectsBadUse) {
   const auto points = sphere_points(10, 1.0, Vec3(0.0));
   SurfelTracker tracker(points);

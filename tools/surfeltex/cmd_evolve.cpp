@@ -238,6 +238,7 @@ nlohmann::json stats_json(const levelset::EvolveStats& s, const EvolveCli& c, le
   j["unconverged"] = s.unconverged;
   j["coincident_pairs"] = s.coincident_pairs;
   j["separated_pairs"] = s.separated_pairs;
+  j["reseated_surfels"] = s.reseated_surfels;
   j["repaired_normals"] = s.repaired_normals;
   j["topology_rejections"] = s.topology_rejections;
   j["reinitializations"] = s.reinitializations;

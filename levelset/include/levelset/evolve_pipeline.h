@@ -102,6 +102,7 @@ struct EvolveStats {
   std::size_t unconverged = 0;    ///< surfels whose last projection did not converge
   std::size_t coincident_pairs = 0; ///< pairs of tracked surfels closer than 1e-6 h at the end
   std::size_t separated_pairs = 0;  ///< close pairs the tracker pushed apart (all steps)
+  std::size_t reseated_surfels = 0; ///< lost surfels the tracker put back on the surface (all steps)
   std::size_t repaired_normals = 0; ///< input normals flipped by SurfelSdf
   std::int64_t topology_rejections = 0;
   std::int64_t reinitializations = 0;

@@ -40,6 +40,12 @@ struct SurfelTrackerOptions {
   /// distance and re-projected; gradient lines converge at rounding tips, where the
   /// projection alone would make surfels coincide. 0 disables.
   double min_separation = 1e-3;
+  /// Surfels still more than this many voxels off phi = 0 after the projection are lost:
+  /// the surface left them behind faster than they move (a thin part held by the topology
+  /// constraint retracts along its axis, while its surfels move across it). Each is put at
+  /// the nearest surfel that is not lost and projected from there. 0 disables (so do 0
+  /// projection iterations).
+  double reseat_distance = 0.5;
   /// parallel_for grain (0 = serial).
   std::int64_t grain = 256;
 };
@@ -87,6 +93,9 @@ public:
   [[nodiscard]] std::size_t unconverged_last() const { return unconverged_last_; }
   /// Close pairs pushed apart, summed over all steps.
   [[nodiscard]] std::size_t separated_total() const { return separated_total_; }
+  /// Lost surfels put back on the surface (see SurfelTrackerOptions::reseat_distance),
+  /// summed over all projections.
+  [[nodiscard]] std::size_t reseated_total() const { return reseated_total_; }
   /// Number of completed steps seen by on_step_end.
   [[nodiscard]] int steps() const { return steps_; }
 
@@ -95,9 +104,11 @@ private:
   std::vector<Vec3> step_start_; ///< x at the start of the step (RK stage 0 input)
   SurfelTrackerOptions options_;
   std::size_t project_subset(const FieldSampler& field, const std::vector<std::size_t>* subset);
+  void reseat_lost(const FieldSampler& field);
 
   std::size_t unconverged_last_ = 0;
   std::size_t separated_total_ = 0;
+  std::size_t reseated_total_ = 0;
   int steps_ = 0;
 };
 

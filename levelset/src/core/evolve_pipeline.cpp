@@ -231,6 +231,7 @@ void run(LevelSet& level_set, SurfelTracker& tracker, std::int64_t steps_done, d
   st.max_residual = check.max_residual;
   st.unconverged = tracker.unconverged_last();
   st.separated_pairs = tracker.separated_total();
+  st.reseated_surfels = tracker.reseated_total();
   st.topology_rejections = evolution.stats().topology_rejections;
   st.reinitializations = evolution.stats().reinitializations;
 

@@ -82,7 +82,62 @@ void SurfelTracker::on_step_end(const FieldSampler& field, double /*time*/, int 
 
 std::size_t SurfelTracker::project(const FieldSampler& field) {
   unconverged_last_ = project_subset(field, nullptr);
+  if (unconverged_last_ > 0 && options_.reseat_distance > 0.0 && options_.projection_iterations > 0) reseat_lost(field);
   return unconverged_last_;
+}
+
+void SurfelTracker::reseat_lost(const FieldSampler& field) {
+  const double h = field.geometry().spacing, limit = options_.reseat_distance * h;
+  const double tol = options_.projection_tolerance * h;
+  std::vector<double> residual(surfels_.size());
+  parallel_for(0, std::int64_t(surfels_.size()), options_.grain, [&](std::int64_t i) {
+    residual[std::size_t(i)] = std::abs(field.value(surfels_[std::size_t(i)].position));
+  });
+  // Anchors: the surfels the projection put on the surface (those merely near it if none).
+  std::vector<std::size_t> lost, anchor_index;
+  for (std::size_t i = 0; i < surfels_.size(); ++i) {
+    if (residual[i] > limit) lost.push_back(i);
+    if (residual[i] < tol) anchor_index.push_back(i);
+  }
+  if (lost.empty()) return;
+  if (anchor_index.empty())
+    for (std::size_t i = 0; i < surfels_.size(); ++i)
+      if (residual[i] <= limit) anchor_index.push_back(i);
+  if (anchor_index.empty()) return;
+  std::vector<Vec3> anchors;
+  for (const std::size_t i : anchor_index) anchors.push_back(surfels_[i].position);
+  const NeighborQuery query(anchors);
+  std::vector<std::size_t> anchor_of(lost.size());
+  for (std::size_t l = 0; l < lost.size(); ++l) {
+    // Beside the nearest surfel on the surface, offset within its tangent plane the way the
+    // lost one lies from it (at most half a voxel): surfels lost together keep their
+    // arrangement instead of landing on one point for the separation to pull apart.
+    TrackedSurfel& s = surfels_[lost[l]];
+    const std::size_t k = query.nearest(s.position);
+    anchor_of[l] = anchor_index[k];
+    const Vec3& n = surfels_[anchor_index[k]].normal;
+    Vec3 offset = s.position - anchors[k];
+    offset -= glm::dot(offset, n) * n;
+    const double len = glm::length(offset);
+    if (len > 0.5 * h) offset *= 0.5 * h / len;
+    s.position = anchors[k] + offset;
+  }
+  project_subset(field, &lost);
+  // Where phi is flat (a collapsed part held by the topology constraint) Newton can jump off
+  // again: such a surfel takes its anchor's place instead, a pair the separation pulls apart.
+  std::size_t still = 0;
+  for (std::size_t l = 0; l < lost.size(); ++l) {
+    TrackedSurfel& s = surfels_[lost[l]];
+    const double r = std::abs(field.value(s.position));
+    if (r > residual[anchor_of[l]]) {
+      const TrackedSurfel& anchor = surfels_[anchor_of[l]];
+      s.position = anchor.position, s.cell = anchor.cell, s.normal = anchor.normal;
+    }
+    still += std::abs(field.value(s.position)) < tol ? 0 : 1;
+  }
+  // The reseated surfels count like the others again.
+  unconverged_last_ = unconverged_last_ - lost.size() + still;
+  reseated_total_ += lost.size();
 }
 
 std::size_t SurfelTracker::separate(const FieldSampler& field) {

@@ -162,7 +162,10 @@ TEST(FoldRepair, FirstEvolutionKeepsTheLeastFoldedStateOfAThinPartModel) {
   const SurfelModel m = read_xyzn(mapping_test::shared_model("bunny_coarse.xyzn"));
   PipelineOptions o;
   o.resolution = 64;
-  o.max_steps = 2000;
+  // The tracked surfels stay on the surface since the tracker reseats lost ones, and the flow
+  // then reaches a star-shaped state at step 120; before it, the fold patience decides.
+  o.max_steps = 110;
+  o.fold_patience = 3;
   o.tutte_fallback = false; // the flow's own result is under test (the Tutte fallback is kept here)
   o.harmonic_fallback = false;
   const ModelParameterization r = parameterize_model(m, o);
