@@ -290,10 +290,11 @@ class HandleCutter {
 public:
   HandleCutter(Rings& rings, Interrupter* interrupter) : rings_(rings), interrupter_(interrupter) {}
 
-  /// Cuts until the rotation system is a sphere's or no cycle is found; returns the cuts.
+  /// Cuts until the rotation system is a sphere's, no cycle is found or kMaxCuts are made
+  /// (each round searches from every face: camel's 24 take 0.2 s); returns the cuts.
   std::size_t run(std::size_t& removed_edges) {
     std::size_t cuts = 0;
-    for (;;) {
+    while (cuts < kMaxCuts) {
       check_interrupt(interrupter_, 40.0 + std::min(9.0, 0.1 * double(cuts)));
       index();
       const std::int64_t euler = std::int64_t(rings_.size()) - std::int64_t(edges_.size()) + std::int64_t(faces_);
@@ -317,6 +318,7 @@ public:
       removed_edges += cycle.size();
       ++cuts;
     }
+    return cuts;
   }
 
 private:
@@ -326,6 +328,7 @@ private:
   };
   static constexpr std::size_t kMaxWords = 4; // up to 256 generators per round (sound: see homology_basis)
   static constexpr int kMaxDepth = 48;        // breadth-first radius in faces
+  static constexpr std::size_t kMaxCuts = 256;
 
   Rings& rings_;
   Interrupter* interrupter_;

@@ -44,7 +44,7 @@ struct SurfelGraphStats {
 ///    angular order (the neighbourhood is no graph over the tangent plane) pinches a face,
 ///    which then passes the surfel twice; such rings are reordered where that makes more
 ///    faces (camel: V - E + F from -48 to -46, phobos from 0 to 2).
-/// 5. Handles the local steps leave (camel: 24, triceratops: 3) are cut along the shortest
+/// 5. Handles the local steps leave (camel: 24, triceratops: 4) are cut along the shortest
 ///    non-separating cycle of faces, one at a time: its edges go, its faces merge into an
 ///    annulus whose two sides become two faces (V - E + F rises by 2). Found by breadth-first
 ///    search over the faces from every face; tree-cotree Z2 homology tells the cycles that
