@@ -128,12 +128,13 @@ void SurfelTracker::reseat_lost(const FieldSampler& field) {
   std::size_t still = 0;
   for (std::size_t l = 0; l < lost.size(); ++l) {
     TrackedSurfel& s = surfels_[lost[l]];
-    const double r = std::abs(field.value(s.position));
+    double r = std::abs(field.value(s.position));
     if (r > residual[anchor_of[l]]) {
       const TrackedSurfel& anchor = surfels_[anchor_of[l]];
       s.position = anchor.position, s.cell = anchor.cell, s.normal = anchor.normal;
+      r = residual[anchor_of[l]];
     }
-    still += std::abs(field.value(s.position)) < tol ? 0 : 1;
+    still += r < tol ? 0 : 1;
   }
   // The reseated surfels count like the others again.
   unconverged_last_ = unconverged_last_ - lost.size() + still;

@@ -143,6 +143,15 @@ std::size_t label_faces(const Rings& rings, std::vector<std::size_t>& first, std
   return faces;
 }
 
+/// Removes `who` from the ring of `of`; false if it was not there.
+bool drop_member(Rings& rings, std::uint32_t of, std::uint32_t who) {
+  auto& r = rings[of];
+  const auto it = std::find(r.begin(), r.end(), who);
+  if (it == r.end()) return false;
+  r.erase(it);
+  return true;
+}
+
 /// True if b is reached from a without the edge (a, b) within `limit` surfels of a
 /// breadth-first search: the edge is then no bridge, and no part of a cut either once the
 /// other edges removed in the same pass are gone (each removal checks the rings as they are).
@@ -186,15 +195,9 @@ void untwist(Rings& rings, const std::vector<Vec3>& positions, Interrupter* inte
     for (std::size_t f = 0; f < faces; ++f) {
       if (longest_length[f] < 0.0) continue;
       const auto [a, b] = longest[f];
-      auto drop = [&](std::uint32_t of, std::uint32_t who) {
-        auto& r = rings[of];
-        const auto it = std::find(r.begin(), r.end(), who);
-        if (it == r.end()) return false;
-        r.erase(it);
-        return true;
-      };
-      if (rings[a].size() > 3 && rings[b].size() > 3 && connected_without(rings, a, b, seen, 256) && drop(a, b)) {
-        drop(b, a);
+      if (rings[a].size() > 3 && rings[b].size() > 3 && connected_without(rings, a, b, seen, 256) &&
+          drop_member(rings, a, b)) {
+        drop_member(rings, b, a);
         ++stats.twisted_edges;
       }
     }
@@ -303,8 +306,8 @@ public:
       if (cycle.empty()) return cuts;
       const Rings before = rings_;
       for (const std::uint32_t e : cycle) {
-        drop(edges_[e].a, edges_[e].b);
-        drop(edges_[e].b, edges_[e].a);
+        drop_member(rings_, edges_[e].a, edges_[e].b);
+        drop_member(rings_, edges_[e].b, edges_[e].a);
       }
       std::vector<std::size_t> first;
       std::vector<std::uint32_t> face;
@@ -337,11 +340,6 @@ private:
   std::vector<std::vector<std::uint32_t>> face_edges_; // edges around each face (dual adjacency)
   std::size_t words_ = 0;
   std::vector<std::uint64_t> mask_; // per edge: the generator cycles it lies on, words_ words each
-
-  void drop(std::uint32_t of, std::uint32_t who) {
-    auto& r = rings_[of];
-    r.erase(std::find(r.begin(), r.end(), who));
-  }
 
   void index() {
     std::vector<std::size_t> first;
@@ -555,7 +553,7 @@ constexpr double kMinCotangentWeight = 0.01, kMaxCotangentWeight = 1e6;
 /// angle at i between ring members j and j + 1 (in 3D, which keeps them positive).
 SurfelGraph weighted(const Rings& rings, const std::vector<Vec3>& positions, const std::vector<Vec3>& normals) {
   SurfelGraph g;
-  std::vector<double> w;
+  std::vector<double> w, c;
   for (std::size_t i = 0; i < rings.size(); ++i) {
     const auto& ring = rings[i];
     const std::size_t m = ring.size();
@@ -589,7 +587,7 @@ SurfelGraph weighted(const Rings& rings, const std::vector<Vec3>& positions, con
       const Vec3 u = positions[i] - positions[apex], v = positions[j] - positions[apex];
       return glm::dot(u, v) / std::max(glm::length(glm::cross(u, v)), 1e-300);
     };
-    std::vector<double> c(m);
+    c.assign(m, 0.0);
     double c_total = 0.0;
     for (std::size_t k = 0; k < m; ++k) {
       const std::uint32_t j = ring[k];
