@@ -189,6 +189,8 @@ lm::Parameterization run_parameterize(LoadedModel& model, const ParameterizeCli&
                   {"handle_cuts", t.handle_cuts},
                   {"cut_edges", t.cut_edges},
                   {"chords", t.chords},
+                  {"normal_flips", t.normal_flips},
+                  {"delaunay_flips", t.delaunay_flips},
                   {"faces", t.faces},
                   {"edges", t.edges},
                   {"unreachable", t.unreachable},

@@ -1,6 +1,8 @@
 // Planar neighbour graph of the surfels from their fans. See surfel_graph.h.
 #include "surfel_graph.h"
 
+#include "edge_flips.h"
+
 #include "sphere_detail.h"
 
 #include <Eigen/Dense>
@@ -16,7 +18,6 @@ namespace levelset::mapping::detail {
 namespace {
 
 using Vec2 = glm::dvec2;
-using Rings = std::vector<std::vector<std::uint32_t>>;
 
 /// Orientation of (a, b, c) in a plane: > 0 counter-clockwise.
 double orient(const Vec2& a, const Vec2& b, const Vec2& c) {
@@ -110,12 +111,6 @@ void sort_rings(Rings& rings, const std::vector<Vec3>& positions, const std::vec
   for (std::size_t i = 0; i < rings.size(); ++i) sort_ring(rings[i], std::uint32_t(i), normals[i], positions);
 }
 
-/// Position of `who` in ring `of`, or the ring's size if absent.
-std::size_t slot(const Rings& rings, std::uint32_t of, std::uint32_t who) {
-  const auto& r = rings[of];
-  return std::size_t(std::find(r.begin(), r.end(), who) - r.begin());
-}
-
 /// Face label of every directed edge (i -> rings[i][k]), flattened ring by ring; returns the
 /// face count. A face is traced from (i -> j) on to (j -> the member before i in j's ring).
 std::size_t label_faces(const Rings& rings, std::vector<std::size_t>& first, std::vector<std::uint32_t>& face) {
@@ -141,15 +136,6 @@ std::size_t label_faces(const Rings& rings, std::vector<std::size_t>& first, std
       ++faces;
     }
   return faces;
-}
-
-/// Removes `who` from the ring of `of`; false if it was not there.
-bool drop_member(Rings& rings, std::uint32_t of, std::uint32_t who) {
-  auto& r = rings[of];
-  const auto it = std::find(r.begin(), r.end(), who);
-  if (it == r.end()) return false;
-  r.erase(it);
-  return true;
 }
 
 /// True if b is reached from a without the edge (a, b) within `limit` surfels of a
@@ -508,9 +494,6 @@ std::size_t triangulate_faces(Rings& rings, const std::vector<Vec3>& positions, 
       const std::uint32_t f = face[first[i] + k];
       if (length[f]++ == 0) start[f] = {std::uint32_t(i), rings[i][k]};
     }
-  auto adjacent = [&](std::uint32_t a, std::uint32_t b) {
-    return std::find(rings[a].begin(), rings[a].end(), b) != rings[a].end();
-  };
   std::size_t chords = 0;
   std::vector<std::uint32_t> walk;
   for (std::size_t f = 0; f < faces; ++f) {
@@ -530,7 +513,7 @@ std::size_t triangulate_faces(Rings& rings, const std::vector<Vec3>& positions, 
       double best_length = 0.0;
       for (std::size_t i = 0; i < k; ++i) {
         const std::uint32_t a = walk[(i + k - 1) % k], c = walk[(i + 1) % k];
-        if (a == c || adjacent(a, c)) continue;
+        if (a == c || adjacent(rings, a, c)) continue;
         const double len = glm::length(positions[a] - positions[c]);
         if (best == k || len < best_length) best = i, best_length = len;
       }
@@ -549,50 +532,38 @@ std::size_t triangulate_faces(Rings& rings, const std::vector<Vec3>& positions, 
 
 constexpr double kMinCotangentWeight = 0.01, kMaxCotangentWeight = 1e6;
 
-/// Step 7: mean value weights w_j = (tan(a_{j-1} / 2) + tan(a_j / 2)) / |x_j - x_i|, a_j the
-/// angle at i between ring members j and j + 1 (in 3D, which keeps them positive).
-SurfelGraph weighted(const Rings& rings, const std::vector<Vec3>& positions, const std::vector<Vec3>& normals) {
+/// Step 9: mean value weights w_j = (tan(a_{j-1} / 2) + tan(a_j / 2)) / l_ij, a_j the angle at i
+/// between ring members j and j + 1, and cotangent weights (cot of the two angles facing the
+/// edge) / 2, both from the intrinsic triangles' side lengths.
+SurfelGraph weighted(const Rings& rings, const EdgeLengths& lengths) {
   SurfelGraph g;
   std::vector<double> w, c;
   for (std::size_t i = 0; i < rings.size(); ++i) {
     const auto& ring = rings[i];
     const std::size_t m = ring.size();
-    const Vec3 normal = glm::normalize(normals[i]);
-    const Vec3 e1 = orthogonal(normal), e2 = glm::cross(normal, e1);
-    auto angle_of = [&](std::uint32_t j) {
-      const Vec3 d = positions[j] - positions[i];
-      return std::atan2(glm::dot(d, e2), glm::dot(d, e1));
-    };
-    // A gap of pi or more (the surfel outside its ring's kernel) breaks the mean value weights.
-    bool star = m >= 3;
-    for (std::size_t k = 0; k < m && star; ++k) {
-      double gap = angle_of(ring[(k + 1) % m]) - angle_of(ring[k]);
-      if (gap <= 0.0) gap += 2.0 * std::numbers::pi;
-      star = gap < std::numbers::pi - 1e-6;
-    }
-    auto half_tan = [&](std::uint32_t p, std::uint32_t q) {
-      const Vec3 u = glm::normalize(positions[p] - positions[i]), v = glm::normalize(positions[q] - positions[i]);
-      return std::tan(0.5 * std::acos(std::clamp(glm::dot(u, v), -1.0, 1.0)));
+    const auto self = std::uint32_t(i);
+    auto half_tan = [&](std::uint32_t p, std::uint32_t q) { // tan(a / 2) = 1 / (cot a + csc a), a at i
+      const double cot = cotangent_facing(lengths(p, q), lengths(self, p), lengths(self, q));
+      return 1.0 / (cot + std::sqrt(1.0 + cot * cot));
     };
     w.assign(m, 0.0);
     double total = 0.0;
     for (std::size_t k = 0; k < m; ++k) {
-      const double len = std::max(glm::length(positions[ring[k]] - positions[i]), 1e-300);
-      w[k] = star ? (half_tan(ring[(k + m - 1) % m], ring[k]) + half_tan(ring[k], ring[(k + 1) % m])) / len : 1.0 / len;
+      const double len = std::max(lengths(self, ring[k]), 1e-300);
+      w[k] = m >= 3 ? (half_tan(ring[(k + m - 1) % m], ring[k]) + half_tan(ring[k], ring[(k + 1) % m])) / len : 1.0 / len;
       if (!(w[k] > 0.0) || !std::isfinite(w[k])) w[k] = 1.0 / len;
       total += w[k];
     }
-    // Cotangent weights: the angles facing the edge (i, j) in the ring's triangles on either side.
-    auto cot_at = [&](std::uint32_t apex, std::uint32_t j) {
-      const Vec3 u = positions[i] - positions[apex], v = positions[j] - positions[apex];
-      return glm::dot(u, v) / std::max(glm::length(glm::cross(u, v)), 1e-300);
-    };
     c.assign(m, 0.0);
     double c_total = 0.0;
     for (std::size_t k = 0; k < m; ++k) {
       const std::uint32_t j = ring[k];
-      c[k] = 0.5 * (cot_at(ring[(k + m - 1) % m], j) + cot_at(ring[(k + 1) % m], j));
-      // Raised where negative or NaN, capped where a triangle is degenerate (a collinear ring pair).
+      auto cot_at = [&](std::uint32_t apex) {
+        return cotangent_facing(lengths(self, j), lengths(self, apex), lengths(j, apex));
+      };
+      c[k] = 0.5 * (cot_at(ring[(k + m - 1) % m]) + cot_at(ring[(k + 1) % m]));
+      // Raised where negative (a flip skipped for a double edge) or NaN, capped where a
+      // triangle is degenerate.
       c[k] = c[k] > kMinCotangentWeight ? std::min(c[k], kMaxCotangentWeight) : kMinCotangentWeight;
       c_total += c[k];
     }
@@ -620,7 +591,10 @@ SurfelGraph planar_surfel_graph(const SurfaceFans& fans, const std::vector<Vec3>
   std::vector<std::size_t> first;
   std::vector<std::uint32_t> face;
   stats.faces = label_faces(rings, first, face);
-  SurfelGraph g = weighted(rings, positions, normals);
+  stats.normal_flips = fit_edges_to_normals(rings, positions, normals, interrupter);
+  EdgeLengths lengths(positions);
+  stats.delaunay_flips = intrinsic_delaunay_flips(rings, lengths, interrupter);
+  SurfelGraph g = weighted(rings, lengths);
   stats.edges = g.members.size() / 2;
   return g;
 }

@@ -12,7 +12,8 @@
 
 namespace levelset::mapping::detail {
 
-/// Rings in CSR layout, with two sets of positive weights summing to 1 over each ring.
+/// Rings in CSR layout, with two sets of positive weights summing to 1 over each ring. An edge
+/// made by an intrinsic flip (step 8) is no chord of the surfels but a path over the surface.
 struct SurfelGraph {
   std::vector<std::uint32_t> offsets{0}, members;
   std::vector<double> weights;           ///< Floater's mean value weights
@@ -29,6 +30,8 @@ struct SurfelGraphStats {
   std::size_t handle_cuts = 0;     ///< handles cut along a shortest non-separating cycle of faces (step 5)
   std::size_t cut_edges = 0;       ///< edges those cuts removed
   std::size_t chords = 0;          ///< edges added to triangulate the faces of more than three sides (step 6)
+  std::size_t normal_flips = 0;    ///< edges flipped to the diagonal that fits the normals better (step 7)
+  std::size_t delaunay_flips = 0;  ///< intrinsic flips to the Delaunay triangulation (step 8)
   std::size_t edges = 0;
   std::size_t faces = 0;           ///< a sphere's rotation system has surfels - edges + faces = 2
 };
@@ -52,9 +55,24 @@ struct SurfelGraphStats {
 ///    triangle of its mesh.
 /// 6. Faces of more than three sides are triangulated (shortest chord first), so the graph is
 ///    3-connected as Tutte's theorem needs.
-/// 7. Floater's mean value weights on each ring (1 / length where a gap is pi or more), and
-///    the cotangent weights of the ring's triangles, the discrete conformal ones, raised to
-///    0.01 where they are smaller (an obtuse pair of angles makes them negative, and Tutte's
+/// 7. Where the surface bends sharply (a ridge, a horn, a hoof's rim) the shortest edges cut
+///    across the bend, and the triangles they make chamfer it. The chamfers make false cone
+///    points: the angles about a surfel on the ridge sum to much less than 2 pi (triceratops:
+///    301 degrees), and the embedding's flattening opens each angle there, until an obtuse
+///    triangle of a mesh that runs along the ridge (as a mesh of the model does) passes pi and
+///    flips. So each edge is flipped to the other diagonal of its two triangles where the pair
+///    then fits the surfel normals better (a data-dependent triangulation, Dyn, Levin & Rippa
+///    1990), never to a double edge or below 4 neighbours.
+/// 8. Those triangles are long and thin, whose cotangent weights are negative (the embedding
+///    would have to raise them). The surface they make is kept, and its intrinsic Delaunay
+///    triangulation is found by flips whose new edges run across the unfolded pair of
+///    triangles (Bobenko & Springborn 2007): every cotangent weight is then >= 0.
+///    Steps 7 and 8 together: triceratops' flipped mesh triangles 22 -> 11 and camel's 334 ->
+///    25 in the embedding alone, with the angle distortion down (triceratops 7.2 -> 6.3
+///    degrees mean); step 7 alone flipped 8 and 29 but doubled the angle distortion.
+/// 9. Floater's mean value weights on each ring and the cotangent weights of the ring's
+///    triangles (the discrete conformal ones), both from the intrinsic side lengths; the
+///    cotangent weights raised to 0.01 where a skipped flip leaves them smaller (Tutte's
 ///    theorem wants positive weights). On the 3D star the cotangent weights' map has an angle
 ///    distortion of 1.5 degrees (mean) against 8.0 for the mean value weights', on gaspra 1.1
 ///    against 20.5, on phobos 7.6 against 45 (and 0 flipped triangles against 17).

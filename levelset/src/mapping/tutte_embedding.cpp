@@ -152,6 +152,8 @@ std::vector<Vec3> tutte_directions(const SurfaceFans& fans, const std::vector<Ve
   stats.handle_cuts = graph_stats.handle_cuts;
   stats.cut_edges = graph_stats.cut_edges;
   stats.chords = graph_stats.chords;
+  stats.normal_flips = graph_stats.normal_flips;
+  stats.delaunay_flips = graph_stats.delaunay_flips;
   stats.edges = graph_stats.edges;
   stats.faces = graph_stats.faces;
   stats.seconds_graph = seconds_since(t0);

@@ -14,6 +14,9 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
 
 using namespace levelset;
 using namespace levelset::mapping;
@@ -27,6 +30,13 @@ double angle_between(const Vec3& a, const Vec3& b) {
 std::size_t flipped_triangles(const TriangleMesh& mesh, const std::vector<Vec3>& normals,
                               const std::vector<Vec3>& directions) {
   return measure_mesh_quality(mesh, normals, directions).flipped;
+}
+
+/// A shared model's surfels and mesh, or nothing where the shared data is not there.
+std::optional<std::pair<SurfelModel, TriangleMesh>> shared_meshed_model(const std::string& name) {
+  const std::string xyzn = mapping_test::shared_model(name + ".xyzn");
+  if (!std::filesystem::exists(xyzn)) return std::nullopt;
+  return std::pair{read_xyzn(xyzn), read_off(mapping_test::shared_model(name + ".off"))};
 }
 
 std::vector<Vec3> radial(const std::vector<Vec3>& positions) {
@@ -75,10 +85,9 @@ TEST(TutteEmbedding, HorseshoeMapsWithoutFlipsWhereRadialFolds) {
 
 // A real model whose radial projection folds (spot: a cow with legs, ears and horns).
 TEST(TutteEmbedding, SpotMapsWithoutFlips) {
-  const std::string xyzn = mapping_test::shared_model("spot.xyzn"), off = mapping_test::shared_model("spot.off");
-  if (!std::filesystem::exists(xyzn)) GTEST_SKIP() << "shared model data not found: " << xyzn;
-  const SurfelModel m = read_xyzn(xyzn);
-  const TriangleMesh mesh = read_off(off);
+  const auto model = shared_meshed_model("spot");
+  if (!model) GTEST_SKIP() << "shared model data not found: spot";
+  const auto& [m, mesh] = *model;
   EXPECT_GT(flipped_triangles(mesh, m.normals, radial(m.positions)), 100u);
   ParameterizationOptions o;
   o.projection = SphereProjection::Tutte;
@@ -96,21 +105,54 @@ TEST(TutteEmbedding, SpotMapsWithoutFlips) {
 
 // Camel: its fans' graph has handles where legs and the neck are thin (surfels - edges + faces
 // = -46 after the local steps). The cuts along shortest non-separating cycles of faces and the
-// chords make it a sphere's triangulation, which the embedding then maps with 35 flipped
-// triangles of the model's mesh (all where the two triangulations take different diagonals);
-// with the handles left in it flipped 3888.
+// chords make it a sphere's triangulation, which the embedding then maps with 25 flipped
+// triangles of the model's mesh once its edges follow the ridges (334 with the shortest edges,
+// 3888 with the handles left in it).
 TEST(TutteEmbedding, CamelGraphBecomesASpheresTriangulation) {
-  const std::string xyzn = mapping_test::shared_model("camel.xyzn"), off = mapping_test::shared_model("camel.off");
-  if (!std::filesystem::exists(xyzn)) GTEST_SKIP() << "shared model data not found: " << xyzn;
-  const SurfelModel m = read_xyzn(xyzn);
-  const TriangleMesh mesh = read_off(off);
+  const auto model = shared_meshed_model("camel");
+  if (!model) GTEST_SKIP() << "shared model data not found: camel";
+  const auto& [m, mesh] = *model;
   TutteStats stats;
   const std::vector<Vec3> d = tutte_directions(m.positions, m.normals, centroid(m.positions), nullptr, &stats);
   EXPECT_GT(stats.handle_cuts, 10u);
   EXPECT_EQ(std::int64_t(m.size()) - std::int64_t(stats.edges) + std::int64_t(stats.faces), 2);
   EXPECT_EQ(2 * stats.edges, 3 * stats.faces); // every face a triangle
   EXPECT_EQ(stats.unreachable, 0u);
-  EXPECT_LT(flipped_triangles(mesh, m.normals, d), 100u);
+  EXPECT_LT(flipped_triangles(mesh, m.normals, d), 40u);
+}
+
+// A sharp ridge sampled with rows close to it: the shortest edges cross the ridge and chamfer
+// it, the mesh's triangles run along it, long and obtuse. Flipped to the diagonals that fit
+// the normals (and then intrinsically to Delaunay), the graph's map keeps the mesh's angles:
+// 95th percentile of the angle distortion 5.0 degrees, 15.8 with the shortest edges.
+TEST(TutteEmbedding, RidgeIsNotChamferedByTheGraph) {
+  const mapping_test::MeshedModel m = mapping_test::ridged_bicone(48, 0.08);
+  const TriangleMesh mesh{m.surfels.positions, m.triangles};
+  EXPECT_EQ(flipped_triangles(mesh, m.surfels.normals, radial(m.surfels.positions)), 0u); // convex: the mesh is right
+  TutteStats stats;
+  const std::vector<Vec3> d = tutte_directions(m.surfels.positions, m.surfels.normals, Vec3(0.0), nullptr, &stats);
+  EXPECT_GE(stats.normal_flips, 48u); // at least one per rim segment
+  EXPECT_GT(stats.delaunay_flips, 0u);
+  EXPECT_EQ(std::int64_t(m.surfels.size()) - std::int64_t(stats.edges) + std::int64_t(stats.faces), 2);
+  const MeshQuality q = measure_mesh_quality(mesh, m.surfels.normals, d);
+  EXPECT_EQ(q.flipped, 0u);
+  EXPECT_LT(q.angle_distortion_p95, 8.0);
+  EXPECT_LT(q.angle_distortion_mean, 2.5);
+}
+
+// Triceratops: its horns, frill and toes are sharp at its sampling. The embedding alone flips
+// 11 triangles of its mesh (22 with the shortest edges' graph, whose chamfers turn surfels on
+// the ridges into false cone points: angles summing to 301 degrees about one).
+TEST(TutteEmbedding, TriceratopsFlipsFewMeshTriangles) {
+  const auto model = shared_meshed_model("triceratops");
+  if (!model) GTEST_SKIP() << "shared model data not found: triceratops";
+  const auto& [m, mesh] = *model;
+  TutteStats stats;
+  const std::vector<Vec3> d = tutte_directions(m.positions, m.normals, centroid(m.positions), nullptr, &stats);
+  EXPECT_GT(stats.normal_flips, 1000u);
+  const MeshQuality q = measure_mesh_quality(mesh, m.normals, d);
+  EXPECT_LE(q.flipped, 12u);
+  EXPECT_LT(q.angle_distortion_mean, 7.0);
 }
 
 TEST(TutteEmbedding, BadInputAndCancellation) {

@@ -48,6 +48,8 @@ struct TutteStats {
   std::size_t handle_cuts = 0;       ///< handles left after that, cut along a shortest non-separating cycle of faces
   std::size_t cut_edges = 0;         ///< edges those cuts removed
   std::size_t chords = 0;            ///< edges added to triangulate the faces of more than three sides
+  std::size_t normal_flips = 0;      ///< edges flipped to the other diagonal, which fits the surfel normals better
+  std::size_t delaunay_flips = 0;    ///< then flipped intrinsically to the Delaunay triangulation of that surface
   std::size_t edges = 0;             ///< edges of the planar graph
   std::size_t faces = 0;             ///< faces of its rings' rotation system (a sphere's: surfels - edges + faces = 2)
   std::size_t unreachable = 0;       ///< surfels with no path to the fixed ring (left at the plane's origin)
