@@ -80,7 +80,7 @@ void surfel_ring(const std::vector<Vec3>& positions, const std::vector<Vec3>& no
   Vec3 mean_normal = ni;
   for (const Neighbor& nb : nn) {
     if (nb.index == i || !(nb.distance_squared > 0.0)) continue;
-    if (glm::dot(ni, normals[nb.index]) < -0.5) continue;
+    if (detail::facing_apart(ni, normals[nb.index])) continue;
     cand.push_back(nb.index);
     mean_normal += normals[nb.index];
   }

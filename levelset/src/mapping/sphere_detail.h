@@ -28,6 +28,10 @@ inline double spherical_orientation(const Vec3& a, const Vec3& b, const Vec3& c)
   return glm::dot(glm::cross(b - a, c - a), a + b + c);
 }
 
+/// Surfels whose normals are more than 120 degrees apart are on the two sides of a thin part
+/// (an ear, a fin), never neighbours on the surface however close.
+inline bool facing_apart(const Vec3& normal_a, const Vec3& normal_b) { return glm::dot(normal_a, normal_b) < -0.5; }
+
 /// A surfel is mapped when its sphere direction is finite and unit.
 inline bool valid_direction(const Vec3& d) {
   const double l = glm::length(d);

@@ -482,7 +482,17 @@ private:
 /// limb (triceratops' horn: 8 such pairs), where the embedding degenerates onto a segment and
 /// the orientation of its triangles is rounding. A chord inside a face keeps the rotation
 /// system planar: at each end it enters the ring in the gap the face occupies there.
-std::size_t triangulate_faces(Rings& rings, const std::vector<Vec3>& positions, Interrupter* interrupter) {
+/// True if the ear (a, b, c) of a face faces against its surfels' normals or its chord joins
+/// the two sides of a thin part (camel's ears, 0.001 thick, where the shortest chords joined
+/// front and back surfels: 6 more of its mesh's triangles flipped).
+bool folded_ear(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals, std::uint32_t a, std::uint32_t b,
+                std::uint32_t c) {
+  const Vec3 cross = glm::cross(positions[b] - positions[a], positions[c] - positions[a]);
+  return !(glm::dot(cross, normals[a] + normals[b] + normals[c]) > 0.0) || facing_apart(normals[a], normals[c]);
+}
+
+std::size_t triangulate_faces(Rings& rings, const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,
+                              Interrupter* interrupter) {
   std::vector<std::size_t> first;
   std::vector<std::uint32_t> face;
   const std::size_t faces = label_faces(rings, first, face);
@@ -510,12 +520,13 @@ std::size_t triangulate_faces(Rings& rings, const std::vector<Vec3>& positions, 
     while (walk.size() > 3) {
       const std::size_t k = walk.size();
       std::size_t best = k;
-      double best_length = 0.0;
+      std::pair<bool, double> best_key{true, 0.0};
       for (std::size_t i = 0; i < k; ++i) {
-        const std::uint32_t a = walk[(i + k - 1) % k], c = walk[(i + 1) % k];
+        const std::uint32_t a = walk[(i + k - 1) % k], b = walk[i], c = walk[(i + 1) % k];
         if (a == c || adjacent(rings, a, c)) continue;
-        const double len = glm::length(positions[a] - positions[c]);
-        if (best == k || len < best_length) best = i, best_length = len;
+        const bool across = folded_ear(positions, normals, a, b, c);
+        const std::pair<bool, double> key{across, glm::length(positions[a] - positions[c])};
+        if (best == k || key < best_key) best = i, best_key = key;
       }
       if (best == k) break;
       // Ear (p2 -> a -> b -> c -> c2): the chord a-c goes before p2 in a's ring and before b in c's.
@@ -587,7 +598,7 @@ SurfelGraph planar_surfel_graph(const SurfaceFans& fans, const std::vector<Vec3>
   reorder_pinched_rings(rings, positions, normals, interrupter, stats);
   untwist(rings, positions, interrupter, stats);
   stats.handle_cuts = HandleCutter(rings, interrupter).run(stats.cut_edges);
-  stats.chords = triangulate_faces(rings, positions, interrupter);
+  stats.chords = triangulate_faces(rings, positions, normals, interrupter);
   std::vector<std::size_t> first;
   std::vector<std::uint32_t> face;
   stats.faces = label_faces(rings, first, face);

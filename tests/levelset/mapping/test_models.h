@@ -79,38 +79,35 @@ inline MeshedModel horseshoe(double bend = 1.2, int rings = 80, int segments = 6
   return m;
 }
 
-/// A double cone (rim of radius 1 at z = 0, apexes at z = +-1: a 90 degree ridge), sampled on
-/// rings of `segments` surfels, each ring offset by half a segment from the next, with the
-/// rings nearest the rim `rim_gap` from it along the slant. The mesh's triangles along the rim
-/// are obtuse (a long rim edge over a near row); the shortest edges near the rim cross it
-/// (from the upper near row to the lower), not along it.
-inline MeshedModel ridged_bicone(int segments = 24, double rim_gap = 0.08) {
+/// One ring of a surface of revolution about z: radius and height of its surfels, and their
+/// normal's radial and z components.
+struct ProfileRow {
+  double radius, z, normal_radial, normal_z;
+};
+
+/// A closed surface of revolution: an apex at each end (+z first), the rows between sampled by
+/// `segments` surfels each, every row offset by half a segment from the one before, zipped into
+/// triangles counter-clockwise seen from outside.
+inline MeshedModel revolution_surface(const std::vector<ProfileRow>& rows, int segments, double top, double bottom) {
   const double pi = std::numbers::pi;
-  std::vector<double> heights{0.9, 0.75, 0.6, 0.45, 0.3, 0.15, rim_gap / std::sqrt(2.0)}; // z of the upper rings
-  std::vector<double> rows;
-  for (double h : heights) rows.push_back(h);
-  rows.push_back(0.0);
-  for (auto it = heights.rbegin(); it != heights.rend(); ++it) rows.push_back(-*it);
   MeshedModel m;
-  m.surfels.positions.push_back({0.0, 0.0, 1.0});
+  m.surfels.positions.push_back({0.0, 0.0, top});
   m.surfels.normals.push_back({0.0, 0.0, 1.0});
-  for (std::size_t r = 0; r < rows.size(); ++r) {
-    const double z = rows[r], radius = 1.0 - std::abs(z);
+  for (std::size_t r = 0; r < rows.size(); ++r)
     for (int j = 0; j < segments; ++j) {
       const double phi = 2.0 * pi * (j + 0.5 * double(r % 2)) / segments;
       const levelset::Vec3 radial(std::cos(phi), std::sin(phi), 0.0);
-      m.surfels.positions.push_back(radius * radial + levelset::Vec3(0.0, 0.0, z));
-      const double up = z > 0.0 ? 1.0 : z < 0.0 ? -1.0 : 0.0;
-      m.surfels.normals.push_back(glm::normalize(radial + levelset::Vec3(0.0, 0.0, up)));
+      m.surfels.positions.push_back(rows[r].radius * radial + levelset::Vec3(0.0, 0.0, rows[r].z));
+      m.surfels.normals.push_back(
+          glm::normalize(rows[r].normal_radial * radial + levelset::Vec3(0.0, 0.0, rows[r].normal_z)));
     }
-  }
-  m.surfels.positions.push_back({0.0, 0.0, -1.0});
+  m.surfels.positions.push_back({0.0, 0.0, bottom});
   m.surfels.normals.push_back({0.0, 0.0, -1.0});
-  const std::size_t bottom = m.surfels.positions.size() - 1;
+  const std::size_t last = m.surfels.positions.size() - 1;
   auto id = [segments](std::size_t r, int j) { return 1 + r * std::size_t(segments) + std::size_t(j % segments); };
   for (int j = 0; j < segments; ++j) m.triangles.push_back({0, id(0, j), id(0, j + 1)});
-  // Ring r + 1 is offset by half a segment: its surfel j lies between surfels j and j + 1 of
-  // ring r (or between j - 1 and j when ring r is the offset one).
+  // Row r + 1's surfel j lies between surfels j and j + 1 of row r (between j - 1 and j when
+  // row r is the offset one).
   for (std::size_t r = 0; r + 1 < rows.size(); ++r)
     for (int j = 0; j < segments; ++j) {
       if (r % 2 == 0) {
@@ -121,9 +118,34 @@ inline MeshedModel ridged_bicone(int segments = 24, double rim_gap = 0.08) {
         m.triangles.push_back({id(r, j), id(r + 1, j), id(r + 1, j + 1)});
       }
     }
-  for (int j = 0; j < segments; ++j) m.triangles.push_back({bottom, id(rows.size() - 1, j + 1), id(rows.size() - 1, j)});
+  for (int j = 0; j < segments; ++j) m.triangles.push_back({last, id(rows.size() - 1, j + 1), id(rows.size() - 1, j)});
   m.surfels.radii = levelset::mapping::estimate_radii(m.surfels.positions);
   return m;
+}
+
+/// A double cone (rim of radius 1 at z = 0, apexes at z = +-1: a 90 degree ridge), with the
+/// rows nearest the rim `rim_gap` from it along the slant. The mesh's triangles along the rim
+/// are obtuse (a long rim edge over a near row); the shortest edges near the rim cross it
+/// (from the upper near row to the lower), not along it.
+inline MeshedModel ridged_bicone(int segments = 24, double rim_gap = 0.08) {
+  std::vector<double> heights{0.9, 0.75, 0.6, 0.45, 0.3, 0.15, rim_gap / std::sqrt(2.0)}; // of the upper rows
+  std::vector<ProfileRow> rows;
+  for (double z : heights) rows.push_back({1.0 - z, z, 1.0, 1.0});
+  rows.push_back({1.0, 0.0, 1.0, 0.0});
+  for (auto it = heights.rbegin(); it != heights.rend(); ++it) rows.push_back({1.0 - *it, -*it, 1.0, -1.0});
+  return revolution_surface(rows, segments, 1.0, -1.0);
+}
+
+/// The ellipsoid with semi-axes (1, 1, thickness), `rows` rows from pole to pole: a disc whose
+/// rim is much sharper than its sampling.
+inline MeshedModel thin_disc(double thickness = 0.01, int rows = 40, int segments = 40) {
+  const double pi = std::numbers::pi;
+  std::vector<ProfileRow> profile;
+  for (int i = 1; i < rows; ++i) {
+    const double theta = pi * i / rows;
+    profile.push_back({std::sin(theta), thickness * std::cos(theta), std::sin(theta), std::cos(theta) / thickness});
+  }
+  return revolution_surface(profile, segments, thickness, -thickness);
 }
 
 } // namespace mapping_test

@@ -105,9 +105,10 @@ TEST(TutteEmbedding, SpotMapsWithoutFlips) {
 
 // Camel: its fans' graph has handles where legs and the neck are thin (surfels - edges + faces
 // = -46 after the local steps). The cuts along shortest non-separating cycles of faces and the
-// chords make it a sphere's triangulation, which the embedding then maps with 25 flipped
-// triangles of the model's mesh once its edges follow the ridges (334 with the shortest edges,
-// 3888 with the handles left in it).
+// chords make it a sphere's triangulation, which the embedding then maps with 21 flipped
+// triangles of the model's mesh once its edges follow the ridges, most of them crowded under
+// 1e-11 rad where their orientation is rounding (334 with the shortest edges, 3888 with the
+// handles left in it).
 TEST(TutteEmbedding, CamelGraphBecomesASpheresTriangulation) {
   const auto model = shared_meshed_model("camel");
   if (!model) GTEST_SKIP() << "shared model data not found: camel";
@@ -118,7 +119,7 @@ TEST(TutteEmbedding, CamelGraphBecomesASpheresTriangulation) {
   EXPECT_EQ(std::int64_t(m.size()) - std::int64_t(stats.edges) + std::int64_t(stats.faces), 2);
   EXPECT_EQ(2 * stats.edges, 3 * stats.faces); // every face a triangle
   EXPECT_EQ(stats.unreachable, 0u);
-  EXPECT_LT(flipped_triangles(mesh, m.normals, d), 40u);
+  EXPECT_LT(flipped_triangles(mesh, m.normals, d), 30u);
 }
 
 // A sharp ridge sampled with rows close to it: the shortest edges cross the ridge and chamfer
@@ -138,6 +139,22 @@ TEST(TutteEmbedding, RidgeIsNotChamferedByTheGraph) {
   EXPECT_EQ(q.flipped, 0u);
   EXPECT_LT(q.angle_distortion_p95, 8.0);
   EXPECT_LT(q.angle_distortion_mean, 2.5);
+}
+
+// A disc 0.02 thick sampled every 0.08: the intrinsic flips wrap edges round its rim, where a
+// fold of the unfolded triangles would leave negative weights (14.7 degrees mean angle
+// distortion where such flips were refused).
+TEST(TutteEmbedding, ThinDiscRimKeepsItsAngles) {
+  const mapping_test::MeshedModel m = mapping_test::thin_disc();
+  const TriangleMesh mesh{m.surfels.positions, m.triangles};
+  EXPECT_EQ(flipped_triangles(mesh, m.surfels.normals, radial(m.surfels.positions)), 0u); // convex: the mesh is right
+  TutteStats stats;
+  const std::vector<Vec3> d = tutte_directions(m.surfels.positions, m.surfels.normals, Vec3(0.0), nullptr, &stats);
+  EXPECT_EQ(std::int64_t(m.surfels.size()) - std::int64_t(stats.edges) + std::int64_t(stats.faces), 2);
+  const MeshQuality q = measure_mesh_quality(mesh, m.surfels.normals, d);
+  EXPECT_EQ(q.flipped, 0u);
+  EXPECT_LT(q.angle_distortion_mean, 2.5);
+  EXPECT_LT(q.angle_distortion_p95, 6.0);
 }
 
 // Triceratops: its horns, frill and toes are sharp at its sampling. The embedding alone flips
