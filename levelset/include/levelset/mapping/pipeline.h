@@ -59,9 +59,9 @@ struct PipelineOptions {
   /// When the chosen projection (after the repair) leaves folded surfels, the input surface is
   /// also mapped by the fallbacks below, in this order, each repaired, until one leaves none;
   /// the state folding fewest surfels is kept.
-  /// Tutte embedding of the surfel graph (tutte_embedding.h), cheap (bunny: 1.4 s): bunny 585
-  /// flipped mesh triangles by the flow, 0 by it; it folds where its graph has handles and
-  /// crowds long thin parts (camel: 3888 alone).
+  /// Tutte embedding of the surfel graph (tutte_embedding.h), cheap (bunny: 0.9 s): bunny 813
+  /// flipped mesh triangles by the flow, 0 by it; it crowds long thin parts (camel: 21 alone,
+  /// most below 1e-11 rad).
   bool tutte_fallback = true;
   /// Harmonic projection (harmonic_projection.h). It never folds in exact arithmetic, but it
   /// tears where field lines part around a saddle of the field, so neither wins everywhere

@@ -7,8 +7,11 @@
 ///    edges kept shortest first unless they cross a shorter one, rings sorted about the
 ///    normals, edges that lie twice on one face of that rotation system dropped and rings
 ///    that pinch a face reordered; the handles left then cut along shortest non-separating
-///    cycles of faces, and every face triangulated. `faces` in the stats tells how planar it
-///    came out: surfels - edges + faces = 2 for a sphere's rotation system.
+///    cycles of faces, and every face triangulated. Its edges are then flipped to the
+///    diagonals that fit the surfel normals (so sharp bends are not chamfered) and to the
+///    intrinsic Delaunay triangulation of that surface (so no cotangent weight is negative).
+///    `faces` in the stats tells how planar it came out: surfels - edges + faces = 2 for a
+///    sphere's rotation system.
 /// 2. Plane: the surfel nearest the centre whose ring closes is sent to infinity, its ring is
 ///    fixed on the unit circle, and every other surfel is the weighted mean of its ring, one
 ///    sparse LU solve (Eigen) for both coordinates (Tutte 1963; Floater 2003 "Mean value
@@ -23,10 +26,10 @@
 ///    direction keep their place on the model.
 ///
 /// Long thin parts are crowded as in any conformal-like map (camel's legs into 1e-13 rad, area
-/// distortion up to 1e22), and where the graph and a surface triangulation take different
-/// diagonals in such places a triangle of the latter can flip (camel: 35 of 19536 triangles of
-/// its mesh; 3888 before the handle cuts and chords, with surfels - edges + faces = -46). So
-/// this is the pipeline's first fallback, not its default. Bunny: 585 flipped triangles by the
+/// distortion up to 1e22). Camel's mesh has 21 of its 19536 triangles flipped by this alone,
+/// most crowded below 1e-11 rad where orientation is rounding; triceratops 11 of 5660, obtuse
+/// triangles on its horns and toes (334 and 22 before the graph followed the ridges). So this
+/// is the pipeline's first fallback, not its default. Bunny: 813 flipped triangles by the
 /// flow and repair, 0 by this alone.
 
 #include "levelset/grid_geometry.h"
