@@ -475,13 +475,6 @@ private:
   }
 };
 
-/// Step 6: every face of more than three sides is triangulated by ear clipping, the shortest
-/// chord first, never a chord that is an edge already. A planar graph whose faces are all
-/// triangles (and has no double edges) is 3-connected, which Tutte's theorem needs: the cuts
-/// and the dropped edges leave surfels of degree 1 or 2 and pairs of surfels that separate a
-/// limb (triceratops' horn: 8 such pairs), where the embedding degenerates onto a segment and
-/// the orientation of its triangles is rounding. A chord inside a face keeps the rotation
-/// system planar: at each end it enters the ring in the gap the face occupies there.
 /// True if the ear (a, b, c) of a face faces against its surfels' normals or its chord joins
 /// the two sides of a thin part (camel's ears, 0.001 thick, where the shortest chords joined
 /// front and back surfels: 6 more of its mesh's triangles flipped).
@@ -491,6 +484,13 @@ bool folded_ear(const std::vector<Vec3>& positions, const std::vector<Vec3>& nor
   return !(glm::dot(cross, normals[a] + normals[b] + normals[c]) > 0.0) || facing_apart(normals[a], normals[c]);
 }
 
+/// Step 6: every face of more than three sides is triangulated by ear clipping, the shortest
+/// chord first (folded ears last), never a chord that is an edge already. A planar graph whose faces are all
+/// triangles (and has no double edges) is 3-connected, which Tutte's theorem needs: the cuts
+/// and the dropped edges leave surfels of degree 1 or 2 and pairs of surfels that separate a
+/// limb (triceratops' horn: 8 such pairs), where the embedding degenerates onto a segment and
+/// the orientation of its triangles is rounding. A chord inside a face keeps the rotation
+/// system planar: at each end it enters the ring in the gap the face occupies there.
 std::size_t triangulate_faces(Rings& rings, const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,
                               Interrupter* interrupter) {
   std::vector<std::size_t> first;
@@ -553,9 +553,10 @@ SurfelGraph weighted(const Rings& rings, const EdgeLengths& lengths) {
     const auto& ring = rings[i];
     const std::size_t m = ring.size();
     const auto self = std::uint32_t(i);
-    auto half_tan = [&](std::uint32_t p, std::uint32_t q) { // tan(a / 2) = 1 / (cot a + csc a), a at i
+    auto half_tan = [&](std::uint32_t p, std::uint32_t q) { // of the angle a at i, from cot a
       const double cot = cotangent_facing(lengths(p, q), lengths(self, p), lengths(self, q));
-      return 1.0 / (cot + std::sqrt(1.0 + cot * cot));
+      const double csc = std::sqrt(1.0 + cot * cot);
+      return cot >= 0.0 ? 1.0 / (cot + csc) : csc - cot; // = csc a - cot a, without cancellation
     };
     w.assign(m, 0.0);
     double total = 0.0;
