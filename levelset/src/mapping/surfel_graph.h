@@ -53,8 +53,8 @@ struct SurfelGraphStats {
 ///    search over the faces from every face; tree-cotree Z2 homology tells the cycles that
 ///    separate (no gain) from those that do not. 35 of camel's 38 cut edges are in no
 ///    triangle of its mesh.
-/// 6. Faces of more than three sides are triangulated (shortest chord first), so the graph is
-///    3-connected as Tutte's theorem needs.
+/// 6. Faces of more than three sides are triangulated (shortest chord first, chords across a
+///    thin part last), so the graph is 3-connected as Tutte's theorem needs.
 /// 7. Where the surface bends sharply (a ridge, a horn, a hoof's rim) the shortest edges cut
 ///    across the bend, and the triangles they make chamfer it. The chamfers make false cone
 ///    points: the angles about a surfel on the ridge sum to much less than 2 pi (triceratops:
@@ -68,7 +68,7 @@ struct SurfelGraphStats {
 ///    triangulation is found by flips whose new edges run across the unfolded pair of
 ///    triangles (Bobenko & Springborn 2007): every cotangent weight is then >= 0.
 ///    Steps 7 and 8 together: triceratops' flipped mesh triangles 22 -> 11 and camel's 334 ->
-///    25 in the embedding alone, with the angle distortion down (triceratops 7.2 -> 6.3
+///    21 in the embedding alone (with step 6's thin-part rule), with the angle distortion down (triceratops 7.2 -> 6.3
 ///    degrees mean); step 7 alone flipped 8 and 29 but doubled the angle distortion.
 /// 9. Floater's mean value weights on each ring and the cotangent weights of the ring's
 ///    triangles (the discrete conformal ones), both from the intrinsic side lengths; the

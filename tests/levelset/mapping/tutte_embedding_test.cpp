@@ -46,6 +46,16 @@ std::vector<Vec3> radial(const std::vector<Vec3>& positions) {
   return d;
 }
 
+/// The Tutte embedding of a convex synthetic model, measured on its mesh (which the radial
+/// projection, one-to-one there, checks first); the graph must be a sphere's.
+MeshQuality convex_model_embedding(const mapping_test::MeshedModel& m, TutteStats& stats) {
+  const TriangleMesh mesh{m.surfels.positions, m.triangles};
+  EXPECT_EQ(flipped_triangles(mesh, m.surfels.normals, radial(m.surfels.positions)), 0u);
+  const std::vector<Vec3> d = tutte_directions(m.surfels.positions, m.surfels.normals, Vec3(0.0), nullptr, &stats);
+  EXPECT_EQ(std::int64_t(m.surfels.size()) - std::int64_t(stats.edges) + std::int64_t(stats.faces), 2);
+  return measure_mesh_quality(mesh, m.surfels.normals, d);
+}
+
 } // namespace
 
 TEST(TutteEmbedding, SphereMapsCloseToItself) {
@@ -127,15 +137,10 @@ TEST(TutteEmbedding, CamelGraphBecomesASpheresTriangulation) {
 // the normals (and then intrinsically to Delaunay), the graph's map keeps the mesh's angles:
 // 95th percentile of the angle distortion 5.0 degrees, 15.8 with the shortest edges.
 TEST(TutteEmbedding, RidgeIsNotChamferedByTheGraph) {
-  const mapping_test::MeshedModel m = mapping_test::ridged_bicone(48, 0.08);
-  const TriangleMesh mesh{m.surfels.positions, m.triangles};
-  EXPECT_EQ(flipped_triangles(mesh, m.surfels.normals, radial(m.surfels.positions)), 0u); // convex: the mesh is right
   TutteStats stats;
-  const std::vector<Vec3> d = tutte_directions(m.surfels.positions, m.surfels.normals, Vec3(0.0), nullptr, &stats);
+  const MeshQuality q = convex_model_embedding(mapping_test::ridged_bicone(48, 0.08), stats);
   EXPECT_GE(stats.normal_flips, 48u); // at least one per rim segment
   EXPECT_GT(stats.delaunay_flips, 0u);
-  EXPECT_EQ(std::int64_t(m.surfels.size()) - std::int64_t(stats.edges) + std::int64_t(stats.faces), 2);
-  const MeshQuality q = measure_mesh_quality(mesh, m.surfels.normals, d);
   EXPECT_EQ(q.flipped, 0u);
   EXPECT_LT(q.angle_distortion_p95, 8.0);
   EXPECT_LT(q.angle_distortion_mean, 2.5);
@@ -145,13 +150,8 @@ TEST(TutteEmbedding, RidgeIsNotChamferedByTheGraph) {
 // fold of the unfolded triangles would leave negative weights (14.7 degrees mean angle
 // distortion where such flips were refused).
 TEST(TutteEmbedding, ThinDiscRimKeepsItsAngles) {
-  const mapping_test::MeshedModel m = mapping_test::thin_disc();
-  const TriangleMesh mesh{m.surfels.positions, m.triangles};
-  EXPECT_EQ(flipped_triangles(mesh, m.surfels.normals, radial(m.surfels.positions)), 0u); // convex: the mesh is right
   TutteStats stats;
-  const std::vector<Vec3> d = tutte_directions(m.surfels.positions, m.surfels.normals, Vec3(0.0), nullptr, &stats);
-  EXPECT_EQ(std::int64_t(m.surfels.size()) - std::int64_t(stats.edges) + std::int64_t(stats.faces), 2);
-  const MeshQuality q = measure_mesh_quality(mesh, m.surfels.normals, d);
+  const MeshQuality q = convex_model_embedding(mapping_test::thin_disc(), stats);
   EXPECT_EQ(q.flipped, 0u);
   EXPECT_LT(q.angle_distortion_mean, 2.5);
   EXPECT_LT(q.angle_distortion_p95, 6.0);
