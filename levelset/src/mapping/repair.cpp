@@ -75,12 +75,14 @@ void surfel_ring(const std::vector<Vec3>& positions, const std::vector<Vec3>& no
   weights.clear();
   cell_radius = std::numeric_limits<double>::infinity();
   const Vec3 ni = normals[i];
-  // Neighbours on the far side of a thin part (opposite normals) are not surface neighbours.
+  // Neighbours on the far side of a thin part (opposite normals) or on a sheet in front or behind
+  // are not surface neighbours.
   std::vector<std::size_t> cand;
   Vec3 mean_normal = ni;
   for (const Neighbor& nb : nn) {
     if (nb.index == i || !(nb.distance_squared > 0.0)) continue;
     if (detail::facing_apart(ni, normals[nb.index])) continue;
+    if (detail::other_sheet(positions[i], ni, positions[nb.index], normals[nb.index])) continue;
     cand.push_back(nb.index);
     mean_normal += normals[nb.index];
   }

@@ -32,6 +32,17 @@ inline double spherical_orientation(const Vec3& a, const Vec3& b, const Vec3& c)
 /// (an ear, a fin), never neighbours on the surface however close.
 inline bool facing_apart(const Vec3& normal_a, const Vec3& normal_b) { return glm::dot(normal_a, normal_b) < -0.5; }
 
+/// On a smooth surface the chord between two surfels is perpendicular to their mean normal
+/// (exactly on a sphere or a cylinder). A chord steeper than 64 degrees to that plane joins a
+/// sheet to another in front of or behind it (camel's ear before its head, 0.001 thick, whose
+/// surfels were the nearest to the head's), however close they are. Every edge of the ten
+/// shared models' meshes is below the bound (the steepest 0.89, a step of phobos').
+inline bool other_sheet(const Vec3& position_a, const Vec3& normal_a, const Vec3& position_b, const Vec3& normal_b) {
+  constexpr double kMaxSine = 0.9;
+  const Vec3 chord = position_b - position_a, mean = normal_a + normal_b;
+  return std::abs(glm::dot(mean, chord)) > kMaxSine * glm::length(mean) * glm::length(chord);
+}
+
 /// A surfel is mapped when its sphere direction is finite and unit.
 inline bool valid_direction(const Vec3& d) {
   const double l = glm::length(d);

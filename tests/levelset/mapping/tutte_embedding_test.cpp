@@ -115,10 +115,9 @@ TEST(TutteEmbedding, SpotMapsWithoutFlips) {
 
 // Camel: its fans' graph has handles where legs and the neck are thin (surfels - edges + faces
 // = -46 after the local steps). The cuts along shortest non-separating cycles of faces and the
-// chords make it a sphere's triangulation, which the embedding then maps with 21 flipped
-// triangles of the model's mesh once its edges follow the ridges, most of them crowded under
-// 1e-11 rad where their orientation is rounding (334 with the shortest edges, 3888 with the
-// handles left in it).
+// chords make it a sphere's triangulation, which the embedding then maps with 14 flipped
+// triangles of the model's mesh once its edges follow the ridges (334 with the shortest edges,
+// 3888 with the handles left in it).
 TEST(TutteEmbedding, CamelGraphBecomesASpheresTriangulation) {
   const auto model = shared_meshed_model("camel");
   if (!model) GTEST_SKIP() << "shared model data not found: camel";
@@ -129,7 +128,33 @@ TEST(TutteEmbedding, CamelGraphBecomesASpheresTriangulation) {
   EXPECT_EQ(std::int64_t(m.size()) - std::int64_t(stats.edges) + std::int64_t(stats.faces), 2);
   EXPECT_EQ(2 * stats.edges, 3 * stats.faces); // every face a triangle
   EXPECT_EQ(stats.unreachable, 0u);
-  EXPECT_LT(flipped_triangles(mesh, m.normals, d), 30u);
+  EXPECT_LT(flipped_triangles(mesh, m.normals, d), 20u);
+}
+
+// Camel's ears are 0.001 thick and stand just in front of its head: the nearest surfels to an
+// ear's were the head's, the fans joined the two sheets and the map folded the ear (triangles
+// 3e-5 rad across flipped). Now every triangle that flips is one the conformal map crowds into
+// the legs, under 1e-7 rad across, where the double-precision directions hardly resolve it.
+TEST(TutteEmbedding, CamelFlipsOnlyWhereItsLegsAreCrowded) {
+  const auto model = shared_meshed_model("camel");
+  if (!model) GTEST_SKIP() << "shared model data not found: camel";
+  const auto& [m, mesh] = *model;
+  const std::vector<Vec3> d = tutte_directions(m.positions, m.normals, centroid(m.positions), nullptr, nullptr);
+  std::size_t flipped = 0;
+  double widest = 0.0;
+  for (const auto& t : mesh.triangles) {
+    const Vec3 &a = d[t[0]], &b = d[t[1]], &c = d[t[2]];
+    const Vec3 normals = m.normals[t[0]] + m.normals[t[1]] + m.normals[t[2]];
+    const bool surface = glm::dot(glm::cross(mesh.vertices[t[1]] - mesh.vertices[t[0]],
+                                             mesh.vertices[t[2]] - mesh.vertices[t[0]]), normals) >= 0.0;
+    const bool sphere = glm::dot(glm::cross(b - a, c - a), a + b + c) >= 0.0;
+    if (surface == sphere) continue;
+    ++flipped;
+    widest = std::max({widest, glm::length(b - a), glm::length(c - b), glm::length(a - c)});
+  }
+  EXPECT_EQ(flipped, flipped_triangles(mesh, m.normals, d)); // the quality measure's orientation rule
+  EXPECT_GT(flipped, 0u);
+  EXPECT_LT(widest, 1e-7);
 }
 
 // A sharp ridge sampled with rows close to it: the shortest edges cross the ridge and chamfer
