@@ -32,8 +32,9 @@ rep = p.get("repair", {})
 total = sum(v for k, v in sec.items() if k != "write")
 fallbacks = ", ".join(f"{name} {p[name + '_fallback'].get('folded', 'failed')}" for name in ("tutte", "harmonic")
                       if name + "_fallback" in p) or "-"
+degenerate = f" ({mesh['degenerate']} degenerate)" if mesh.get("degenerate") else ""
 star = "yes" if p.get("stop_reached", p.get("star_fraction_after", 0) >= 1.0) else "no"
-print(f"| {sys.argv[2]} | {q.get('surfels')} | {q.get('mapped')} | {mesh.get('flipped')} / {mesh.get('triangles')} | "
+print(f"| {sys.argv[2]} | {q.get('surfels')} | {q.get('mapped')} | {mesh.get('flipped')} / {mesh.get('triangles')}{degenerate} | "
       f"{q.get('local_foldovers')} | {rep.get('folded_before', '-')} -> {rep.get('folded_after', '-')} ({rep.get('moved', 0)}) | "
       f"{fallbacks} | {p.get('projection')} | "
       f"{p.get('steps', 0)} ({star}) | {p.get('seconds_sdf', 0):.2f} | {p.get('seconds_evolve', 0):.2f} | "

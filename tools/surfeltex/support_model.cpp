@@ -290,6 +290,7 @@ lm::QualityReport run_quality(const LoadedModel& model, const lm::Parameterizati
   j["neighbours"] = q.neighbours;
   if (q.mesh) {
     j["mesh"] = {{"triangles", q.mesh->triangles},
+                 {"degenerate", q.mesh->degenerate},
                  {"flipped", q.mesh->flipped},
                  {"flipped_fraction", q.mesh->flipped_fraction},
                  {"angle_distortion_deg_mean", q.mesh->angle_distortion_mean},
@@ -308,9 +309,11 @@ std::string quality_summary(const lm::QualityReport& q) {
     std::snprintf(buf, sizeof buf,
                   "; mesh: %zu/%zu triangles flipped (%.4f%%), angle distortion mean %.2f deg p95 %.2f deg, "
                   "area distortion mean %.3f p95 %.3f",
-                  q.mesh->flipped, q.mesh->triangles, 100.0 * q.mesh->flipped_fraction, q.mesh->angle_distortion_mean,
-                  q.mesh->angle_distortion_p95, q.mesh->area_distortion_mean, q.mesh->area_distortion_p95);
+                  q.mesh->flipped, q.mesh->triangles - q.mesh->degenerate, 100.0 * q.mesh->flipped_fraction,
+                  q.mesh->angle_distortion_mean, q.mesh->angle_distortion_p95, q.mesh->area_distortion_mean,
+                  q.mesh->area_distortion_p95);
     s += buf;
+    if (q.mesh->degenerate > 0) s += " (" + std::to_string(q.mesh->degenerate) + " degenerate triangles not measured)";
   }
   return s;
 }

@@ -49,6 +49,15 @@ double mean(const std::vector<double>& v) {
   return s / double(v.size());
 }
 
+/// A triangle whose height is under 1e-5 of its longest side has three collinear vertices up to
+/// the rounding of the file's coordinates (triceratops has two, a vertex at the midpoint of the
+/// opposite side, printed to 6 digits; the flattest of any other of the ten models' triangles
+/// is 3e-3): it has no orientation to keep, nor angles or area to distort.
+bool degenerate(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& normal) {
+  constexpr double kMinHeight = 1e-5;
+  const double longest = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
+  return !(glm::length(normal) > kMinHeight * longest * longest);
+}
 
 } // namespace
 
@@ -118,7 +127,7 @@ MeshQuality measure_mesh_quality(const TriangleMesh& mesh, const std::vector<Vec
   q.triangles = mesh.triangles.size();
   if (q.triangles == 0) return q;
   double area_surface = 0.0, area_sphere = 0.0;
-  std::vector<double> a_surf(q.triangles), a_sph(q.triangles);
+  std::vector<double> a_surf(q.triangles, 0.0), a_sph(q.triangles, 0.0);
   std::vector<double> angle_err;
   angle_err.reserve(3 * q.triangles);
   for (std::size_t t = 0; t < q.triangles; ++t) {
@@ -127,6 +136,10 @@ MeshQuality measure_mesh_quality(const TriangleMesh& mesh, const std::vector<Vec
     const Vec3 &a = directions[tri[0]], &b = directions[tri[1]], &c = directions[tri[2]];
     const Vec3 n_surf = glm::cross(B - A, C - A);
     const Vec3 n_sph = glm::cross(b - a, c - a);
+    if (degenerate(A, B, C, n_surf)) {
+      ++q.degenerate;
+      continue;
+    }
     // Orientation of the mesh triangle: against the surfel normals when given, else the
     // file's counter-clockwise-from-outside convention.
     double s_surf = 1.0;
@@ -151,7 +164,7 @@ MeshQuality measure_mesh_quality(const TriangleMesh& mesh, const std::vector<Vec
     const double r = fp / fs;
     area_err.push_back(std::max(r, 1.0 / r));
   }
-  q.flipped_fraction = double(q.flipped) / double(q.triangles);
+  if (q.triangles > q.degenerate) q.flipped_fraction = double(q.flipped) / double(q.triangles - q.degenerate);
   q.angle_distortion_mean = mean(angle_err);
   q.angle_distortion_p95 = percentile(angle_err, 0.95);
   q.area_distortion_mean = mean(area_err);

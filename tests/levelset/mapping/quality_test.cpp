@@ -81,6 +81,30 @@ TEST(Quality, AreaDistortionOfAStretch) {
   EXPECT_NEAR(q.area_distortion_mean, (3.0 + 5.0 / 3.0) / 2.0, 1e-12);
 }
 
+// A vertex at the midpoint of the opposite side, up to 6-digit rounding (as two of
+// triceratops' triangles): no orientation to flip, no angles or area to distort.
+TEST(Quality, DegenerateTrianglesAreNotMeasured) {
+  TriangleMesh mesh;
+  mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.5, 0.000001, 0}};
+  mesh.triangles = {{0, 1, 2}, {0, 3, 1}};
+  const std::vector<Vec3> normals(4, Vec3(0, 0, 1));
+  // On the plane z = 1 (tangent to the sphere) the image keeps the real triangle and turns the
+  // flat one over.
+  const std::vector<Vec3> dirs = {{0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {0.5, -0.1, 1}};
+  const MeshQuality q = measure_mesh_quality(mesh, normals, dirs);
+  EXPECT_EQ(q.degenerate, 1u);
+  EXPECT_EQ(q.flipped, 0u);
+  EXPECT_DOUBLE_EQ(q.flipped_fraction, 0.0);
+  EXPECT_LT(q.angle_distortion_p95, 1e-9);
+  EXPECT_NEAR(q.area_distortion_mean, 1.0, 1e-12);
+  // Lifted a little off the side, the same triangle is measured and flips.
+  mesh.vertices[3].y = 0.0001;
+  const MeshQuality lifted = measure_mesh_quality(mesh, normals, dirs);
+  EXPECT_EQ(lifted.degenerate, 0u);
+  EXPECT_EQ(lifted.flipped, 1u);
+  EXPECT_DOUBLE_EQ(lifted.flipped_fraction, 0.5);
+}
+
 TEST(Quality, ReadOffParsesAndRejects) {
   const TriangleMesh quad = read_off(write_file("q.off", "OFF\n# comment\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n"));
   EXPECT_EQ(quad.triangles.size(), 2u); // fan-triangulated

@@ -183,8 +183,9 @@ TEST(TutteEmbedding, ThinDiscRimKeepsItsAngles) {
 }
 
 // Triceratops: its horns, frill and toes are sharp at its sampling. The embedding alone flips
-// 11 triangles of its mesh (22 with the shortest edges' graph, whose chamfers turn surfels on
-// the ridges into false cone points: angles summing to 301 degrees about one).
+// 9 triangles of its mesh (22 with the shortest edges' graph, whose chamfers turn surfels on
+// the ridges into false cone points: angles summing to 301 degrees about one); two more are
+// flat, a vertex on the opposite side, and not measured.
 TEST(TutteEmbedding, TriceratopsFlipsFewMeshTriangles) {
   const auto model = shared_meshed_model("triceratops");
   if (!model) GTEST_SKIP() << "shared model data not found: triceratops";
@@ -193,7 +194,8 @@ TEST(TutteEmbedding, TriceratopsFlipsFewMeshTriangles) {
   const std::vector<Vec3> d = tutte_directions(m.positions, m.normals, centroid(m.positions), nullptr, &stats);
   EXPECT_GT(stats.normal_flips, 1000u);
   const MeshQuality q = measure_mesh_quality(mesh, m.normals, d);
-  EXPECT_LE(q.flipped, 12u);
+  EXPECT_EQ(q.degenerate, 2u);
+  EXPECT_LE(q.flipped, 10u);
   EXPECT_LT(q.angle_distortion_mean, 7.0);
 }
 

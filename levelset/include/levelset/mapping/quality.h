@@ -38,8 +38,9 @@ struct TriangleMesh {
 
 struct MeshQuality {
   std::size_t triangles = 0;
+  std::size_t degenerate = 0; ///< collinear vertices: not measured (no orientation, angles or area)
   std::size_t flipped = 0;
-  double flipped_fraction = 0.0;
+  double flipped_fraction = 0.0; ///< of the measured triangles
   double angle_distortion_mean = 0.0; ///< degrees
   double angle_distortion_p95 = 0.0;  ///< degrees
   double area_distortion_mean = 0.0;  ///< >= 1, 1 = area-preserving
