@@ -24,7 +24,9 @@ Runner setup(CLI::App& app) {
   app.add_flag("-q,--quiet", o->batch.quiet, "No progress bars");
   app.add_option("--stats", o->batch.stats_path, "Write the figures to this JSON file");
   app.add_flag("--json", o->json, "Print the figures as JSON on stdout");
-  app.add_flag("--strict", o->strict, "Fail (exit 1) unless every surfel is mapped and nothing is flipped");
+  app.add_flag("--strict", o->strict,
+               "Fail (exit 1) unless the map is one-to-one: every surfel mapped to a direction of its own, "
+               "no triangle flipped or collapsed");
   return usage_guard([o]() {
     return run_batch("quality", o->batch, [o](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       LoadedModel model = read_model(input, bar);
@@ -37,7 +39,8 @@ Runner setup(CLI::App& app) {
       } else {
         say(false, input + ": " + quality_summary(q));
       }
-      if (o->strict && (q.mapped != q.surfels || (q.mesh && q.mesh->flipped > 0)))
+      if (o->strict && (q.mapped != q.surfels || q.coincident > 0 ||
+                        (q.mesh && (q.mesh->flipped > 0 || q.mesh->collapsed > 0))))
         throw std::runtime_error("quality check failed: " + quality_summary(q));
     });
   });

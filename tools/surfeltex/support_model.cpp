@@ -287,10 +287,12 @@ lm::QualityReport run_quality(const LoadedModel& model, const lm::Parameterizati
   j["surfels"] = q.surfels;
   j["mapped"] = q.mapped;
   j["local_foldovers"] = q.local_foldovers;
+  j["coincident"] = q.coincident;
   j["neighbours"] = q.neighbours;
   if (q.mesh) {
     j["mesh"] = {{"triangles", q.mesh->triangles},
                  {"degenerate", q.mesh->degenerate},
+                 {"collapsed", q.mesh->collapsed},
                  {"flipped", q.mesh->flipped},
                  {"flipped_fraction", q.mesh->flipped_fraction},
                  {"angle_distortion_deg_mean", q.mesh->angle_distortion_mean},
@@ -304,6 +306,7 @@ lm::QualityReport run_quality(const LoadedModel& model, const lm::Parameterizati
 std::string quality_summary(const lm::QualityReport& q) {
   std::string s = "mapped " + std::to_string(q.mapped) + "/" + std::to_string(q.surfels) + " surfels, " +
                   std::to_string(q.local_foldovers) + " local fold-overs (k=" + std::to_string(q.neighbours) + ")";
+  if (q.coincident > 0) s += ", " + std::to_string(q.coincident) + " surfels on another's direction";
   if (q.mesh) {
     char buf[256];
     std::snprintf(buf, sizeof buf,
@@ -313,6 +316,7 @@ std::string quality_summary(const lm::QualityReport& q) {
                   q.mesh->angle_distortion_mean, q.mesh->angle_distortion_p95, q.mesh->area_distortion_mean,
                   q.mesh->area_distortion_p95);
     s += buf;
+    if (q.mesh->collapsed > 0) s += ", " + std::to_string(q.mesh->collapsed) + " triangles collapsed";
     if (q.mesh->degenerate > 0) s += " (" + std::to_string(q.mesh->degenerate) + " degenerate triangles not measured)";
   }
   return s;

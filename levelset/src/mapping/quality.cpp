@@ -14,6 +14,7 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 namespace levelset::mapping {
 namespace {
@@ -57,6 +58,22 @@ bool degenerate(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& normal)
   constexpr double kMinHeight = 1e-5;
   const double longest = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
   return !(glm::length(normal) > kMinHeight * longest * longest);
+}
+
+/// Surfels whose direction is exactly another's: the map is not one-to-one there (a limb that a
+/// conformal-like map crowds below the precision of the stored float angles).
+std::size_t coincident_directions(const std::vector<Vec3>& directions) {
+  std::vector<std::size_t> order(directions.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  auto key = [&](std::size_t i) { return std::tuple(directions[i].x, directions[i].y, directions[i].z); };
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const bool same_as_previous = k > 0 && directions[order[k]] == directions[order[k - 1]];
+    const bool same_as_next = k + 1 < order.size() && directions[order[k]] == directions[order[k + 1]];
+    count += same_as_previous || same_as_next;
+  }
+  return count;
 }
 
 } // namespace
@@ -144,8 +161,9 @@ MeshQuality measure_mesh_quality(const TriangleMesh& mesh, const std::vector<Vec
     // file's counter-clockwise-from-outside convention.
     double s_surf = 1.0;
     if (!normals.empty()) s_surf = glm::dot(n_surf, normals[tri[0]] + normals[tri[1]] + normals[tri[2]]) >= 0 ? 1 : -1;
-    const double s_sph = detail::spherical_orientation(a, b, c) >= 0 ? 1.0 : -1.0;
-    if (s_surf != s_sph) ++q.flipped;
+    const double orientation = detail::spherical_orientation(a, b, c);
+    if (orientation == 0.0) ++q.collapsed;
+    else if (s_surf != (orientation > 0.0 ? 1.0 : -1.0)) ++q.flipped;
     a_surf[t] = 0.5 * glm::length(n_surf);
     a_sph[t] = 0.5 * glm::length(n_sph);
     area_surface += a_surf[t];
@@ -186,6 +204,7 @@ QualityReport measure_quality(const std::vector<Vec3>& positions, const std::vec
   r.neighbours = std::max(options.neighbours, 3);
   for (const Vec3& d : directions)
     if (valid_direction(d)) ++r.mapped;
+  r.coincident = coincident_directions(directions);
 
   if (n > std::size_t(r.neighbours)) {
     const NeighborQuery tree{std::span<const Vec3>(positions)};

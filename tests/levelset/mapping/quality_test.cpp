@@ -105,6 +105,30 @@ TEST(Quality, DegenerateTrianglesAreNotMeasured) {
   EXPECT_DOUBLE_EQ(lifted.flipped_fraction, 0.5);
 }
 
+// Two surfels on one direction (a limb crowded below the precision of the stored angles): the
+// triangle between them has no area on the sphere, neither kept nor flipped, and the map is not
+// one-to-one there.
+TEST(Quality, CollapsedTrianglesAndCoincidentSurfelsAreCounted) {
+  TriangleMesh mesh;
+  mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+  mesh.triangles = {{0, 1, 2}, {1, 3, 2}};
+  const std::vector<Vec3> normals(4, Vec3(0, 0, 1));
+  std::vector<Vec3> dirs = {{0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {1, 1, 1}};
+  for (Vec3& d : dirs) d = glm::normalize(d);
+  const MeshQuality kept = measure_mesh_quality(mesh, normals, dirs);
+  EXPECT_EQ(kept.collapsed, 0u);
+  EXPECT_EQ(kept.flipped, 0u);
+  dirs[3] = dirs[1];
+  const MeshQuality q = measure_mesh_quality(mesh, normals, dirs);
+  EXPECT_EQ(q.collapsed, 1u);
+  EXPECT_EQ(q.flipped, 0u);
+  const QualityReport r = measure_quality(mesh.vertices, normals, dirs);
+  EXPECT_EQ(r.coincident, 2u);
+  EXPECT_EQ(r.mapped, 4u);
+  const SurfelModel sphere = mapping_test::fibonacci_sphere(500);
+  EXPECT_EQ(measure_quality(sphere.positions, sphere.normals, unit(sphere.positions)).coincident, 0u);
+}
+
 TEST(Quality, ReadOffParsesAndRejects) {
   const TriangleMesh quad = read_off(write_file("q.off", "OFF\n# comment\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n"));
   EXPECT_EQ(quad.triangles.size(), 2u); // fan-triangulated

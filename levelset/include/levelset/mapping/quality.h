@@ -39,7 +39,8 @@ struct TriangleMesh {
 struct MeshQuality {
   std::size_t triangles = 0;
   std::size_t degenerate = 0; ///< collinear vertices: not measured (no orientation, angles or area)
-  std::size_t flipped = 0;
+  std::size_t collapsed = 0; ///< of zero area on the sphere (two vertices on one direction): not one-to-one
+  std::size_t flipped = 0;   ///< orientation reversed on the sphere
   double flipped_fraction = 0.0; ///< of the measured triangles
   double angle_distortion_mean = 0.0; ///< degrees
   double angle_distortion_p95 = 0.0;  ///< degrees
@@ -51,6 +52,7 @@ struct QualityReport {
   std::size_t surfels = 0;
   std::size_t mapped = 0;          ///< surfels with a valid sphere direction
   std::size_t local_foldovers = 0; ///< surfels whose neighbour order changes
+  std::size_t coincident = 0;      ///< surfels whose direction is exactly another's
   int neighbours = 0;              ///< k used for the fold-over test
   std::optional<MeshQuality> mesh;
 };
