@@ -68,8 +68,9 @@ struct SurfelGraphStats {
 ///    triangulation is found by flips whose new edges run across the unfolded pair of
 ///    triangles (Bobenko & Springborn 2007): every cotangent weight is then >= 0.
 ///    Steps 7 and 8 together: triceratops' flipped mesh triangles 22 -> 11 and camel's 334 ->
-///    21 in the embedding alone (with step 6's thin-part rule), with the angle distortion down (triceratops 7.2 -> 6.3
-///    degrees mean); step 7 alone flipped 8 and 29 but doubled the angle distortion.
+///    21 in the embedding alone (with step 6's thin-part rule; 9 and 14 now), with the angle
+///    distortion down (triceratops 7.2 -> 6.3 degrees mean); step 7 alone flipped 8 and 29
+///    but doubled the angle distortion.
 /// 9. Floater's mean value weights on each ring and the cotangent weights of the ring's
 ///    triangles (the discrete conformal ones), both from the intrinsic side lengths; the
 ///    cotangent weights raised to 0.01 where a skipped flip leaves them smaller (Tutte's

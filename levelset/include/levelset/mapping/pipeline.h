@@ -60,8 +60,8 @@ struct PipelineOptions {
   /// also mapped by the fallbacks below, in this order, each repaired, until one leaves none;
   /// the state folding fewest surfels is kept.
   /// Tutte embedding of the surfel graph (tutte_embedding.h), cheap (bunny: 0.9 s): bunny 813
-  /// flipped mesh triangles by the flow, 0 by it; it crowds long thin parts (camel: 21 alone,
-  /// most below 1e-11 rad).
+  /// flipped mesh triangles by the flow, 0 by it; it crowds long thin parts (camel: 14 alone,
+  /// all under 1e-7 rad).
   bool tutte_fallback = true;
   /// Harmonic projection (harmonic_projection.h). It never folds in exact arithmetic, but it
   /// tears where field lines part around a saddle of the field, so neither wins everywhere

@@ -26,9 +26,10 @@
 ///    direction keep their place on the model.
 ///
 /// Long thin parts are crowded as in any conformal-like map (camel's legs into 1e-13 rad, area
-/// distortion up to 1e22). Camel's mesh has 21 of its 19536 triangles flipped by this alone,
-/// most crowded below 1e-11 rad where orientation is rounding; triceratops 11 of 5660, obtuse
-/// triangles on its horns and toes (334 and 22 before the graph followed the ridges). So this
+/// distortion up to 1e22). Camel's mesh has 14 of its 19536 triangles flipped by this alone,
+/// all crowded under 1e-7 rad (below the stored float angles' precision); triceratops 9 of
+/// 5660, obtuse triangles on its horns and toes (334 and 22 before the graph followed the
+/// ridges, 21 and 11 before the fans left out other sheets). So this
 /// is the pipeline's first fallback, not its default. Bunny: 813 flipped triangles by the
 /// flow and repair, 0 by this alone.
 
