@@ -121,6 +121,22 @@ TEST_F(SurfeltexCli, TutteProjectionNeedsNoFirstEvolution) {
   EXPECT_EQ(stats["quality"]["mapped"], stats["quality"]["surfels"]);
 }
 
+// A surfel given twice maps twice to one direction: the map is not one-to-one there, which
+// quality reports and --strict refuses.
+TEST_F(SurfeltexCli, QualityStrictRefusesSurfelsOnOneDirection) {
+  const std::string sphere = slurp(model("sphere.xyzn"));
+  const std::string first_surfel = sphere.substr(0, sphere.find('\n') + 1);
+  std::ofstream(path("twice.xyzn")) << sphere << first_surfel;
+  ASSERT_EQ(run("parameterize -q --first-evolution none " + path("twice.xyzn") + " -o " + path("twice.param.sfl")).code,
+            0);
+  const Result q = run("quality " + path("twice.param.sfl"));
+  ASSERT_EQ(q.code, 0) << q.err;
+  EXPECT_NE(q.out.find("2 surfels on another's direction"), std::string::npos) << q.out;
+  const Result strict = run("quality --strict " + path("twice.param.sfl"));
+  EXPECT_EQ(strict.code, 1);
+  EXPECT_NE(strict.err.find("quality check failed"), std::string::npos) << strict.err;
+}
+
 TEST_F(SurfeltexCli, ImportParameterizeQualityMapRender) {
   ASSERT_EQ(run("import -q " + model("sphere.off") + " -o " + path("sphere.sfl")).code, 0);
   ASSERT_EQ(run("parameterize -q --first-evolution none " + path("sphere.sfl") + " -o " + path("sphere.param.sfl")).code,
