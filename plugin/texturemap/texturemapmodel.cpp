@@ -323,7 +323,10 @@ void TextureMapModel::onWorkerFinished() {
   }
   m_param = std::move(result->param);
   m_reused = result->reused;
-  if (!m_reused) lm::store_parameterization(*m_scene, *m_param);
+  if (!m_reused) {
+    lm::round_to_stored(*m_param); // the map the saved file will give back
+    lm::store_parameterization(*m_scene, *m_param);
+  }
   emit progressChanged(100, tr("done"));
   emit parameterizationFinished(true, m_reused ? tr("reused the stored parameterization")
                                                : tr("parameterized %1 surfels").arg(surfelCount()));

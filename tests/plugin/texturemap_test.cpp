@@ -329,10 +329,11 @@ void TextureMapTest::parameterizeApplyAndSaveMatchTheLibrary() {
   sfl::Scene reference = sfl::read_file(kStarSfl.toStdString());
   const lm::SurfelModel model = lm::surfels_from_scene(reference);
 #ifdef HAVE_PIPELINE
-  const lm::Parameterization param = lm::parameterize_model(model).param;
+  lm::Parameterization param = lm::parameterize_model(model).param;
 #else
-  const lm::Parameterization param = lm::parameterize(lm::TrackedSurface{model.positions, model.normals});
+  lm::Parameterization param = lm::parameterize(lm::TrackedSurface{model.positions, model.normals});
 #endif
+  lm::round_to_stored(param); // as the plugin and the CLI keep it: the map the saved file gives back
   lm::store_parameterization(reference, param);
   const auto resolved = lm::resolve_anchors(lm::read_anchors(anchorsPath.toStdString()), model.positions);
   const lm::SurfelMapping mapping = lm::map_coordinates(param, resolved, &model.positions);

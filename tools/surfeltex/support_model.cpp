@@ -139,6 +139,7 @@ lm::Parameterization run_parameterize(LoadedModel& model, const ParameterizeCli&
     const Stage stage(bar, "parameterize");
     r = lm::parameterize_model(model.surfels, o, &bar);
   }
+  lm::round_to_stored(r.param); // measured and mapped as every later run reads it back
   lm::store_parameterization(model.scene, r.param);
   nlohmann::json& p = stats["parameterization"];
   p["surfels"] = model.surfels.size();

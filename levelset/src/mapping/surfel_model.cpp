@@ -50,6 +50,15 @@ void check_size(const sfl::Scene& scene, std::size_t n, const char* what) {
                                 std::to_string(have));
 }
 
+/// The stored angles are the world frame's (+Z pole, +X at phi = 0); the frame's centre does
+/// not enter the angles of a direction.
+SphereFrame stored_frame() { return SphereFrame::from_axes(Vec3(0.0), {0, 0, 1}, {1, 0, 0}); }
+
+sfl::Vec2f stored_angles(const SphereFrame& world, const Vec3& direction) {
+  const Vec2 a = world.angles(direction);
+  return {float(a.x), float(a.y)};
+}
+
 } // namespace
 
 std::vector<double> estimate_radii(const std::vector<Vec3>& positions, int k) {
@@ -170,7 +179,7 @@ SurfelModel read_xyzn(const std::string& path) {
 
 void store_parameterization(sfl::Scene& scene, const Parameterization& param) {
   check_size(scene, param.size(), "the parameterization");
-  const SphereFrame world = SphereFrame::from_axes(param.frame.center, {0, 0, 1}, {1, 0, 0});
+  const SphereFrame world = stored_frame();
   std::size_t k = 0;
   for (sfl::SurfelSet& set : scene.sets) {
     if (set.resolutions().empty()) continue;
@@ -178,10 +187,18 @@ void store_parameterization(sfl::Scene& scene, const Parameterization& param) {
     sfl::Resolution& res = set.mutable_default_resolution();
     auto tp = res.mutable_column<sfl::Vec2f>(sfl::Property::NormalInfoThetaPhi);
     for (std::size_t i = 0; i < res.size(); ++i, ++k) {
-      const Vec2 a = world.angles(param.directions[k]);
-      tp[i] = {float(a.x), float(a.y)};
+      tp[i] = stored_angles(world, param.directions[k]);
     }
   }
+}
+
+void round_to_stored(Parameterization& param) {
+  // Through an array of the stored type: GCC 12's SLP vectorizer drops a double -> float ->
+  // double round trip kept in registers (-O2 and up; clang keeps it).
+  const SphereFrame world = stored_frame();
+  std::vector<sfl::Vec2f> stored(param.size());
+  for (std::size_t i = 0; i < stored.size(); ++i) stored[i] = stored_angles(world, param.directions[i]);
+  for (std::size_t i = 0; i < stored.size(); ++i) param.directions[i] = world.direction({stored[i].x, stored[i].y});
 }
 
 bool has_parameterization(const sfl::Scene& scene) {
@@ -200,7 +217,7 @@ Parameterization load_parameterization(const sfl::Scene& scene, const SurfelMode
     throw std::invalid_argument("the model has no stored parameterization (NORMAL_INFO_THETA_PHI); "
                                 "run `surfeltex parameterize` first");
   check_size(scene, model.size(), "the surfel array");
-  const SphereFrame world = SphereFrame::from_axes(Vec3(0.0), {0, 0, 1}, {1, 0, 0});
+  const SphereFrame world = stored_frame();
   Parameterization p;
   p.projection = options.projection;
   p.layout = options.layout;

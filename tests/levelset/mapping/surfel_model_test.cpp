@@ -55,6 +55,25 @@ TEST(SurfelModel, ParameterizationRoundTripsThroughSfl) {
   EXPECT_THROW((void)load_parameterization(scene_from_surfels(m), m), std::invalid_argument);
 }
 
+// The run that computes a parameterization sees the one it stores: rounded to float angles,
+// exactly what a later run reads back, and two directions 1e-9 rad apart (a crowded limb)
+// become one.
+TEST(SurfelModel, RoundToStoredIsWhatTheFileGivesBack) {
+  const SurfelModel m = mapping_test::fibonacci_sphere(200);
+  sfl::Scene scene = scene_from_surfels(m);
+  Parameterization p = parameterize({m.positions, m.normals});
+  p.directions[1] = glm::normalize(p.directions[0] + Vec3(1e-9, 0.0, 0.0));
+  ASSERT_NE(p.directions[1], p.directions[0]);
+  store_parameterization(scene, p);
+  round_to_stored(p);
+  const Parameterization back = load_parameterization(sfl::read_memory(sfl::write_memory(scene)), m);
+  ASSERT_EQ(back.size(), p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) EXPECT_EQ(back.directions[i], p.directions[i]) << "surfel " << i;
+  EXPECT_EQ(p.directions[1], p.directions[0]);
+  round_to_stored(p); // idempotent
+  for (std::size_t i = 0; i < p.size(); ++i) EXPECT_EQ(back.directions[i], p.directions[i]) << "surfel " << i;
+}
+
 TEST(SurfelModel, MappingIsStoredAndOtherValuesKept) {
   SurfelModel m = mapping_test::fibonacci_sphere(50);
   sfl::Scene scene = scene_from_surfels(m);

@@ -61,6 +61,11 @@ struct SurfelModel {
 /// @throw std::invalid_argument if its size differs from the scene's surfel count
 void store_parameterization(sfl::Scene& scene, const Parameterization& param);
 
+/// The directions rounded to what the scene stores (theta and phi as floats, about 1e-7 rad),
+/// so that the run which computes a parameterization measures and maps the same one as every
+/// later run that reads it back (a limb crowded below that precision collapses in both).
+void round_to_stored(Parameterization& param);
+
 /// True if every set's default resolution has NORMAL_INFO_THETA_PHI.
 [[nodiscard]] bool has_parameterization(const sfl::Scene& scene);
 
