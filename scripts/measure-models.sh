@@ -15,8 +15,8 @@ extra=("$@")
 out=${OUT:-$(mktemp -d)}
 mkdir -p "$out"
 models=${MODELS:-"bunny bunny_coarse camel gaspra igea phobos sphere spot star triceratops"}
-echo "| model | surfels | mapped | flipped triangles | local fold-overs | folded before -> after repair (moved) | fallbacks: folded | projection kept | evolve steps (star-shaped) | sdf s | evolve s | projection s | repair s | quality s | total s | angle dist. mean / p95 (deg) | area dist. mean / p95 |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| model | surfels | mapped | coincident | flipped triangles | local fold-overs | folded before -> after repair (moved) | fallbacks: folded | projection kept | evolve steps (star-shaped) | sdf s | evolve s | projection s | repair s | quality s | total s | angle dist. mean / p95 (deg) | area dist. mean / p95 |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 for m in $models; do
   stats="$out/$m.json"
   if ! "$exe" parameterize -q "$dir/$m.xyzn" -o "$out/$m.param.sfl" --mesh "$dir/$m.off" --stats "$stats" \
@@ -32,9 +32,10 @@ rep = p.get("repair", {})
 total = sum(v for k, v in sec.items() if k != "write")
 fallbacks = ", ".join(f"{name} {p[name + '_fallback'].get('folded', 'failed')}" for name in ("tutte", "harmonic")
                       if name + "_fallback" in p) or "-"
-degenerate = f" ({mesh['degenerate']} degenerate)" if mesh.get("degenerate") else ""
+notes = [f"{mesh[k]} {k}" for k in ("collapsed", "degenerate") if mesh.get(k)]
+degenerate = f" ({', '.join(notes)})" if notes else ""
 star = "yes" if p.get("stop_reached", p.get("star_fraction_after", 0) >= 1.0) else "no"
-print(f"| {sys.argv[2]} | {q.get('surfels')} | {q.get('mapped')} | {mesh.get('flipped')} / {mesh.get('triangles')}{degenerate} | "
+print(f"| {sys.argv[2]} | {q.get('surfels')} | {q.get('mapped')} | {q.get('coincident')} | {mesh.get('flipped')} / {mesh.get('triangles')}{degenerate} | "
       f"{q.get('local_foldovers')} | {rep.get('folded_before', '-')} -> {rep.get('folded_after', '-')} ({rep.get('moved', 0)}) | "
       f"{fallbacks} | {p.get('projection')} | "
       f"{p.get('steps', 0)} ({star}) | {p.get('seconds_sdf', 0):.2f} | {p.get('seconds_evolve', 0):.2f} | "

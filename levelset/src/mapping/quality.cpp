@@ -63,8 +63,9 @@ bool degenerate(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& normal)
 /// Surfels whose direction is exactly another's: the map is not one-to-one there (a limb that a
 /// conformal-like map crowds below the precision of the stored float angles).
 std::size_t coincident_directions(const std::vector<Vec3>& directions) {
-  std::vector<std::size_t> order(directions.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::vector<std::size_t> order; // the mapped ones: a NaN would break the sort's ordering
+  for (std::size_t i = 0; i < directions.size(); ++i)
+    if (valid_direction(directions[i])) order.push_back(i);
   auto key = [&](std::size_t i) { return std::tuple(directions[i].x, directions[i].y, directions[i].z); };
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
   std::size_t count = 0;

@@ -125,6 +125,9 @@ TEST(Quality, CollapsedTrianglesAndCoincidentSurfelsAreCounted) {
   const QualityReport r = measure_quality(mesh.vertices, normals, dirs);
   EXPECT_EQ(r.coincident, 2u);
   EXPECT_EQ(r.mapped, 4u);
+  dirs[2] = Vec3(std::nan(""), 0.0, 0.0); // unmapped surfels are not compared
+  dirs.push_back(dirs[2]);
+  EXPECT_EQ(measure_quality(std::vector<Vec3>(5, Vec3(0.0)), std::vector<Vec3>(5, Vec3(0, 0, 1)), dirs).coincident, 2u);
   const SurfelModel sphere = mapping_test::fibonacci_sphere(500);
   EXPECT_EQ(measure_quality(sphere.positions, sphere.normals, unit(sphere.positions)).coincident, 0u);
 }
