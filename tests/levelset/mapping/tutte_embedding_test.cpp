@@ -147,8 +147,8 @@ TEST(TutteEmbedding, CamelFlipsOnlyWhereItsLegsAreCrowded) {
     const Vec3 normals = m.normals[t[0]] + m.normals[t[1]] + m.normals[t[2]];
     const bool surface = glm::dot(glm::cross(mesh.vertices[t[1]] - mesh.vertices[t[0]],
                                              mesh.vertices[t[2]] - mesh.vertices[t[0]]), normals) >= 0.0;
-    const bool sphere = glm::dot(glm::cross(b - a, c - a), a + b + c) >= 0.0;
-    if (surface == sphere) continue;
+    const double orientation = glm::dot(glm::cross(b - a, c - a), a + b + c);
+    if (orientation == 0.0 || surface == (orientation > 0.0)) continue; // collapsed or kept
     ++flipped;
     widest = std::max({widest, glm::length(b - a), glm::length(c - b), glm::length(a - c)});
   }
