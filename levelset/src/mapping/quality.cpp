@@ -4,6 +4,7 @@
 
 #include "levelset/neighbor_query.h"
 #include "levelset/parallel.h"
+#include "levelset/surfel_tracker.h"
 #include "sphere_detail.h"
 
 #include <glm/geometric.hpp>
@@ -14,7 +15,6 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
-#include <tuple>
 
 namespace levelset::mapping {
 namespace {
@@ -63,18 +63,12 @@ bool degenerate(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& normal)
 /// Surfels whose direction is exactly another's: the map is not one-to-one there (a limb that a
 /// conformal-like map crowds below the precision of the stored float angles).
 std::size_t coincident_directions(const std::vector<Vec3>& directions) {
-  std::vector<std::size_t> order; // the mapped ones: a NaN would break the sort's ordering
-  for (std::size_t i = 0; i < directions.size(); ++i)
-    if (valid_direction(directions[i])) order.push_back(i);
-  auto key = [&](std::size_t i) { return std::tuple(directions[i].x, directions[i].y, directions[i].z); };
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
-  std::size_t count = 0;
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    const bool same_as_previous = k > 0 && directions[order[k]] == directions[order[k - 1]];
-    const bool same_as_next = k + 1 < order.size() && directions[order[k]] == directions[order[k + 1]];
-    count += same_as_previous || same_as_next;
-  }
-  return count;
+  std::vector<Vec3> points; // the mapped ones: a NaN has no place in the KD-tree
+  for (const Vec3& d : directions)
+    if (valid_direction(d)) points.push_back(d);
+  std::vector<std::uint8_t> coincident(points.size(), 0);
+  for (const CoincidentPair& pair : find_coincident(points, 0.0)) coincident[pair.first] = coincident[pair.second] = 1;
+  return std::size_t(std::count(coincident.begin(), coincident.end(), std::uint8_t{1}));
 }
 
 } // namespace
