@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 namespace levelset::mapping::detail {
 
@@ -48,6 +49,11 @@ inline bool valid_direction(const Vec3& d) {
   const double l = glm::length(d);
   return std::isfinite(l) && std::abs(l - 1.0) < 1e-3;
 }
+
+/// Rotates the directions d (a proper rotation, Kabsch) to match the radial directions
+/// normalize(x - center) of the positions best in the least-squares sense, so the user's pole
+/// axis and phi = 0 direction keep their place on the model. Defined in tutte_embedding.cpp.
+void align_with_model(std::vector<Vec3>& d, const std::vector<Vec3>& positions, const Vec3& center);
 
 /// fn(i) for i in [0, n), in parallel, in blocks with a progress / cancellation check before each.
 template <typename Fn>

@@ -582,6 +582,7 @@ SurfelGraph weighted(const Rings& rings, const EdgeLengths& lengths) {
       g.members.push_back(ring[k]);
       g.weights.push_back(w[k] / total);
       g.cotangent_weights.push_back(c[k] / c_total);
+      g.lengths.push_back(lengths(self, ring[k]));
     }
     g.offsets.push_back(std::uint32_t(g.members.size()));
   }

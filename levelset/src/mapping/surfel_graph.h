@@ -18,6 +18,7 @@ struct SurfelGraph {
   std::vector<std::uint32_t> offsets{0}, members;
   std::vector<double> weights;           ///< Floater's mean value weights
   std::vector<double> cotangent_weights; ///< (cot a + cot b) / 2 of the angles facing the edge, at least 0.01
+  std::vector<double> lengths;           ///< intrinsic length of the edge (a chord, or a path over the surface)
   [[nodiscard]] std::size_t size() const { return offsets.size() - 1; }
   [[nodiscard]] std::uint32_t degree(std::size_t i) const { return offsets[i + 1] - offsets[i]; }
 };

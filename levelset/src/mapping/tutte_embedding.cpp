@@ -106,11 +106,18 @@ void balance(std::vector<Vec3>& d, Interrupter* interrupter, TutteStats& stats) 
   }
 }
 
-/// The rotation R minimising sum |R d_i - r_i|^2 (Kabsch), applied to d.
-void align_with(std::vector<Vec3>& d, const std::vector<Vec3>& radial) {
+} // namespace
+
+namespace detail {
+
+void align_with_model(std::vector<Vec3>& d, const std::vector<Vec3>& positions, const Vec3& center) {
   Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
-  for (std::size_t i = 0; i < d.size(); ++i)
-    h += Eigen::Vector3d(d[i].x, d[i].y, d[i].z) * Eigen::Vector3d(radial[i].x, radial[i].y, radial[i].z).transpose();
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    const Vec3 r = positions[i] - center;
+    const double len = glm::length(r);
+    const Vec3 radial = len > 0.0 ? r / len : Vec3(0.0);
+    h += Eigen::Vector3d(d[i].x, d[i].y, d[i].z) * Eigen::Vector3d(radial.x, radial.y, radial.z).transpose();
+  }
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
   fix(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
@@ -121,7 +128,7 @@ void align_with(std::vector<Vec3>& d, const std::vector<Vec3>& radial) {
   }
 }
 
-} // namespace
+} // namespace detail
 
 std::vector<Vec3> tutte_directions(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,
                                    const Vec3& center, Interrupter* interrupter, TutteStats* stats) {
@@ -267,13 +274,7 @@ std::vector<Vec3> tutte_directions(const SurfaceFans& fans, const std::vector<Ve
 
   const auto t1 = Clock::now();
   balance(d, interrupter, stats);
-  std::vector<Vec3> radial(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 r = positions[i] - center;
-    const double len = glm::length(r);
-    radial[i] = len > 0.0 ? r / len : Vec3(0.0);
-  }
-  align_with(d, radial);
+  detail::align_with_model(d, positions, center);
   stats.seconds_balance = seconds_since(t1);
   if (interrupter != nullptr) interrupter->end();
   if (stats_out != nullptr) *stats_out = stats;
