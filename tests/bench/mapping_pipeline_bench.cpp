@@ -123,6 +123,10 @@ BENCHMARK_CAPTURE(BM_SphereProjection, tutte_bunny, std::string("bunny"), lm::Sp
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SphereProjection, tutte_igea, std::string("igea"), lm::SphereProjection::Tutte)
     ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SphereProjection, tutte_camel, std::string("camel"), lm::SphereProjection::Tutte)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SphereProjection, hierarchical_camel, std::string("camel"), lm::SphereProjection::Hierarchical)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Quality, bunny_coarse, std::string("bunny_coarse"));
 BENCHMARK_CAPTURE(BM_Quality, igea, std::string("igea"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_MapAndLookup, igea, std::string("igea"))->Unit(benchmark::kMillisecond);

@@ -22,4 +22,6 @@ if(TARGET levelset::mapping)
       SURFELTEX_DATA_DIR="${SURFELTEX_DATA_DIR}")
     gtest_discover_tests(mapping_${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS mapping)
   endforeach()
+  # Tests of the mapping code's private parts (its progressive mesh).
+  target_include_directories(mapping_hierarchical_embedding_test PRIVATE ${PROJECT_SOURCE_DIR}/levelset/src/mapping)
 endif()

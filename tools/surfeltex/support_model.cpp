@@ -69,8 +69,9 @@ void ParameterizeCli::add_to(CLI::App& app) {
                  "Second evolution to the sphere: radial (from the centre), raycast (along the normal), "
                  "normal (constant-speed normal motion = Gauss map), harmonic (field lines of a harmonic "
                  "field out to a sphere; any genus-0 shape, no first evolution needed), tutte (convex-combination "
-                 "embedding of the surfels' neighbour graph; no first evolution either)")
-      ->check(CLI::IsMember({"radial", "raycast", "normal", "harmonic", "tutte"}))
+                 "embedding of the surfels' neighbour graph; no first evolution either), hierarchical (coarse-to-fine "
+                 "embedding of that graph, which does not crowd thin parts)")
+      ->check(CLI::IsMember({"radial", "raycast", "normal", "harmonic", "tutte", "hierarchical"}))
       ->capture_default_str();
   app.add_option("--harmonic-resolution", harmonic_resolution,
                  "Harmonic projection: grid cells across the outer sphere's diameter")
@@ -89,6 +90,8 @@ void ParameterizeCli::add_to(CLI::App& app) {
   app.add_flag("--no-repair", no_repair, "Skip the fold-over repair on the sphere after the projection");
   app.add_flag("--no-tutte-fallback", no_tutte_fallback,
                "Do not try the Tutte embedding when the chosen projection leaves folded surfels");
+  app.add_flag("--no-hierarchical-fallback", no_hierarchical_fallback,
+               "Do not try the coarse-to-fine embedding when the projections before it leave folded surfels");
   app.add_flag("--no-harmonic-fallback", no_harmonic_fallback,
                "Do not try the harmonic projection when the chosen one leaves folded surfels");
   app.add_option("--max-steps", max_steps, "Step limit of the first evolution (star: stops there, the repair does the rest)")
@@ -112,6 +115,7 @@ lm::PipelineOptions ParameterizeCli::options() const {
   o.max_steps = max_steps;
   o.repair_folds = !no_repair;
   o.tutte_fallback = !no_tutte_fallback;
+  o.hierarchical_fallback = !no_hierarchical_fallback;
   o.harmonic_fallback = !no_harmonic_fallback;
   return o;
 }
@@ -203,6 +207,18 @@ lm::Parameterization run_parameterize(LoadedModel& model, const ParameterizeCli&
                   {"seconds_graph", t.seconds_graph},
                   {"seconds_solve", t.seconds_solve},
                   {"seconds_balance", t.seconds_balance}};
+  }
+  if (r.hierarchical) {
+    const lm::HierarchicalStats& h = *r.hierarchical;
+    p["hierarchical"] = {{"edges", h.graph_edges},
+                         {"collapses", h.collapses},
+                         {"relaxed_collapses", h.relaxed_collapses},
+                         {"sweeps", h.sweeps},
+                         {"moves", h.moves},
+                         {"energy", h.energy},
+                         {"seconds_graph", h.seconds_graph},
+                         {"seconds_simplify", h.seconds_simplify},
+                         {"seconds_refine", h.seconds_refine}};
   }
   for (const lm::FallbackOutcome& f : r.fallbacks) {
     nlohmann::json& fallback = p[std::string(lm::to_string(f.projection)) + "_fallback"];

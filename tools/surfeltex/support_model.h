@@ -45,6 +45,7 @@ struct ParameterizeCli {
   int harmonic_resolution = levelset::mapping::HarmonicOptions{}.resolution; ///< --harmonic-resolution
   bool no_repair = false;      ///< --no-repair
   bool no_tutte_fallback = false;    ///< --no-tutte-fallback
+  bool no_hierarchical_fallback = false; ///< --no-hierarchical-fallback
   bool no_harmonic_fallback = false; ///< --no-harmonic-fallback
   std::int64_t max_steps = 2000; ///< --max-steps of the first evolution
   std::string mesh; ///< --mesh M.off: quality with triangle flips and distortion

@@ -42,6 +42,7 @@ std::string_view to_string(SphereProjection p) {
   case SphereProjection::Normal: return "normal";
   case SphereProjection::Harmonic: return "harmonic";
   case SphereProjection::Tutte: return "tutte";
+  case SphereProjection::Hierarchical: return "hierarchical";
   }
   throw std::invalid_argument("unknown sphere projection");
 }
@@ -52,8 +53,9 @@ SphereProjection projection_from_string(std::string_view s) {
   if (s == "normal" || s == "gauss") return SphereProjection::Normal;
   if (s == "harmonic") return SphereProjection::Harmonic;
   if (s == "tutte") return SphereProjection::Tutte;
+  if (s == "hierarchical") return SphereProjection::Hierarchical;
   throw std::invalid_argument("unknown sphere projection '" + std::string(s) +
-                              "' (radial, raycast, normal, harmonic, tutte)");
+                              "' (radial, raycast, normal, harmonic, tutte, hierarchical)");
 }
 
 std::string_view display_name(SphereProjection p) {
@@ -63,6 +65,7 @@ std::string_view display_name(SphereProjection p) {
   case SphereProjection::Normal: return "Constant-speed normal motion (Gauss map)";
   case SphereProjection::Harmonic: return "Field lines of a harmonic field";
   case SphereProjection::Tutte: return "Tutte embedding of the surfel graph";
+  case SphereProjection::Hierarchical: return "Coarse-to-fine embedding of the surfel graph";
   }
   throw std::invalid_argument("unknown sphere projection");
 }
@@ -187,6 +190,14 @@ Parameterization parameterize(const TrackedSurface& surface, const Parameterizat
                             : tutte_directions(surface.positions, surface.normals, c, interrupter, tutte);
     return result;
   }
+  if (options.projection == SphereProjection::Hierarchical) {
+    HierarchicalStats* hierarchical = stats != nullptr ? &stats->hierarchical : nullptr;
+    result.directions =
+        fans != nullptr
+            ? hierarchical_directions(*fans, surface.positions, surface.normals, c, interrupter, hierarchical)
+            : hierarchical_directions(surface.positions, surface.normals, c, interrupter, hierarchical);
+    return result;
+  }
 
   if (interrupter != nullptr) interrupter->start("sphere projection");
   const std::int64_t chunk = 4096;
@@ -204,7 +215,8 @@ Parameterization parameterize(const TrackedSurface& surface, const Parameterizat
       case SphereProjection::RayCast: d = ray_cast_direction(x, nrm, c, radius); break;
       case SphereProjection::Normal: d = nrm; break;
       case SphereProjection::Harmonic:
-      case SphereProjection::Tutte: break; // handled above
+      case SphereProjection::Tutte:
+      case SphereProjection::Hierarchical: break; // handled above
       }
       const double len = glm::length(d);
       result.directions[std::size_t(i)] = len > 0.0 ? d / len : result.frame.pole;

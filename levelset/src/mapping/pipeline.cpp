@@ -8,6 +8,8 @@
 #define SURFELTEX_HAVE_EVOLVE_PIPELINE 0
 #endif
 
+#include "levelset/mapping/surfel_model.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -64,10 +66,14 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
   const Vec3 c0 = options.sphere.center.value_or(centroid(model.positions));
   out.evolution.star_fraction_before = star_shaped_fraction(input, c0);
   FirstEvolution mode = options.first;
-  // The harmonic and Tutte projections take any closed genus-0 surface: no first evolution needed.
+  // The harmonic, Tutte and hierarchical projections take any closed genus-0 surface: no
+  // first evolution needed.
+  const auto maps_the_graph = [](SphereProjection p) {
+    return p == SphereProjection::Tutte || p == SphereProjection::Hierarchical;
+  };
   if (mode == FirstEvolution::Auto)
     mode = out.evolution.star_fraction_before >= 1.0 || options.sphere.projection == SphereProjection::Harmonic ||
-                       options.sphere.projection == SphereProjection::Tutte
+                       maps_the_graph(options.sphere.projection)
                ? FirstEvolution::None
                : FirstEvolution::StarShaped;
 
@@ -167,13 +173,14 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
   auto record_stats = [&](SphereProjection projection) {
     if (projection == SphereProjection::Harmonic) out.harmonic = projection_stats.harmonic;
     if (projection == SphereProjection::Tutte) out.tutte = projection_stats.tutte;
+    if (projection == SphereProjection::Hierarchical) out.hierarchical = projection_stats.hierarchical;
   };
   // The fans are the input surface's: they serve the Tutte projection only when the tracked
   // surface is the input itself.
   const bool tracked_is_input = mode == FirstEvolution::None;
   out.param = parameterize(out.tracked, options.sphere, interrupter, &projection_stats,
-                           tracked_is_input && options.sphere.projection == SphereProjection::Tutte ? &surface_fans()
-                                                                                                    : nullptr);
+                           tracked_is_input && maps_the_graph(options.sphere.projection) ? &surface_fans()
+                                                                                         : nullptr);
   record_stats(options.sphere.projection);
   out.seconds_projection = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   auto repair = [&](Parameterization& param) {
@@ -182,24 +189,29 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
     if (interrupter != nullptr) interrupter->end();
     return stats;
   };
-  auto folded_surfels = [&](const Parameterization& param) {
-    const std::vector<std::uint8_t> folded = find_folds(surface_fans(), param.directions);
+  // Counted on the directions as the file stores them (float angles): a map that crowds a thin
+  // part below their precision (camel's legs under the Tutte embedding) folds there once stored.
+  auto folded_as_stored = [&](const Parameterization& param) {
+    Parameterization stored = param;
+    round_to_stored(stored);
+    const std::vector<std::uint8_t> folded = find_folds(surface_fans(), stored.directions);
     return static_cast<std::size_t>(std::count(folded.begin(), folded.end(), std::uint8_t{1}));
   };
   if (options.repair_folds) out.repair = repair(out.param);
-  std::size_t folded = options.repair_folds ? out.repair.folded_after : folded_surfels(out.param);
+  std::size_t folded = folded_as_stored(out.param);
 
   // The fallbacks map the input surface (a first evolution only serves the chosen projection).
   auto map_input = [&](SphereProjection projection) {
     ParameterizationOptions fallback_options = options.sphere;
     fallback_options.projection = projection;
     Parameterization p = parameterize(input, fallback_options, interrupter, &projection_stats,
-                                      projection == SphereProjection::Tutte ? &surface_fans() : nullptr);
+                                      maps_the_graph(projection) ? &surface_fans() : nullptr);
     record_stats(projection);
     return p;
   };
   std::vector<SphereProjection> fallbacks;
   if (options.tutte_fallback) fallbacks.push_back(SphereProjection::Tutte);
+  if (options.hierarchical_fallback) fallbacks.push_back(SphereProjection::Hierarchical);
   if (options.harmonic_fallback) fallbacks.push_back(SphereProjection::Harmonic);
   for (const SphereProjection projection : fallbacks) {
     if (folded == 0) break;
@@ -218,8 +230,7 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
     out.seconds_projection += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     RepairStats candidate_repair;
     if (options.repair_folds) candidate_repair = repair(candidate);
-    FallbackOutcome outcome{projection, options.repair_folds ? candidate_repair.folded_after
-                                                             : folded_surfels(candidate), false, {}};
+    FallbackOutcome outcome{projection, folded_as_stored(candidate), false, {}};
     if (outcome.folded < folded) {
       for (FallbackOutcome& earlier : out.fallbacks) earlier.kept = false;
       outcome.kept = true;

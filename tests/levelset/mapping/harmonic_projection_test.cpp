@@ -114,6 +114,7 @@ TEST(HarmonicProjection, PipelineFallsBackWhenRadialProjectionFolds) {
   o.sphere.harmonic.resolution = 96;
   o.repair_folds = false;
   o.tutte_fallback = false;
+  o.hierarchical_fallback = false;
   const ModelParameterization r = parameterize_model(m.surfels, o);
   ASSERT_EQ(r.fallbacks.size(), 1u);
   EXPECT_EQ(r.fallbacks[0].projection, SphereProjection::Harmonic);

@@ -167,6 +167,7 @@ TEST(FoldRepair, FirstEvolutionKeepsTheLeastFoldedStateOfAThinPartModel) {
   o.max_steps = 110;
   o.fold_patience = 3;
   o.tutte_fallback = false; // the flow's own result is under test (the Tutte fallback is kept here)
+  o.hierarchical_fallback = false;
   o.harmonic_fallback = false;
   const ModelParameterization r = parameterize_model(m, o);
   EXPECT_FALSE(r.evolution.stop_reached);

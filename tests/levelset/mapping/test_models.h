@@ -123,6 +123,26 @@ inline MeshedModel revolution_surface(const std::vector<ProfileRow>& rows, int s
   return m;
 }
 
+/// A ball of radius 1 with a finger of radius 0.1 and length 1.6 on each side, along the x
+/// axis (a surface of revolution, 1378 surfels). A conformal map crowds each finger's tip into
+/// about exp(-16) of the sphere, and so does the Tutte embedding: below the precision of
+/// float angles away from the poles.
+inline MeshedModel fingered_ball() {
+  constexpr double finger = 0.1, length = 1.6, dz = 0.06;
+  auto radius = [](double z) { return finger + (1.0 - finger) * std::exp(-std::pow(z / 0.9, 6.0)); };
+  const double top = 1.0 + length;
+  std::vector<ProfileRow> rows;
+  for (double z = top - dz; z > -top + dz / 2.0; z -= dz) {
+    const double h = 1e-5, slope = (radius(z + h) - radius(z - h)) / (2.0 * h);
+    const double l = std::hypot(1.0, slope);
+    rows.push_back({radius(z), z, 1.0 / l, -slope / l});
+  }
+  MeshedModel m = revolution_surface(rows, 16, top, -top);
+  for (auto* points : {&m.surfels.positions, &m.surfels.normals})
+    for (levelset::Vec3& p : *points) p = levelset::Vec3(p.z, p.x, p.y); // the axis along x
+  return m;
+}
+
 /// A double cone (rim of radius 1 at z = 0, apexes at z = +-1: a 90 degree ridge), with the
 /// rows nearest the rim `rim_gap` from it along the slant. The mesh's triangles along the rim
 /// are obtuse (a long rim edge over a near row); the shortest edges near the rim cross it

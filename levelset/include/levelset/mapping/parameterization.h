@@ -20,6 +20,7 @@
 #include "levelset/grid_geometry.h"
 #include "levelset/interrupter.h"
 #include "levelset/mapping/harmonic_projection.h"
+#include "levelset/mapping/hierarchical_embedding.h"
 #include "levelset/mapping/tutte_embedding.h"
 
 #include <glm/vec2.hpp>
@@ -51,8 +52,9 @@ enum class SphereProjection {
   Normal,   ///< d = n: constant-speed normal motion run to infinity (the Gauss map); one-to-one iff convex
   Harmonic, ///< along the field lines of a harmonic field out to a sphere (harmonic_projection.h): any shape
   Tutte,    ///< convex-combination embedding of the surfels' neighbour graph (tutte_embedding.h): no level set
+  Hierarchical, ///< coarse-to-fine embedding of that graph (hierarchical_embedding.h): thin parts not crowded
 };
-[[nodiscard]] std::string_view to_string(SphereProjection p);            ///< "radial", "raycast", "normal", "harmonic", "tutte"
+[[nodiscard]] std::string_view to_string(SphereProjection p);            ///< "radial", "raycast", "normal", "harmonic", "tutte", "hierarchical"
 [[nodiscard]] SphereProjection projection_from_string(std::string_view); ///< @throw std::invalid_argument
 [[nodiscard]] std::string_view display_name(SphereProjection p);          ///< "Radial projection", ...
 
@@ -116,6 +118,7 @@ struct Parameterization {
 struct ProjectionStats {
   HarmonicStats harmonic;
   TutteStats tutte;
+  HierarchicalStats hierarchical;
 };
 
 /// Second evolution + coordinates: maps the tracked surface onto the unit sphere.
@@ -123,7 +126,7 @@ struct ProjectionStats {
 /// @throw std::invalid_argument on empty input, mismatched sizes, bad frame or surfel index
 /// @throw levelset::Cancelled if `interrupter` asks to stop
 /// @param stats  figures of the harmonic and Tutte projections (may be null)
-/// @param fans   the surface's fans for the Tutte projection (built from `surface` if null)
+/// @param fans   the surface's fans for the Tutte and hierarchical projections (built from `surface` if null)
 [[nodiscard]] Parameterization parameterize(const TrackedSurface& surface,
                                             const ParameterizationOptions& options = {},
                                             Interrupter* interrupter = nullptr,

@@ -58,11 +58,16 @@ struct PipelineOptions {
   RepairOptions repair;
   /// When the chosen projection (after the repair) leaves folded surfels, the input surface is
   /// also mapped by the fallbacks below, in this order, each repaired, until one leaves none;
-  /// the state folding fewest surfels is kept.
+  /// the state folding fewest surfels is kept. Folds are counted on the directions as stored
+  /// (float angles), where a crowded part folds.
   /// Tutte embedding of the surfel graph (tutte_embedding.h), cheap (bunny: 0.9 s): bunny 813
   /// flipped mesh triangles by the flow, 0 by it; it crowds long thin parts (camel: 14 alone,
   /// all under 1e-7 rad).
   bool tutte_fallback = true;
+  /// Coarse-to-fine embedding of the same graph (hierarchical_embedding.h): no part crowded,
+  /// so one-to-one as stored where the Tutte embedding is not (camel: 0 surfels on one
+  /// direction against 2694), at the price of angle distortion there.
+  bool hierarchical_fallback = true;
   /// Harmonic projection (harmonic_projection.h). It never folds in exact arithmetic, but it
   /// tears where field lines part around a saddle of the field, so neither wins everywhere
   /// (camel: 5719 flipped mesh triangles by the flow, 1044 by the field lines; spot: 0 and 123).
@@ -88,7 +93,7 @@ struct FirstEvolutionStats {
 
 struct FallbackOutcome {
   SphereProjection projection = SphereProjection::Harmonic;
-  std::size_t folded = 0; ///< folded surfels of its result after its repair (0 if it failed)
+  std::size_t folded = 0; ///< folded surfels of its result after its repair, as stored (0 if it failed)
   bool kept = false;
   /// Why the fallback could not map the model (a degenerate neighbour graph, a solver that
   /// did not converge); empty if it ran. A failed fallback is never kept and the run goes on.
@@ -103,6 +108,7 @@ struct ModelParameterization {
   FirstEvolutionStats evolution;
   std::optional<HarmonicStats> harmonic; ///< figures of SphereProjection::Harmonic (chosen or fallback)
   std::optional<TutteStats> tutte;       ///< figures of SphereProjection::Tutte (chosen or fallback)
+  std::optional<HierarchicalStats> hierarchical; ///< figures of SphereProjection::Hierarchical (chosen or fallback)
   /// The fallbacks that ran, in order: folded surfels of each result (after its repair), and
   /// whether it was kept (at most one is; none if the chosen projection's result folds least).
   std::vector<FallbackOutcome> fallbacks;
