@@ -30,7 +30,10 @@ r = json.load(open(sys.argv[1]))["inputs"][0]
 p = r.get("parameterization", {}); q = r.get("quality", {}); mesh = q.get("mesh", {}); sec = r.get("seconds", {})
 rep = p.get("repair", {})
 total = sum(v for k, v in sec.items() if k != "write")
-fallbacks = ", ".join(f"{name} {p[name + '_fallback'].get('folded', 'failed')}" for name in ("tutte", "hierarchical", "harmonic")
+def outcome(f):
+    if "folded" not in f: return "failed"
+    return f"{f['folded']}" + (f" ({f['coincident']} coincident)" if f.get("coincident") else "")
+fallbacks = ", ".join(f"{name} {outcome(p[name + '_fallback'])}" for name in ("tutte", "hierarchical", "harmonic")
                       if name + "_fallback" in p) or "-"
 notes = [f"{mesh[k]} {k}" for k in ("collapsed", "degenerate") if mesh.get(k)]
 degenerate = f" ({', '.join(notes)})" if notes else ""

@@ -223,10 +223,12 @@ lm::Parameterization run_parameterize(LoadedModel& model, const ParameterizeCli&
   for (const lm::FallbackOutcome& f : r.fallbacks) {
     nlohmann::json& fallback = p[std::string(lm::to_string(f.projection)) + "_fallback"];
     fallback = {{"kept", f.kept}};
-    if (f.error.empty())
+    if (f.error.empty()) {
       fallback["folded"] = f.folded;
-    else
+      fallback["coincident"] = f.coincident;
+    } else {
       fallback["error"] = f.error; // it mapped nothing: no fold count
+    }
   }
   if (o.repair_folds) {
     p["repair"] = {{"folded_before", r.repair.folded_before}, {"folded_after", r.repair.folded_after},

@@ -8,6 +8,7 @@
 #define SURFELTEX_HAVE_EVOLVE_PIPELINE 0
 #endif
 
+#include "levelset/mapping/quality.h"
 #include "levelset/mapping/surfel_model.h"
 
 #include <algorithm>
@@ -189,16 +190,21 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
     if (interrupter != nullptr) interrupter->end();
     return stats;
   };
-  // Counted on the directions as the file stores them (float angles): a map that crowds a thin
-  // part below their precision (camel's legs under the Tutte embedding) folds there once stored.
-  auto folded_as_stored = [&](const Parameterization& param) {
+  // Judged on the directions as the file stores them (float angles): a map that crowds a thin
+  // part below their precision (camel's legs under the Tutte embedding) puts surfels on one
+  // direction there, and is then not one-to-one whatever its folds (duplicate surfels aside).
+  auto judge_as_stored = [&](SphereProjection projection, const Parameterization& param) {
     Parameterization stored = param;
     round_to_stored(stored);
     const std::vector<std::uint8_t> folded = find_folds(surface_fans(), stored.directions);
-    return static_cast<std::size_t>(std::count(folded.begin(), folded.end(), std::uint8_t{1}));
+    return FallbackOutcome{projection, static_cast<std::size_t>(std::count(folded.begin(), folded.end(), std::uint8_t{1})),
+                           coincident_directions(stored.directions, model.positions), false, {}};
+  };
+  auto better = [](const FallbackOutcome& a, const FallbackOutcome& b) {
+    return a.coincident != b.coincident ? a.coincident < b.coincident : a.folded < b.folded;
   };
   if (options.repair_folds) out.repair = repair(out.param);
-  std::size_t folded = folded_as_stored(out.param);
+  FallbackOutcome best = judge_as_stored(options.sphere.projection, out.param);
 
   // The fallbacks map the input surface (a first evolution only serves the chosen projection).
   auto map_input = [&](SphereProjection projection) {
@@ -214,7 +220,7 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
   if (options.hierarchical_fallback) fallbacks.push_back(SphereProjection::Hierarchical);
   if (options.harmonic_fallback) fallbacks.push_back(SphereProjection::Harmonic);
   for (const SphereProjection projection : fallbacks) {
-    if (folded == 0) break;
+    if (best.folded == 0 && best.coincident == 0) break;
     if (projection == options.sphere.projection) continue;
     const auto t1 = std::chrono::steady_clock::now();
     Parameterization candidate;
@@ -224,17 +230,17 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
       throw;
     } catch (const std::runtime_error& e) { // the model defeats this projection, not the user's settings
       if (interrupter != nullptr) interrupter->end();
-      out.fallbacks.push_back({projection, 0, false, e.what()});
+      out.fallbacks.push_back({projection, 0, 0, false, e.what()});
       continue;
     }
     out.seconds_projection += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     RepairStats candidate_repair;
     if (options.repair_folds) candidate_repair = repair(candidate);
-    FallbackOutcome outcome{projection, folded_as_stored(candidate), false, {}};
-    if (outcome.folded < folded) {
+    FallbackOutcome outcome = judge_as_stored(projection, candidate);
+    if (better(outcome, best)) {
       for (FallbackOutcome& earlier : out.fallbacks) earlier.kept = false;
       outcome.kept = true;
-      folded = outcome.folded;
+      best = outcome;
       candidate_repair.seconds += out.repair.seconds;
       out.param = std::move(candidate);
       out.repair = candidate_repair;

@@ -60,18 +60,22 @@ bool degenerate(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& normal)
   return !(glm::length(normal) > kMinHeight * longest * longest);
 }
 
-/// Surfels whose direction is exactly another's: the map is not one-to-one there (a limb that a
-/// conformal-like map crowds below the precision of the stored float angles).
-std::size_t coincident_directions(const std::vector<Vec3>& directions) {
+} // namespace
+
+std::size_t coincident_directions(const std::vector<Vec3>& directions, const std::vector<Vec3>& positions) {
+  if (!positions.empty() && positions.size() != directions.size())
+    throw std::invalid_argument("coincident directions: " + std::to_string(directions.size()) + " directions but " +
+                                std::to_string(positions.size()) + " positions");
   std::vector<Vec3> points; // the mapped ones: a NaN has no place in the KD-tree
-  for (const Vec3& d : directions)
-    if (valid_direction(d)) points.push_back(d);
+  std::vector<std::size_t> surfel;
+  for (std::size_t i = 0; i < directions.size(); ++i)
+    if (valid_direction(directions[i])) points.push_back(directions[i]), surfel.push_back(i);
   std::vector<std::uint8_t> coincident(points.size(), 0);
-  for (const CoincidentPair& pair : find_coincident(points, 0.0)) coincident[pair.first] = coincident[pair.second] = 1;
+  for (const CoincidentPair& pair : find_coincident(points, 0.0))
+    if (positions.empty() || positions[surfel[pair.first]] != positions[surfel[pair.second]])
+      coincident[pair.first] = coincident[pair.second] = 1;
   return std::size_t(std::count(coincident.begin(), coincident.end(), std::uint8_t{1}));
 }
-
-} // namespace
 
 TriangleMesh read_off(const std::string& path) {
   std::ifstream in(path);

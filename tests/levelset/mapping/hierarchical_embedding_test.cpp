@@ -162,8 +162,8 @@ TEST(HierarchicalEmbedding, BadInputAndCancellation) {
   EXPECT_THROW((void)hierarchical_directions(m.positions, m.normals, Vec3(0.0), &cancel), Cancelled);
 }
 
-// The Gauss map folds the fingered ball at its necks, the Tutte embedding folds it as
-// stored, and the pipeline keeps this map.
+// The Gauss map folds the fingered ball at its necks, the Tutte embedding puts surfels on one
+// direction as stored, and the pipeline keeps this map.
 TEST(HierarchicalEmbedding, PipelineKeepsItWhereTheTutteEmbeddingCrowds) {
   const mapping_test::MeshedModel m = mapping_test::fingered_ball();
   PipelineOptions o;
@@ -174,10 +174,11 @@ TEST(HierarchicalEmbedding, PipelineKeepsItWhereTheTutteEmbeddingCrowds) {
   const ModelParameterization r = parameterize_model(m.surfels, o);
   ASSERT_EQ(r.fallbacks.size(), 2u);
   EXPECT_EQ(r.fallbacks[0].projection, SphereProjection::Tutte);
-  EXPECT_GT(r.fallbacks[0].folded, 0u);
+  EXPECT_GT(r.fallbacks[0].coincident, 50u);
   EXPECT_FALSE(r.fallbacks[0].kept);
   EXPECT_EQ(r.fallbacks[1].projection, SphereProjection::Hierarchical);
   EXPECT_EQ(r.fallbacks[1].folded, 0u);
+  EXPECT_EQ(r.fallbacks[1].coincident, 0u);
   EXPECT_TRUE(r.fallbacks[1].kept);
   EXPECT_EQ(r.param.projection, SphereProjection::Hierarchical);
   ASSERT_TRUE(r.hierarchical.has_value());

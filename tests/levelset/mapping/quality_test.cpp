@@ -130,6 +130,13 @@ TEST(Quality, CollapsedTrianglesAndCoincidentSurfelsAreCounted) {
   EXPECT_EQ(measure_quality(std::vector<Vec3>(5, Vec3(0.0)), std::vector<Vec3>(5, Vec3(0, 0, 1)), dirs).coincident, 2u);
   const SurfelModel sphere = mapping_test::fibonacci_sphere(500);
   EXPECT_EQ(measure_quality(sphere.positions, sphere.normals, unit(sphere.positions)).coincident, 0u);
+  // A duplicate surfel shares its twin's direction rightly: not counted when positions are given.
+  const std::vector<Vec3> twins = {{0, 0, 1}, {0, 0, 1}, {1, 0, 0}, {0, 1, 0}};
+  const std::vector<Vec3> one_place = {{0, 0, 0}, {0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  EXPECT_EQ(coincident_directions(twins), 2u);
+  EXPECT_EQ(coincident_directions(twins, one_place), 0u);
+  EXPECT_EQ(coincident_directions(twins, mesh.vertices), 2u);
+  EXPECT_THROW((void)coincident_directions(twins, sphere.positions), std::invalid_argument);
 }
 
 TEST(Quality, ReadOffParsesAndRejects) {

@@ -58,8 +58,8 @@ struct PipelineOptions {
   RepairOptions repair;
   /// When the chosen projection (after the repair) leaves folded surfels, the input surface is
   /// also mapped by the fallbacks below, in this order, each repaired, until one leaves none;
-  /// the state folding fewest surfels is kept. Folds are counted on the directions as stored
-  /// (float angles), where a crowded part folds.
+  /// the state with the fewest surfels on one direction, then folding fewest surfels, is kept,
+  /// both counted on the directions as stored (float angles), where a crowded part collapses.
   /// Tutte embedding of the surfel graph (tutte_embedding.h), cheap (bunny: 0.9 s): bunny 813
   /// flipped mesh triangles by the flow, 0 by it; it crowds long thin parts (camel: 14 alone,
   /// all under 1e-7 rad).
@@ -93,7 +93,8 @@ struct FirstEvolutionStats {
 
 struct FallbackOutcome {
   SphereProjection projection = SphereProjection::Harmonic;
-  std::size_t folded = 0; ///< folded surfels of its result after its repair, as stored (0 if it failed)
+  std::size_t folded = 0;     ///< folded surfels of its result after its repair, as stored (0 if it failed)
+  std::size_t coincident = 0; ///< surfels on the same direction as another, as stored (fewest wins first)
   bool kept = false;
   /// Why the fallback could not map the model (a degenerate neighbour graph, a solver that
   /// did not converge); empty if it ran. A failed fallback is never kept and the run goes on.

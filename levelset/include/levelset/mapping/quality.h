@@ -71,6 +71,13 @@ struct QualityOptions {
                                             const QualityOptions& options = {},
                                             Interrupter* interrupter = nullptr);
 
+/// Surfels whose direction is exactly another's (the invalid ones left out): the map is not
+/// one-to-one there (a limb that a conformal-like map crowds below the precision of the
+/// stored float angles). @param positions if given (same size), a pair of surfels at one
+/// position (a duplicate, which no map can part) is not counted.
+[[nodiscard]] std::size_t coincident_directions(const std::vector<Vec3>& directions,
+                                                const std::vector<Vec3>& positions = {});
+
 /// The mesh part alone (flips and distortion). @throw std::invalid_argument on size mismatch
 [[nodiscard]] MeshQuality measure_mesh_quality(const TriangleMesh& mesh, const std::vector<Vec3>& normals,
                                                const std::vector<Vec3>& directions);
