@@ -318,7 +318,8 @@ std::vector<Vec3> hierarchical_directions(const SurfaceFans& fans, const std::ve
   const Vec3 regular[4] = {Vec3(s, s, s), Vec3(s, -s, -s), Vec3(-s, s, -s), Vec3(-s, -s, s)};
   for (std::size_t k = 0; k < 4; ++k) d[corners[k]] = regular[k];
   const Ring& first = rings[corners[0]];
-  if (detail::spherical_orientation(d[corners[0]], d[first[0]], d[first[1]]) < 0.0) std::swap(d[corners[2]], d[corners[3]]);
+  if (detail::spherical_orientation(d[corners[0]], d[first[0]], d[first[1]]) < 0.0)
+    std::swap(d[corners[2]], d[corners[3]]);
 
   Relaxer relaxer(rings, lengths, distortion, d);
   auto sweep = [&](int iterations) {

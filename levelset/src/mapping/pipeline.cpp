@@ -176,8 +176,8 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
     if (projection == SphereProjection::Tutte) out.tutte = projection_stats.tutte;
     if (projection == SphereProjection::Hierarchical) out.hierarchical = projection_stats.hierarchical;
   };
-  // The fans are the input surface's: they serve the Tutte projection only when the tracked
-  // surface is the input itself.
+  // The fans are the input surface's: they serve the Tutte and hierarchical projections only
+  // when the tracked surface is the input itself.
   const bool tracked_is_input = mode == FirstEvolution::None;
   out.param = parameterize(out.tracked, options.sphere, interrupter, &projection_stats,
                            tracked_is_input && maps_the_graph(options.sphere.projection) ? &surface_fans()
@@ -197,8 +197,8 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
     Parameterization stored = param;
     round_to_stored(stored);
     const std::vector<std::uint8_t> folded = find_folds(surface_fans(), stored.directions);
-    return FallbackOutcome{projection, static_cast<std::size_t>(std::count(folded.begin(), folded.end(), std::uint8_t{1})),
-                           coincident_directions(stored.directions, model.positions), false, {}};
+    const auto folds = static_cast<std::size_t>(std::count(folded.begin(), folded.end(), std::uint8_t{1}));
+    return FallbackOutcome{projection, folds, coincident_directions(stored.directions, model.positions), false, {}};
   };
   auto better = [](const FallbackOutcome& a, const FallbackOutcome& b) {
     return a.coincident != b.coincident ? a.coincident < b.coincident : a.folded < b.folded;

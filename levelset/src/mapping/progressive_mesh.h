@@ -37,7 +37,8 @@ struct SimplificationStats {
 /// link condition, no vertex below 3 neighbours) and, while any collapse can, no 3D triangle
 /// turned over and no kept vertex above 24 neighbours. Returns the collapses in the order made.
 /// @throw std::runtime_error if it stops above 4 vertices (not a sphere), levelset::Cancelled
-[[nodiscard]] std::vector<Collapse> simplify_to_tetrahedron(std::vector<Ring>& rings, const std::vector<Vec3>& positions,
+[[nodiscard]] std::vector<Collapse> simplify_to_tetrahedron(std::vector<Ring>& rings,
+                                                            const std::vector<Vec3>& positions,
                                                             Interrupter* interrupter, SimplificationStats& stats);
 
 /// Undoes one collapse (the last one not undone yet): the rings as they were before it.

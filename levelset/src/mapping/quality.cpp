@@ -69,7 +69,10 @@ std::size_t coincident_directions(const std::vector<Vec3>& directions, const std
   std::vector<Vec3> points; // the mapped ones: a NaN has no place in the KD-tree
   std::vector<std::size_t> surfel;
   for (std::size_t i = 0; i < directions.size(); ++i)
-    if (valid_direction(directions[i])) points.push_back(directions[i]), surfel.push_back(i);
+    if (valid_direction(directions[i])) {
+      points.push_back(directions[i]);
+      surfel.push_back(i);
+    }
   std::vector<std::uint8_t> coincident(points.size(), 0);
   for (const CoincidentPair& pair : find_coincident(points, 0.0))
     if (positions.empty() || positions[surfel[pair.first]] != positions[surfel[pair.second]])

@@ -76,7 +76,8 @@ TEST(ProgressiveMesh, RefusesAGraphThatIsNoSphere) {
       for (std::uint32_t j : r) two.members.push_back(j + 4 * copy);
       two.offsets.push_back(std::uint32_t(two.members.size()));
     }
-  EXPECT_NO_THROW((void)detail::triangulated_sphere(detail::SurfelGraph{{0, 3, 6, 9, 12}, {1, 2, 3, 0, 3, 2, 0, 1, 3, 0, 2, 1}, {}, {}, {}}));
+  const detail::SurfelGraph one{{0, 3, 6, 9, 12}, {1, 2, 3, 0, 3, 2, 0, 1, 3, 0, 2, 1}, {}, {}, {}};
+  EXPECT_NO_THROW((void)detail::triangulated_sphere(one));
   EXPECT_THROW((void)detail::triangulated_sphere(two), std::runtime_error);
   // A ring whose triangle is not in its neighbours' rings (one ring reversed).
   detail::SurfelGraph twisted{{0, 3, 6, 9, 12}, {3, 2, 1, 0, 3, 2, 0, 1, 3, 0, 2, 1}, {}, {}, {}};

@@ -23,9 +23,11 @@
 /// 1/(s1 s2))^theta, s1, s2 the singular values of its map to the sphere (areas scaled to
 /// the sphere's), weighted by its area. The first factor is the angle distortion (MIPS), the
 /// second the area distortion; both grow without bound as the triangle flattens or shrinks.
-/// theta = 0.1: camel's legs keep a share of the sphere while its map stays near conformal
-/// (theta 0.25: 64 flipped mesh triangles, 21 degrees mean angle distortion; 0.1: 37, 17.6;
-/// 0.02: the legs crowd to collapse as stored again).
+/// theta trades the mesh's flipped triangles against the legs' share of the sphere (camel:
+/// theta 0.25: 76 flipped, area distortion p95 1e4; 0.1: 36, 9e5; 0.02: 25, 4e7; none
+/// collapsed as stored). Even small theta does not crowd like the conformal map, as the
+/// coarse levels fix how much of the sphere each part gets before the fine ones relax; 0.1
+/// is kept so that a texture still has some room on the legs.
 ///
 /// The price is angle distortion wherever the conformal map would have crowded, and with it
 /// flipped mesh triangles where the mesh's triangles are not the graph's (camel: a third of its

@@ -54,7 +54,8 @@ enum class SphereProjection {
   Tutte,    ///< convex-combination embedding of the surfels' neighbour graph (tutte_embedding.h): no level set
   Hierarchical, ///< coarse-to-fine embedding of that graph (hierarchical_embedding.h): thin parts not crowded
 };
-[[nodiscard]] std::string_view to_string(SphereProjection p);            ///< "radial", "raycast", "normal", "harmonic", "tutte", "hierarchical"
+/// "radial", "raycast", "normal", "harmonic", "tutte", "hierarchical"
+[[nodiscard]] std::string_view to_string(SphereProjection p);
 [[nodiscard]] SphereProjection projection_from_string(std::string_view); ///< @throw std::invalid_argument
 [[nodiscard]] std::string_view display_name(SphereProjection p);          ///< "Radial projection", ...
 
