@@ -8,7 +8,6 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -28,6 +27,22 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+/// Area of the triangle of side lengths a, b, c (Kahan's form of Heron's, stable for needles),
+/// at least 1e-3 of the longest side squared: a flat triangle has no conformal image, and a
+/// zero area would let its image collapse for free.
+double surface_area(double a, double b, double c) {
+  if (a < b) std::swap(a, b);
+  if (a < c) std::swap(a, c);
+  if (b < c) std::swap(b, c);
+  const double heron = (a + (b + c)) * (c - (a - b)) * (c + (a - b)) * (a + (b - c));
+  return std::max(heron > 0.0 ? 0.25 * std::sqrt(heron) : 0.0, 1e-3 * a * a);
+}
+
+/// A surface triangle: its sides (a b, b c, c a) and area.
+struct SurfaceTriangle {
+  double ab, bc, ca, area;
+};
+
 /// Side lengths of the surface triangles: the graph's intrinsic ones (an edge made by an
 /// intrinsic flip is a path over the surface, not a chord: camel has 7328), but chords for a
 /// triangle of the coarser levels, whose sides mixed from both can break the triangle
@@ -40,15 +55,15 @@ public:
       for (std::uint32_t k = g.offsets[i]; k < g.offsets[i + 1]; ++k)
         intrinsic_.emplace(key(Index(i), g.members[k]), g.lengths[k]);
   }
-  /// Sides (a b, b c, c a).
-  [[nodiscard]] std::array<double, 3> triangle(Index a, Index b, Index c) const {
+  [[nodiscard]] SurfaceTriangle triangle(Index a, Index b, Index c) const {
     const auto ab = intrinsic_.find(key(a, b)), bc = intrinsic_.find(key(b, c)), ca = intrinsic_.find(key(c, a));
     if (ab != intrinsic_.end() && bc != intrinsic_.end() && ca != intrinsic_.end()) {
-      const std::array<double, 3> l{ab->second, bc->second, ca->second};
-      if (l[0] < l[1] + l[2] && l[1] < l[2] + l[0] && l[2] < l[0] + l[1]) return l;
+      const double x = ab->second, y = bc->second, z = ca->second;
+      if (x < y + z && y < z + x && z < x + y) return {x, y, z, surface_area(x, y, z)};
     }
-    return {glm::length(positions_[a] - positions_[b]), glm::length(positions_[b] - positions_[c]),
-            glm::length(positions_[c] - positions_[a])};
+    const double x = glm::length(positions_[a] - positions_[b]), y = glm::length(positions_[b] - positions_[c]),
+                 z = glm::length(positions_[c] - positions_[a]);
+    return {x, y, z, surface_area(x, y, z)};
   }
 
 private:
@@ -58,17 +73,6 @@ private:
   const std::vector<Vec3>& positions_;
   std::unordered_map<std::uint64_t, double> intrinsic_;
 };
-
-/// Area of the triangle of side lengths a, b, c (Kahan's form of Heron's, stable for needles),
-/// at least 1e-3 of the longest side squared: a flat triangle has no conformal image, and a
-/// zero area would let its image collapse for free.
-double surface_area(double a, double b, double c) {
-  if (a < b) std::swap(a, b);
-  if (a < c) std::swap(a, c);
-  if (b < c) std::swap(b, c);
-  const double heron = (a + (b + c)) * (c - (a - b)) * (c + (a - b)) * (a + (b - c));
-  return std::max(heron > 0.0 ? 0.25 * std::sqrt(heron) : 0.0, 1e-3 * a * a);
-}
 
 /// The distortion of the map from a surface triangle to the spherical triangle (d0, d1, d2):
 /// area3 (s1/s2 + s2/s1) (s1 s2 + 1/(s1 s2))^theta, infinite unless the spherical triangle is
@@ -80,9 +84,10 @@ class Distortion {
 public:
   Distortion(double theta, double area_scale) : theta_(theta), area_scale_(area_scale) {}
 
-  /// l01, l12, l20: the surface triangle's sides.
-  [[nodiscard]] double operator()(const Vec3& d0, const Vec3& d1, const Vec3& d2, double l01, double l12,
-                                  double l20) const {
+  /// `surface` has the sides (d0 d1, d1 d2, d2 d0).
+  [[nodiscard]] double operator()(const Vec3& d0, const Vec3& d1, const Vec3& d2,
+                                  const SurfaceTriangle& surface) const {
+    const double l01 = surface.ab, l12 = surface.bc, l20 = surface.ca, area3 = surface.area;
     const Vec3 sum = d0 + d1 + d2;
     const double sum_length = glm::length(sum);
     if (!(sum_length > 0.0)) return kInfinity;
@@ -100,7 +105,6 @@ public:
     const double frobenius = (glm::dot(e1, e2) * l12 * l12 + glm::dot(q0 - q1, q2 - q1) * l20 * l20 +
                               glm::dot(q0 - q2, q1 - q2) * l01 * l01) /
                              (twice_area * twice_area);
-    const double area3 = surface_area(l01, l12, l20);
     const double ratio = 2.0 * area3 / twice_area;                // s1 s2 of that map
     const double angle = frobenius / ratio;                        // s1/s2 + s2/s1
     const double scaled = ratio * area_scale_;                     // with the areas scaled to the sphere's
@@ -116,18 +120,23 @@ class Relaxer {
 public:
   Relaxer(const std::vector<Ring>& rings, const SideLengths& lengths, const Distortion& distortion,
           std::vector<Vec3>& d)
-      : rings_(rings), lengths_(lengths), distortion_(distortion), d_(d) {}
+      : rings_(rings), lengths_(lengths), distortion_(distortion), d_(d), triangles_(rings.size()),
+        stale_(rings.size(), 1) {}
 
   /// The distortion of v's triangles with v at x.
   [[nodiscard]] double energy(Index v, const Vec3& x) const {
     const Ring& r = rings_[v];
+    const std::vector<SurfaceTriangle>& surface = triangles(v);
     double sum = 0.0;
-    for (std::size_t k = 0; k < r.size() && sum < kInfinity; ++k) {
-      const Index a = r[k], b = r[(k + 1) % r.size()];
-      const std::array<double, 3> l = lengths_.triangle(v, a, b);
-      sum += distortion_(x, d_[a], d_[b], l[0], l[1], l[2]);
-    }
+    for (std::size_t k = 0; k < r.size() && sum < kInfinity; ++k)
+      sum += distortion_(x, d_[r[k]], d_[r[(k + 1) % r.size()]], surface[k]);
     return sum;
+  }
+
+  /// The rings of these surfels changed (a collapse undone).
+  void changed(const detail::Collapse& c) {
+    stale_[c.removed] = stale_[c.kept] = 1;
+    for (Index a : c.ring) stale_[a] = 1;
   }
 
   /// A first place for a surfel put back (its ring starts with the surfel it was collapsed
@@ -241,10 +250,25 @@ private:
     return nearest;
   }
 
+  /// The surface triangles of v's ring, computed again after its ring changed (a hash lookup
+  /// per side is most of an energy's cost otherwise).
+  [[nodiscard]] const std::vector<SurfaceTriangle>& triangles(Index v) const {
+    if (stale_[v]) {
+      const Ring& r = rings_[v];
+      triangles_[v].clear();
+      for (std::size_t k = 0; k < r.size(); ++k)
+        triangles_[v].push_back(lengths_.triangle(v, r[k], r[(k + 1) % r.size()]));
+      stale_[v] = 0;
+    }
+    return triangles_[v];
+  }
+
   const std::vector<Ring>& rings_;
   const SideLengths& lengths_;
   const Distortion& distortion_;
   std::vector<Vec3>& d_;
+  mutable std::vector<std::vector<SurfaceTriangle>> triangles_;
+  mutable std::vector<std::uint8_t> stale_;
 };
 
 /// Weight of the area distortion (see the header).
@@ -303,8 +327,7 @@ std::vector<Vec3> hierarchical_directions(const SurfaceFans& fans, const std::ve
     const std::uint32_t m = graph.degree(v);
     for (std::uint32_t k = 0; k < m; ++k) {
       const Index a = graph.members[graph.offsets[v] + k], b = graph.members[graph.offsets[v] + (k + 1) % m];
-      const std::array<double, 3> l = lengths.triangle(Index(v), a, b);
-      total_area += surface_area(l[0], l[1], l[2]) / 3.0;
+      total_area += lengths.triangle(Index(v), a, b).area / 3.0;
     }
   }
   const Distortion distortion(kTheta, 4.0 * std::numbers::pi / total_area);
@@ -332,6 +355,7 @@ std::vector<Vec3> hierarchical_directions(const SurfaceFans& fans, const std::ve
   for (std::size_t h = history.size(); h-- > 0;) {
     const detail::Collapse& c = history[h];
     detail::undo_collapse(rings, c);
+    relaxer.changed(c);
     ++count;
     if (!relaxer.place(c.removed))
       throw std::runtime_error("hierarchical embedding: no place inside the ring of surfel " +
