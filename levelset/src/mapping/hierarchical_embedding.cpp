@@ -363,7 +363,8 @@ std::vector<Vec3> hierarchical_directions(const SurfaceFans& fans, const std::ve
     stats.moves += relaxer.relax(c.removed, 5);
     stats.moves += relaxer.relax(c.kept, 2);
     if (count >= last_sweep + last_sweep / 4) {
-      sweep(2), sweep(2);
+      sweep(2);
+      sweep(2);
       last_sweep = count;
       check_interrupt(interrupter, 10.0 + 70.0 * double(count) / double(n));
     }
