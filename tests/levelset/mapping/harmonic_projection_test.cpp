@@ -16,9 +16,7 @@ using namespace levelset::mapping;
 
 namespace {
 
-double angle_between(const Vec3& a, const Vec3& b) {
-  return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
-}
+using mapping_test::angle_between;
 
 std::size_t flipped_triangles(const mapping_test::MeshedModel& m, const std::vector<Vec3>& directions) {
   TriangleMesh mesh{m.surfels.positions, m.triangles};

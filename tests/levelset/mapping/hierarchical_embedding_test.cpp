@@ -25,9 +25,7 @@ using namespace levelset::mapping;
 
 namespace {
 
-double angle_between(const Vec3& a, const Vec3& b) {
-  return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
-}
+using mapping_test::angle_between;
 
 /// The directions as the file stores them (float angles).
 std::vector<Vec3> as_stored(const std::vector<Vec3>& directions) {

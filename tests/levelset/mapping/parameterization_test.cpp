@@ -13,9 +13,7 @@ using namespace levelset::mapping;
 
 namespace {
 
-double angle_between(const Vec3& a, const Vec3& b) {
-  return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
-}
+using mapping_test::angle_between;
 
 TrackedSurface tracked(const SurfelModel& m) { return {m.positions, m.normals}; }
 

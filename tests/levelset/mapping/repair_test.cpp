@@ -26,9 +26,7 @@ std::size_t count(const std::vector<std::uint8_t>& v) {
   return c;
 }
 
-double angle_between(const Vec3& a, const Vec3& b) {
-  return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
-}
+using mapping_test::angle_between;
 
 /// A closed star-shaped surface r(u) about the origin as a latitude-longitude triangle mesh
 /// (poles at +-Z, counter-clockwise from outside), with area-weighted vertex normals.

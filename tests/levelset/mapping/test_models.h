@@ -13,6 +13,11 @@
 
 namespace mapping_test {
 
+/// The angle between two directions (radians), accurate near 0 and pi.
+inline double angle_between(const levelset::Vec3& a, const levelset::Vec3& b) {
+  return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
+}
+
 inline std::string shared_model(const std::string& name) {
   return std::string(SURFELTEX_SHARED_DATA_DIR) + "/models/" + name;
 }

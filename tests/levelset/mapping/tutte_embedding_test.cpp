@@ -23,9 +23,7 @@ using namespace levelset::mapping;
 
 namespace {
 
-double angle_between(const Vec3& a, const Vec3& b) {
-  return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
-}
+using mapping_test::angle_between;
 
 std::size_t flipped_triangles(const TriangleMesh& mesh, const std::vector<Vec3>& normals,
                               const std::vector<Vec3>& directions) {
