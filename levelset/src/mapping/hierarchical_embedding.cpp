@@ -278,9 +278,7 @@ constexpr double kTheta = 0.1;
 
 std::vector<Vec3> hierarchical_directions(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,
                                           const Vec3& center, Interrupter* interrupter, HierarchicalStats* stats) {
-  const RepairOptions fan_options;
-  const SurfaceFans fans =
-      build_surface_fans(positions, normals, fan_options.neighbours, interrupter, fan_options.max_neighbours);
+  const SurfaceFans fans = build_surface_fans(positions, normals, RepairOptions{}, interrupter);
   return hierarchical_directions(fans, positions, normals, center, interrupter, stats);
 }
 

@@ -55,8 +55,7 @@ ModelParameterization parameterize_model(const SurfelModel& model, const Pipelin
   auto surface_fans = [&]() -> const SurfaceFans& {
     if (!fans) {
       const auto t0 = std::chrono::steady_clock::now();
-      fans = build_surface_fans(model.positions, model.normals, options.repair.neighbours, interrupter,
-                                options.repair.max_neighbours);
+      fans = build_surface_fans(model.positions, model.normals, options.repair, interrupter);
       seconds_fans = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
     return *fans;

@@ -277,6 +277,11 @@ std::vector<std::uint8_t> find_folds(const SurfaceFans& fans, const std::vector<
   return folded;
 }
 
+SurfaceFans build_surface_fans(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,
+                               const RepairOptions& options, Interrupter* interrupter) {
+  return build_surface_fans(positions, normals, options.neighbours, interrupter, options.max_neighbours);
+}
+
 RepairStats repair_foldovers(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,
                              std::vector<Vec3>& directions, const RepairOptions& options, Interrupter* interrupter) {
   check_sizes(positions, normals);
@@ -284,7 +289,7 @@ RepairStats repair_foldovers(const std::vector<Vec3>& positions, const std::vect
     throw std::invalid_argument("repair: " + std::to_string(positions.size()) + " surfels but " +
                                 std::to_string(directions.size()) + " directions");
   const auto t0 = Clock::now();
-  const SurfaceFans fans = build_surface_fans(positions, normals, options.neighbours, interrupter, options.max_neighbours);
+  const SurfaceFans fans = build_surface_fans(positions, normals, options, interrupter);
   RepairStats s = repair_foldovers(fans, directions, options, interrupter);
   s.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return s;

@@ -132,9 +132,7 @@ void align_with_model(std::vector<Vec3>& d, const std::vector<Vec3>& positions, 
 
 std::vector<Vec3> tutte_directions(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,
                                    const Vec3& center, Interrupter* interrupter, TutteStats* stats) {
-  const RepairOptions fan_options;
-  const SurfaceFans fans =
-      build_surface_fans(positions, normals, fan_options.neighbours, interrupter, fan_options.max_neighbours);
+  const SurfaceFans fans = build_surface_fans(positions, normals, RepairOptions{}, interrupter);
   return tutte_directions(fans, positions, normals, center, interrupter, stats);
 }
 

@@ -97,6 +97,11 @@ struct RepairOptions {
   int global_patience = 80;      ///< stop the global stage after this many counts without gain
 };
 
+/// The fans with `options`' k and its growth bound (the ones the repair and the graph
+/// embeddings use).
+[[nodiscard]] SurfaceFans build_surface_fans(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,
+                                             const RepairOptions& options, Interrupter* interrupter = nullptr);
+
 struct RepairStats {
   std::size_t folded_before = 0; ///< folded surfels found first
   std::size_t folded_after = 0;  ///< folded surfels left (0 = success)
