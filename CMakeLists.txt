@@ -28,9 +28,9 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(SurfeltexWarnings)
 include(SurfeltexSanitizers)
 
-# Where tests and tools find the shared data (../shared beside the project root).
-set(SURFELTEX_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
-    "Folder with the shared golden SFL files, models and textures")
+# What the tests read (golden SFL files, small models, textures; tests/data/README.md) and
+# what the demo reads (data/README.md): both inside the repository.
+set(SURFELTEX_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
 set(SURFELTEX_DATA_DIR "${PROJECT_SOURCE_DIR}/data")
 
 add_subdirectory(libsfl)

@@ -1,20 +1,22 @@
 #!/usr/bin/env bash
-# Parameterizes every closed genus-0 model of the shared data (.xyzn surfels) with
+# Parameterizes every closed genus-0 model of a folder (.xyzn surfels beside their .off) with
 # `surfeltex parameterize`, measures it against the model's .off (flipped triangles,
 # distortion) and prints one Markdown table row per model with the time per stage.
 # Usage: scripts/measure-models.sh [SURFELTEX] [MODELS_DIR] [-- extra parameterize options]
-# Env: OUT (work folder, default a temporary one), MODELS (space-separated names to restrict).
+# MODELS_DIR defaults to the bundled tests/data/models.
+# Env: OUT (work folder, default a temporary one), MODELS (space-separated names to restrict;
+# default every NAME.xyzn of MODELS_DIR).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 exe=build/tools/surfeltex/surfeltex
-dir=../shared/data/models
+dir=tests/data/models
 if (($#)) && [[ "$1" != "--" ]]; then exe=$1; shift; fi
 if (($#)) && [[ "$1" != "--" ]]; then dir=$1; shift; fi
 if (($#)) && [[ "$1" == "--" ]]; then shift; fi
 extra=("$@")
 out=${OUT:-$(mktemp -d)}
 mkdir -p "$out"
-models=${MODELS:-"bunny bunny_coarse camel gaspra igea phobos sphere spot star triceratops"}
+models=${MODELS:-$(for f in "$dir"/*.xyzn; do basename "$f" .xyzn; done)}
 echo "| model | surfels | mapped | coincident | flipped triangles | local fold-overs | folded before -> after repair (moved) | fallbacks: folded | projection kept | evolve steps (star-shaped) | sdf s | evolve s | projection s | repair s | quality s | total s | angle dist. mean / p95 (deg) | area dist. mean / p95 |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 for m in $models; do

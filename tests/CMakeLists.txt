@@ -18,3 +18,12 @@ endif()
 if(SURFELTEX_BUILD_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()
+
+# The repository stands alone: no tracked file points beside it (tests/data/README.md).
+if(SURFELTEX_BUILD_TESTS)
+  find_program(GIT_EXECUTABLE git)
+  if(GIT_EXECUTABLE AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
+    add_test(NAME standalone_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/standalone_check.sh)
+    set_tests_properties(standalone_check PROPERTIES LABELS repository)
+  endif()
+endif()

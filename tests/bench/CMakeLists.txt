@@ -10,7 +10,7 @@ function(surfeltex_add_bench source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE benchmark::benchmark ${ARGN} surfeltex_warnings)
   target_compile_definitions(${name} PRIVATE
-    SURFELTEX_SHARED_DATA_DIR="${SURFELTEX_SHARED_DATA_DIR}" SURFELTEX_DATA_DIR="${SURFELTEX_DATA_DIR}")
+    SURFELTEX_TEST_DATA_DIR="${SURFELTEX_TEST_DATA_DIR}" SURFELTEX_DATA_DIR="${SURFELTEX_DATA_DIR}")
 endfunction()
 
 file(GLOB sfl_benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sfl_*_bench.cpp)

@@ -19,7 +19,7 @@ namespace {
 using Model = levelset::testing::XyznModel;
 
 const Model& star() {
-  static const Model m = levelset::testing::load_xyzn(std::string(SURFELTEX_SHARED_DATA_DIR) + "/models/star.xyzn");
+  static const Model m = levelset::testing::load_xyzn(std::string(SURFELTEX_TEST_DATA_DIR) + "/models/star.xyzn");
   return m;
 }
 

@@ -1,8 +1,10 @@
-// Time per stage of the texture-mapping pipeline on the shared models:
+// Time per stage of the texture-mapping pipeline on real models:
 // read -> parameterize (first evolution + sphere projection) -> quality -> anchors -> lookup -> render.
 // Each benchmark checks what it times (all surfels mapped). Run by hand:
 //   build/tests/bench/mapping_pipeline_bench [--benchmark_filter=...]
 // SURFELTEX_BENCH_MODEL=igea (default: bunny_coarse) picks the model of the whole-pipeline case.
+// Models not in tests/data/models (bunny, igea) are read from the folder SURFELTEX_EXTRA_MODELS
+// names; without it, their cases are skipped with a message.
 #include "levelset/mapping/pipeline.h"
 #include "levelset/mapping/quality.h"
 #include "levelset/mapping/render.h"
@@ -14,6 +16,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -22,15 +25,31 @@ namespace lm = levelset::mapping;
 
 namespace {
 
-std::string model_path(const std::string& name) {
-  return std::string(SURFELTEX_SHARED_DATA_DIR) + "/models/" + name + ".xyzn";
+/// NAME.EXT from tests/data/models, else from $SURFELTEX_EXTRA_MODELS; empty when neither has it.
+std::string model_file(const std::string& name, const std::string& ext) {
+  namespace fs = std::filesystem;
+  const fs::path bundled = fs::path(SURFELTEX_TEST_DATA_DIR) / "models" / (name + ext);
+  if (fs::exists(bundled)) return bundled.string();
+  if (const char* extra = std::getenv("SURFELTEX_EXTRA_MODELS")) {
+    const fs::path p = fs::path(extra) / (name + ext);
+    if (fs::exists(p)) return p.string();
+  }
+  return {};
 }
 
-const lm::SurfelModel& model(const std::string& name) {
+/// The model NAME, or nullptr (and the benchmark skipped with a message) when it is absent.
+const lm::SurfelModel* model(benchmark::State& state, const std::string& name) {
   static std::map<std::string, lm::SurfelModel> cache;
   auto it = cache.find(name);
-  if (it == cache.end()) it = cache.emplace(name, lm::read_xyzn(model_path(name))).first;
-  return it->second;
+  if (it == cache.end()) {
+    const std::string path = model_file(name, ".xyzn");
+    if (path.empty()) {
+      state.SkipWithError((name + ".xyzn is not bundled: set SURFELTEX_EXTRA_MODELS to a folder holding it").c_str());
+      return nullptr;
+    }
+    it = cache.emplace(name, lm::read_xyzn(path)).first;
+  }
+  return &it->second;
 }
 
 void check(bool ok, const char* what) {
@@ -39,7 +58,9 @@ void check(bool ok, const char* what) {
 
 /// Sphere projection only (identity first evolution), per model and projection.
 void BM_SphereProjection(benchmark::State& state, const std::string& name, lm::SphereProjection projection) {
-  const lm::SurfelModel& m = model(name);
+  const lm::SurfelModel* found = model(state, name);
+  if (found == nullptr) return;
+  const lm::SurfelModel& m = *found;
   lm::ParameterizationOptions o;
   o.projection = projection;
   for (auto _ : state) {
@@ -51,9 +72,16 @@ void BM_SphereProjection(benchmark::State& state, const std::string& name, lm::S
 }
 
 void BM_Quality(benchmark::State& state, const std::string& name) {
-  const lm::SurfelModel& m = model(name);
+  const lm::SurfelModel* found = model(state, name);
+  if (found == nullptr) return;
+  const lm::SurfelModel& m = *found;
+  const std::string off = model_file(name, ".off");
+  if (off.empty()) {
+    state.SkipWithError((name + ".off is missing beside " + name + ".xyzn").c_str());
+    return;
+  }
   const lm::Parameterization p = lm::parameterize({m.positions, m.normals});
-  const lm::TriangleMesh mesh = lm::read_off(std::string(SURFELTEX_SHARED_DATA_DIR) + "/models/" + name + ".off");
+  const lm::TriangleMesh mesh = lm::read_off(off);
   for (auto _ : state) {
     const lm::QualityReport q = lm::measure_quality(m.positions, m.normals, p.directions, &mesh);
     check(q.mapped == m.size(), "not all surfels mapped");
@@ -62,10 +90,12 @@ void BM_Quality(benchmark::State& state, const std::string& name) {
 }
 
 void BM_MapAndLookup(benchmark::State& state, const std::string& name) {
-  const lm::SurfelModel& m = model(name);
+  const lm::SurfelModel* found = model(state, name);
+  if (found == nullptr) return;
+  const lm::SurfelModel& m = *found;
   const lm::Parameterization p = lm::parameterize({m.positions, m.normals});
   lm::TextureSet textures;
-  textures.load(0, std::string(SURFELTEX_SHARED_DATA_DIR) + "/textures/earth.jpg");
+  textures.load(0, std::string(SURFELTEX_TEST_DATA_DIR) + "/textures/earth.jpg");
   for (auto _ : state) {
     const lm::SurfelMapping mapping = lm::map_coordinates(p, {});
     const auto footprints = lm::texture_footprints(m.positions, m.radii, mapping);
@@ -75,7 +105,9 @@ void BM_MapAndLookup(benchmark::State& state, const std::string& name) {
 }
 
 void BM_Render(benchmark::State& state, const std::string& name) {
-  const lm::SurfelModel& m = model(name);
+  const lm::SurfelModel* found = model(state, name);
+  if (found == nullptr) return;
+  const lm::SurfelModel& m = *found;
   lm::RenderOptions o;
   for (auto _ : state) {
     const lm::RgbImage img = lm::render_surfels({&m.positions, &m.normals, &m.radii, nullptr}, o);
@@ -87,7 +119,9 @@ void BM_Render(benchmark::State& state, const std::string& name) {
 void BM_Pipeline(benchmark::State& state) {
   const char* env = std::getenv("SURFELTEX_BENCH_MODEL");
   const std::string name = env != nullptr ? env : "bunny_coarse";
-  const lm::SurfelModel& m = model(name);
+  const lm::SurfelModel* found = model(state, name);
+  if (found == nullptr) return;
+  const lm::SurfelModel& m = *found;
   lm::PipelineOptions o;
   o.resolution = int(state.range(0));
   o.max_steps = 2000; // as surfeltex's default

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # run_fuzzer.sh BINARY SECONDS: runs the libFuzzer binary for SECONDS seconds, seeded
-# with the golden SFL files (shared/data/sfl and the small models of shared/data/models-sfl).
+# with the golden SFL files (tests/data/sfl and the small models of tests/data/models-sfl).
 # Exits non-zero when the fuzzer finds a crash, a sanitizer report, a leak or a timeout.
 set -euo pipefail
 if [[ $# -ne 2 ]]; then
@@ -10,7 +10,7 @@ fi
 binary=$1
 seconds=$2
 here=$(cd "$(dirname "$0")" && pwd)
-data=${SURFELTEX_SHARED_DATA_DIR:-$here/../../../shared/data}
+data=$here/../data
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$work/corpus" "$work/artifacts"

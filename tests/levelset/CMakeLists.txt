@@ -6,7 +6,7 @@ foreach(test_source ${levelset_tests})
   add_executable(levelset_${name} ${test_source})
   target_link_libraries(levelset_${name} PRIVATE levelset::levelset GTest::gtest_main surfeltex_warnings)
   target_compile_definitions(levelset_${name} PRIVATE
-    SURFELTEX_SHARED_DATA_DIR="${SURFELTEX_SHARED_DATA_DIR}"
+    SURFELTEX_TEST_DATA_DIR="${SURFELTEX_TEST_DATA_DIR}"
     SURFELTEX_DATA_DIR="${SURFELTEX_DATA_DIR}")
   gtest_discover_tests(levelset_${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS levelset)
 endforeach()
@@ -18,7 +18,7 @@ if(TARGET levelset::mapping)
     add_executable(mapping_${name} ${test_source})
     target_link_libraries(mapping_${name} PRIVATE levelset::mapping GTest::gtest_main surfeltex_warnings)
     target_compile_definitions(mapping_${name} PRIVATE
-      SURFELTEX_SHARED_DATA_DIR="${SURFELTEX_SHARED_DATA_DIR}"
+      SURFELTEX_TEST_DATA_DIR="${SURFELTEX_TEST_DATA_DIR}"
       SURFELTEX_DATA_DIR="${SURFELTEX_DATA_DIR}")
     gtest_discover_tests(mapping_${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS mapping)
   endforeach()

@@ -220,7 +220,7 @@ TEST(EvolvePipeline, StepsCriterionAndStarShapedCriterion) {
 }
 
 TEST(EvolvePipeline, StarEvolvesToNonnegativeCurvatureKeepingTopology) {
-  const auto model = testing::load_xyzn(testing::shared_model("star"));
+  const auto model = testing::load_xyzn(testing::test_model("star"));
   ASSERT_EQ(model.positions.size(), 12290u);
   EvolveOptions o;
   o.grid.voxel_size = 1.0 / 32.0;
@@ -254,7 +254,7 @@ TEST(EvolvePipeline, DumbbellEvolvesToNonnegativeCurvatureWithoutPinching) {
 // axis faster than their surfels move (those move across it): without reseating, the
 // surface leaves them behind, beyond the band; with it (the default) every surfel stays on it.
 TEST(EvolvePipeline, CamelLegSurfelsStayOnTheSurface) {
-  const auto model = testing::load_xyzn(testing::shared_model("camel"));
+  const auto model = testing::load_xyzn(testing::test_model("camel"));
   EvolveOptions o; // the default grid (170^3): coarser ones do not resolve the legs to begin with
   o.stop = StopCriterion::Steps;
   o.stop_steps = 60;
@@ -294,7 +294,7 @@ TEST(EvolvePipeline, RejectsBadInputAndOptions) {
 }
 
 TEST(EvolvePipeline, UntilCriterionStopsAtMaxStepsWithTheLastState) {
-  const auto model = testing::load_xyzn(testing::shared_model("star"));
+  const auto model = testing::load_xyzn(testing::test_model("star"));
   EvolveOptions o;
   o.grid.voxel_size = 1.0 / 24.0;
   o.max_steps = 2;

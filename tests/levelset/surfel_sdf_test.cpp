@@ -130,7 +130,7 @@ TEST(SurfelSdf, SignSurvivesNoisyAndFlippedNormals) {
 class SurfelSdfModel : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(SurfelSdfModel, InsideOutsideAlongNormals) {
-  const auto model = testing::load_xyzn(testing::shared_model(GetParam()));
+  const auto model = testing::load_xyzn(testing::test_model(GetParam()));
   ASSERT_FALSE(model.positions.empty());
   const SurfelSdf sdf(model.positions, model.normals, model.radii);
   std::vector<double> r = model.radii;

@@ -53,8 +53,8 @@ inline XyznModel fibonacci_sphere(std::size_t n, double R, const Vec3& c = Vec3(
   return s;
 }
 
-inline std::string shared_model(const std::string& name) {
-  return std::string(SURFELTEX_SHARED_DATA_DIR) + "/models/" + name + ".xyzn";
+inline std::string test_model(const std::string& name) {
+  return std::string(SURFELTEX_TEST_DATA_DIR) + "/models/" + name + ".xyzn";
 }
 
 } // namespace levelset::testing

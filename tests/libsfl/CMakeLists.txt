@@ -6,7 +6,7 @@ foreach(test_source ${sfl_tests})
   target_link_libraries(sfl_${name} PRIVATE sfl::sfl GTest::gtest_main surfeltex_warnings)
   target_include_directories(sfl_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(sfl_${name} PRIVATE
-    SURFELTEX_SHARED_DATA_DIR="${SURFELTEX_SHARED_DATA_DIR}"
+    SURFELTEX_TEST_DATA_DIR="${SURFELTEX_TEST_DATA_DIR}"
     SURFELTEX_DATA_DIR="${SURFELTEX_DATA_DIR}")
   gtest_discover_tests(sfl_${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS libsfl)
 endforeach()
@@ -18,7 +18,7 @@ add_test(NAME sfl_install_consumer
     -DBUILD_DIR=${PROJECT_BINARY_DIR}
     -DEXAMPLE_DIR=${PROJECT_SOURCE_DIR}/docs/examples/libsfl_consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
-    -DSAMPLE=${SURFELTEX_SHARED_DATA_DIR}/sfl/ps3d_typical.sfl
+    -DSAMPLE=${SURFELTEX_TEST_DATA_DIR}/sfl/ps3d_typical.sfl
     -DCXX=${CMAKE_CXX_COMPILER}
     -DGENERATOR=${CMAKE_GENERATOR}
     -DSANITIZE=${SURFELTEX_SANITIZE}

@@ -30,7 +30,7 @@ TEST(Api, BuildASceneFromScratch) {
 }
 
 TEST(Api, AddTextureAndColourToAModelWithout) {
-  sfl::Scene s = sfl::read_file(sfl_test::shared_data() / "sfl/multi_resolution.sfl");
+  sfl::Scene s = sfl::read_file(sfl_test::test_data() / "sfl/multi_resolution.sfl");
   sfl::SurfelSet& set = s.sets[0];
   ASSERT_EQ(set.properties().color_model(), sfl::ColorModel::None);
   set.add_property(Property::TextureUv);
@@ -50,11 +50,11 @@ TEST(Api, AddTextureAndColourToAModelWithout) {
   EXPECT_EQ(r0.diffuse_colors()[3], (sfl::Rgba8{10, 20, 30, 40}));
   EXPECT_EQ(r0.positions()[0], s.sets[0].resolutions()[0].positions()[0]);
   // An existing colour model is kept.
-  sfl::Scene t = sfl::read_file(sfl_test::shared_data() / "sfl/ps3d_typical.sfl");
+  sfl::Scene t = sfl::read_file(sfl_test::test_data() / "sfl/ps3d_typical.sfl");
   t.sets[0].add_property(Property::SpecularColor);
   EXPECT_EQ(t.sets[0].properties().color_model(), sfl::ColorModel::Rgb);
   EXPECT_EQ(t.sets[0].default_resolution().diffuse_colors()[0],
-            sfl::read_file(sfl_test::shared_data() / "sfl/ps3d_typical.sfl")
+            sfl::read_file(sfl_test::test_data() / "sfl/ps3d_typical.sfl")
                 .sets[0].default_resolution().diffuse_colors()[0]);
 }
 
@@ -88,7 +88,7 @@ TEST(Api, GenericAccessAndConversions) {
 }
 
 TEST(Api, StreamingReaderGivesTheSameSurfelsChunkByChunk) {
-  auto path = sfl_test::shared_data() / "models-sfl/spot.sfl";
+  auto path = sfl_test::test_data() / "models-sfl/spot.sfl";
   sfl::Scene whole = sfl::read_file(path);
   sfl::StreamReader reader(path);
   ASSERT_EQ(reader.structure().sets.size(), 1u);
@@ -114,7 +114,7 @@ TEST(Api, StreamingReaderGivesTheSameSurfelsChunkByChunk) {
 
 TEST(Api, StreamingWriterMatchesWriteFile) {
   auto dir = sfl_test::temp_dir("stream_writer");
-  sfl::Scene s = sfl::read_file(sfl_test::shared_data() / "sfl/multi_set.sfl");
+  sfl::Scene s = sfl::read_file(sfl_test::test_data() / "sfl/multi_set.sfl");
   for (auto& set : s.sets) {  // forget the file's entry order: both writers use the default
     set.entries = {};
     for (auto& r : set.mutable_resolutions()) r.entries = {};
@@ -151,7 +151,7 @@ TEST(Api, StreamingWriterMatchesWriteFile) {
 TEST(Api, FailedWriteLeavesTheOldFileAndNoTemporaryFile) {
   auto dir = sfl_test::temp_dir("atomic");
   auto target = dir / "model.sfl";
-  sfl::Scene good = sfl::read_file(sfl_test::shared_data() / "sfl/minimal_positions.sfl");
+  sfl::Scene good = sfl::read_file(sfl_test::test_data() / "sfl/minimal_positions.sfl");
   sfl::write_file(target, good);
   auto before = sfl_test::read_bytes(target);
   sfl::Scene bad = good;
@@ -189,7 +189,7 @@ TEST(Api, ErrorsNameFileOffsetAndExpectation) {
 }
 
 TEST(Api, ValueSemantics) {
-  sfl::Scene a = sfl::read_file(sfl_test::shared_data() / "sfl/ps3d_typical.sfl");
+  sfl::Scene a = sfl::read_file(sfl_test::test_data() / "sfl/ps3d_typical.sfl");
   sfl::Scene b = a;
   b.sets[0].mutable_default_resolution().mutable_positions()[0].x = 42;
   EXPECT_NE(a.sets[0].default_resolution().positions()[0].x, 42);

@@ -16,8 +16,9 @@ using sfl_test::read_bytes;
 using sfl_test::read_text;
 
 TEST(Golden, FilesArePresent) {
+  // tests/data: the 4 files of sfl/ and the 8 models of models-sfl/.
   auto files = golden_files();
-  EXPECT_GE(files.size(), 14u);
+  EXPECT_GE(files.size(), 12u);
 }
 
 TEST(Golden, DumpMatchesTheOriginalLibraryByteForByte) {
@@ -61,7 +62,7 @@ TEST(Golden, WriteFileGivesIdenticalBytes) {
 }
 
 TEST(Golden, MinimalPositionsValues) {
-  sfl::Scene s = sfl::read_file(sfl_test::shared_data() / "sfl/minimal_positions.sfl");
+  sfl::Scene s = sfl::read_file(sfl_test::test_data() / "sfl/minimal_positions.sfl");
   ASSERT_EQ(s.sets.size(), 1u);
   const auto& r = s.sets[0].default_resolution();
   ASSERT_EQ(r.size(), 3u);
@@ -74,7 +75,7 @@ TEST(Golden, MinimalPositionsValues) {
 }
 
 TEST(Golden, MultiSetContents) {
-  sfl::Scene s = sfl::read_file(sfl_test::shared_data() / "sfl/multi_set.sfl");
+  sfl::Scene s = sfl::read_file(sfl_test::test_data() / "sfl/multi_set.sfl");
   ASSERT_EQ(s.sets.size(), 3u);
   EXPECT_EQ(*s.header.title, "three objects");
   EXPECT_EQ(*s.sets[0].identifier, "points");
@@ -96,7 +97,7 @@ TEST(Golden, MultiSetContents) {
 }
 
 TEST(Golden, MultiResolution) {
-  sfl::Scene s = sfl::read_file(sfl_test::shared_data() / "sfl/multi_resolution.sfl");
+  sfl::Scene s = sfl::read_file(sfl_test::test_data() / "sfl/multi_resolution.sfl");
   const auto& set = s.sets.at(0);
   ASSERT_EQ(set.resolutions().size(), 3u);
   EXPECT_EQ(set.resolutions()[0].size(), 16u);
@@ -109,8 +110,8 @@ TEST(Golden, MultiResolution) {
 TEST(Golden, ModelsMatchTheirTextSource) {
   // models-sfl/X.sfl were made from models/X.xyzn: positions agree to float precision.
   for (const char* name : {"sphere", "spot", "bunny_coarse"}) {
-    sfl::Scene s = sfl::read_file(sfl_test::shared_data() / "models-sfl" / (std::string(name) + ".sfl"));
-    std::ifstream txt(sfl_test::shared_data() / "models" / (std::string(name) + ".xyzn"));
+    sfl::Scene s = sfl::read_file(sfl_test::test_data() / "models-sfl" / (std::string(name) + ".sfl"));
+    std::ifstream txt(sfl_test::test_data() / "models" / (std::string(name) + ".xyzn"));
     const auto& r = s.sets.at(0).default_resolution();
     std::string line;
     std::size_t i = 0;

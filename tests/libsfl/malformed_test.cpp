@@ -12,7 +12,7 @@ namespace {
 
 using Bytes = std::vector<std::uint8_t>;
 
-Bytes golden(const char* name) { return sfl_test::read_bytes(sfl_test::shared_data() / "sfl" / name); }
+Bytes golden(const char* name) { return sfl_test::read_bytes(sfl_test::test_data() / "sfl" / name); }
 
 void put32(Bytes& b, std::size_t off, std::uint32_t v) {
   b.at(off) = static_cast<std::uint8_t>(v >> 24);

@@ -13,7 +13,7 @@
 
 namespace sfl_test {
 
-inline std::filesystem::path shared_data() { return SURFELTEX_SHARED_DATA_DIR; }
+inline std::filesystem::path test_data() { return SURFELTEX_TEST_DATA_DIR; }
 
 inline std::vector<std::uint8_t> read_bytes(const std::filesystem::path& p) {
   std::ifstream f(p, std::ios::binary);
@@ -25,11 +25,11 @@ inline std::string read_text(const std::filesystem::path& p) {
   return {std::istreambuf_iterator<char>(f), {}};
 }
 
-/// Every .sfl file of shared/data/sfl and shared/data/models-sfl, sorted.
+/// Every .sfl file of tests/data/sfl and tests/data/models-sfl, sorted.
 inline std::vector<std::filesystem::path> golden_files() {
   std::vector<std::filesystem::path> out;
   for (const char* dir : {"sfl", "models-sfl"})
-    for (const auto& e : std::filesystem::directory_iterator(shared_data() / dir))
+    for (const auto& e : std::filesystem::directory_iterator(test_data() / dir))
       if (e.path().extension() == ".sfl") out.push_back(e.path());
   std::sort(out.begin(), out.end());
   return out;

@@ -340,38 +340,40 @@ void ViewerTest::commandLineScreenshotAndListPlugins() {
 }
 
 void ViewerTest::commandLineErrors() {
+  const QString never = QDir(QDir::tempPath()).filePath(QStringLiteral("surfeltex_viewer_never_written.png"));
+  QFile::remove(never);
   QProcess process;
   process.start(QStringLiteral(SURFELTEX_VIEWER_EXE),
                 {QStringLiteral("/nonexistent/model.sfl"), QStringLiteral("--screenshot"),
-                 QStringLiteral("/tmp/never.png")});
+                 never});
   QVERIFY(process.waitForFinished(60000));
   QCOMPARE(process.exitCode(), 1);
   QVERIFY(QString::fromUtf8(process.readAllStandardError()).contains(QStringLiteral("surfeltex-viewer: error:")));
   process.start(QStringLiteral(SURFELTEX_VIEWER_EXE),
-                {kStarSfl, QStringLiteral("--screenshot"), QStringLiteral("/tmp/never.png"),
+                {kStarSfl, QStringLiteral("--screenshot"), never,
                  QStringLiteral("--size"), QStringLiteral("huge")});
   QVERIFY(process.waitForFinished(60000));
   QCOMPARE(process.exitCode(), 2);
   process.start(QStringLiteral(SURFELTEX_VIEWER_EXE),
-                {kStarSfl, QStringLiteral("--screenshot"), QStringLiteral("/tmp/never.png"),
+                {kStarSfl, QStringLiteral("--screenshot"), never,
                  QStringLiteral("--view"), QStringLiteral("sideways")});
   QVERIFY(process.waitForFinished(60000));
   QCOMPARE(process.exitCode(), 2);
   const QStringList usageErrors[] = {
-      {kStarSfl, QStringLiteral("--screenshot"), QStringLiteral("/tmp/never.png"),
+      {kStarSfl, QStringLiteral("--screenshot"), never,
        QStringLiteral("--splats"), QStringLiteral("pretty")},
       {kStarSfl, QStringLiteral("--sphere"), QStringLiteral("100"), QStringLiteral("--screenshot"),
-       QStringLiteral("/tmp/never.png")},
+       never},
       {QStringLiteral("--sphere"), QStringLiteral("0"), QStringLiteral("--screenshot"),
-       QStringLiteral("/tmp/never.png")},
-      {kStarSfl, QStringLiteral("--screenshot"), QStringLiteral("/tmp/never.png"),
+       never},
+      {kStarSfl, QStringLiteral("--screenshot"), never,
        QStringLiteral("--level"), QStringLiteral("-3")}};
   for (const QStringList& arguments : usageErrors) {
     process.start(QStringLiteral(SURFELTEX_VIEWER_EXE), arguments);
     QVERIFY(process.waitForFinished(60000));
     QVERIFY2(process.exitCode() == 2, qPrintable(arguments.join(' ')));
   }
-  QVERIFY(!QFile::exists(QStringLiteral("/tmp/never.png")));
+  QVERIFY(!QFile::exists(never));
 }
 
 int main(int argc, char** argv) {

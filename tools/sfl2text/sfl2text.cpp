@@ -293,7 +293,7 @@ int main(int argc, char** argv) {
   std::string column_list, out = "-";
   Selection sel;
   app.add_flag("--info", want_info, "Print a readable summary");
-  app.add_flag("--dump", want_dump, "Print the canonical text dump (shared/data/sfl/README.md)");
+  app.add_flag("--dump", want_dump, "Print the canonical text dump (tests/data/sfl/README.md)");
   app.add_flag("--json", want_json, "Print everything as JSON");
   app.add_option("--columns", column_list,
                  "Comma-separated property names: position,normal,radius,diffuse_color,texture_uv,flags,...");

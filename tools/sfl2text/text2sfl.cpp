@@ -1,5 +1,5 @@
 // text2sfl: builds an SFL file from "x y z nx ny nz radius [r g b]" lines, the way
-// the models in shared/data/models-sfl were made: title and set identifier = file
+// the models in tests/data/models-sfl were made: title and set identifier = file
 // stem, right/up/back vectors and an identity camera and set transform, POSITION,
 // NORMAL (cubic-32, as Pointshop3D's default export), RADIUS and DIFFUSE_COLOR
 // (RGB when the input has colours, otherwise RGBA white).

@@ -1,5 +1,5 @@
 /// @file dump.h
-/// @brief The canonical text dump (shared/data/sfl/README.md, raw mode).
+/// @brief The canonical text dump (tests/data/sfl/README.md, raw mode).
 #pragma once
 
 #include <cstdint>

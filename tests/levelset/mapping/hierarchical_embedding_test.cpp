@@ -135,10 +135,10 @@ TEST(HierarchicalEmbedding, FingersStayOneToOneAsStored) {
 }
 
 TEST(HierarchicalEmbedding, CamelIsOneToOneAsStored) {
-  const std::string xyzn = mapping_test::shared_model("camel.xyzn");
-  if (!std::filesystem::exists(xyzn)) GTEST_SKIP() << "shared model data not found: camel";
+  const std::string xyzn = mapping_test::test_model("camel.xyzn");
+  if (!std::filesystem::exists(xyzn)) FAIL() << "bundled test model missing: " << xyzn;
   const SurfelModel m = read_xyzn(xyzn);
-  const TriangleMesh mesh = read_off(mapping_test::shared_model("camel.off"));
+  const TriangleMesh mesh = read_off(mapping_test::test_model("camel.off"));
   const std::vector<Vec3> stored = as_stored(hierarchical_directions(m.positions, m.normals, centroid(m.positions)));
   const QualityReport q = measure_quality(m.positions, m.normals, stored, &mesh);
   EXPECT_EQ(q.coincident, 0u); // the Tutte embedding's: 2694

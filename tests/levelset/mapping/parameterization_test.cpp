@@ -68,7 +68,7 @@ TEST(Parameterization, DefaultUvIsThetaOverPiPhiOverTwoPi) {
 // off by up to 0.03 rad near the clustered poles, so the normal-based projections are checked
 // on an exact sphere below).
 TEST(SphereMapsToItself, SharedSphereModel) {
-  const SurfelModel m = read_xyzn(mapping_test::shared_model("sphere.xyzn"));
+  const SurfelModel m = read_xyzn(mapping_test::test_model("sphere.xyzn"));
   ParameterizationOptions o;
   o.projection = SphereProjection::Radial;
   o.center = Vec3(0.0); // the sphere's true centre
@@ -155,9 +155,9 @@ TEST(Parameterization, CancelsThroughTheInterrupter) {
 }
 
 TEST(StarShaped, SphereIsAndBunnyIsNot) {
-  const SurfelModel sphere = read_xyzn(mapping_test::shared_model("sphere.xyzn"));
+  const SurfelModel sphere = read_xyzn(mapping_test::test_model("sphere.xyzn"));
   EXPECT_DOUBLE_EQ(star_shaped_fraction(tracked(sphere), centroid(sphere.positions)), 1.0);
-  const SurfelModel bunny = read_xyzn(mapping_test::shared_model("bunny_coarse.xyzn"));
+  const SurfelModel bunny = read_xyzn(mapping_test::test_model("bunny_coarse.xyzn"));
   const double f = star_shaped_fraction(tracked(bunny), centroid(bunny.positions));
   EXPECT_LT(f, 0.99); // the README says 7.4 % of the area faces the centroid
   EXPECT_GT(f, 0.5);

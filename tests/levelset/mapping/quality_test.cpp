@@ -26,8 +26,8 @@ std::string write_file(const std::string& name, const std::string& text) {
 } // namespace
 
 TEST(Quality, SphereOnItselfIsPerfect) {
-  const SurfelModel m = read_xyzn(mapping_test::shared_model("sphere.xyzn"));
-  const TriangleMesh mesh = read_off(mapping_test::shared_model("sphere.off"));
+  const SurfelModel m = read_xyzn(mapping_test::test_model("sphere.xyzn"));
+  const TriangleMesh mesh = read_off(mapping_test::test_model("sphere.off"));
   ASSERT_EQ(mesh.vertices.size(), m.size());
   ASSERT_EQ(mesh.triangles.size(), 1848u);
   const auto dirs = unit(m.positions);
@@ -44,8 +44,8 @@ TEST(Quality, SphereOnItselfIsPerfect) {
 }
 
 TEST(Quality, MirroredSphereFlipsEverything) {
-  const SurfelModel m = read_xyzn(mapping_test::shared_model("sphere.xyzn"));
-  const TriangleMesh mesh = read_off(mapping_test::shared_model("sphere.off"));
+  const SurfelModel m = read_xyzn(mapping_test::test_model("sphere.xyzn"));
+  const TriangleMesh mesh = read_off(mapping_test::test_model("sphere.off"));
   std::vector<Vec3> dirs = unit(m.positions);
   for (Vec3& d : dirs) d.x = -d.x; // a reflection reverses every orientation
   const QualityReport q = measure_quality(m.positions, m.normals, dirs, &mesh);
@@ -146,8 +146,8 @@ TEST(Quality, ReadOffParsesAndRejects) {
   EXPECT_THROW((void)read_off(write_file("b2.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n")), std::runtime_error);
   EXPECT_THROW((void)read_off(write_file("b3.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n")), std::runtime_error);
   EXPECT_THROW((void)read_off("/nonexistent.off"), std::runtime_error);
-  const TriangleMesh mesh = read_off(mapping_test::shared_model("sphere.off"));
-  const SurfelModel m = read_xyzn(mapping_test::shared_model("sphere.xyzn"));
+  const TriangleMesh mesh = read_off(mapping_test::test_model("sphere.off"));
+  const SurfelModel m = read_xyzn(mapping_test::test_model("sphere.xyzn"));
   EXPECT_THROW((void)measure_mesh_quality(mesh, {}, std::vector<Vec3>(3)), std::invalid_argument);
   EXPECT_EQ(mesh.vertices[7], m.positions[7]); // same vertex order as the .xyzn
 }

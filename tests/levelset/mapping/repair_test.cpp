@@ -140,7 +140,7 @@ TEST(FoldRepair, SphereMappedToItselfHasNoFoldsAndIsLeftBitForBit) {
 // Done-when: the sphere still maps to itself within 1e-3 rad, through the whole pipeline
 // with the repair on.
 TEST(FoldRepair, SharedSphereThroughThePipelineMapsToItself) {
-  const SurfelModel m = read_xyzn(mapping_test::shared_model("sphere.xyzn"));
+  const SurfelModel m = read_xyzn(mapping_test::test_model("sphere.xyzn"));
   PipelineOptions o;
   o.sphere.center = Vec3(0.0);
   const ModelParameterization r = parameterize_model(m, o);
@@ -149,7 +149,7 @@ TEST(FoldRepair, SharedSphereThroughThePipelineMapsToItself) {
   for (std::size_t i = 0; i < m.size(); ++i)
     worst = std::max(worst, angle_between(r.param.directions[i], m.positions[i]));
   EXPECT_LT(worst, 1e-3);
-  const TriangleMesh mesh = read_off(mapping_test::shared_model("sphere.off"));
+  const TriangleMesh mesh = read_off(mapping_test::test_model("sphere.off"));
   EXPECT_EQ(measure_mesh_quality(mesh, m.normals, r.param.directions).flipped, 0u);
 }
 
@@ -157,7 +157,7 @@ TEST(FoldRepair, SharedSphereThroughThePipelineMapsToItself) {
 // to max_steps its tracked surfels cross (1,887 of 3,674 triangles flipped). The chunked run
 // keeps the state whose projection folds least and stops when that no longer improves.
 TEST(FoldRepair, FirstEvolutionKeepsTheLeastFoldedStateOfAThinPartModel) {
-  const SurfelModel m = read_xyzn(mapping_test::shared_model("bunny_coarse.xyzn"));
+  const SurfelModel m = read_xyzn(mapping_test::test_model("bunny_coarse.xyzn"));
   PipelineOptions o;
   o.resolution = 64;
   // The tracked surfels stay on the surface since the tracker reseats lost ones, and the flow
@@ -172,14 +172,14 @@ TEST(FoldRepair, FirstEvolutionKeepsTheLeastFoldedStateOfAThinPartModel) {
   EXPECT_LT(r.evolution.steps_run, o.max_steps); // stopped by the fold patience
   EXPECT_LE(r.evolution.steps, r.evolution.steps_run - o.fold_patience * o.check_every);
   EXPECT_EQ(r.repair.folded_before, r.evolution.folded_kept);
-  const TriangleMesh mesh = read_off(mapping_test::shared_model("bunny_coarse.off"));
+  const TriangleMesh mesh = read_off(mapping_test::test_model("bunny_coarse.off"));
   const std::size_t flipped = measure_mesh_quality(mesh, m.normals, r.param.directions).flipped;
   EXPECT_LT(double(flipped), 0.01 * double(mesh.triangles.size()));
 }
 
 TEST(FoldRepair, MirroredCapIsFoundAndUnfolded) {
-  const SurfelModel m = read_xyzn(mapping_test::shared_model("sphere.xyzn"));
-  const TriangleMesh mesh = read_off(mapping_test::shared_model("sphere.off"));
+  const SurfelModel m = read_xyzn(mapping_test::test_model("sphere.xyzn"));
+  const TriangleMesh mesh = read_off(mapping_test::test_model("sphere.off"));
   std::vector<Vec3> d = radial(m.positions, Vec3(0.0));
   // Mirror a cap of 0.6 rad across a plane through its axis: orientation reversed inside.
   const Vec3 axis = glm::normalize(Vec3(1, 0.2, 0.1));

@@ -13,9 +13,9 @@ using namespace levelset;
 using namespace levelset::mapping;
 
 TEST(SurfelModel, ReadsTheSharedSflModel) {
-  const sfl::Scene scene = sfl::read_file(std::string(SURFELTEX_SHARED_DATA_DIR) + "/models-sfl/sphere.sfl");
+  const sfl::Scene scene = sfl::read_file(std::string(SURFELTEX_TEST_DATA_DIR) + "/models-sfl/sphere.sfl");
   const SurfelModel m = surfels_from_scene(scene);
-  const SurfelModel x = read_xyzn(mapping_test::shared_model("sphere.xyzn"));
+  const SurfelModel x = read_xyzn(mapping_test::test_model("sphere.xyzn"));
   ASSERT_EQ(m.size(), x.size());
   for (std::size_t i = 0; i < m.size(); i += 37) {
     EXPECT_LT(glm::length(m.positions[i] - x.positions[i]), 1e-4);
@@ -116,6 +116,6 @@ TEST(SurfelModel, ReadXyznValidates) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("line 2"), std::string::npos) << e.what();
   }
-  const SurfelModel spot = read_xyzn(mapping_test::shared_model("spot.xyzn"));
+  const SurfelModel spot = read_xyzn(mapping_test::test_model("spot.xyzn"));
   EXPECT_EQ(spot.colours.size(), spot.size()); // the 10-column model has colours
 }

@@ -1,5 +1,5 @@
 #pragma once
-// Shared helpers of the mapping tests: synthetic surfels and the shared models.
+// Helpers of the mapping tests: synthetic surfels and the bundled test models.
 #include "levelset/mapping/surfel_model.h"
 
 #include <glm/geometric.hpp>
@@ -18,8 +18,8 @@ inline double angle_between(const levelset::Vec3& a, const levelset::Vec3& b) {
   return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
 }
 
-inline std::string shared_model(const std::string& name) {
-  return std::string(SURFELTEX_SHARED_DATA_DIR) + "/models/" + name;
+inline std::string test_model(const std::string& name) {
+  return std::string(SURFELTEX_TEST_DATA_DIR) + "/models/" + name;
 }
 
 /// Fibonacci sphere of n surfels with radius r about c (outward normals).

@@ -31,10 +31,10 @@ std::size_t flipped_triangles(const TriangleMesh& mesh, const std::vector<Vec3>&
 }
 
 /// A shared model's surfels and mesh, or nothing where the shared data is not there.
-std::optional<std::pair<SurfelModel, TriangleMesh>> shared_meshed_model(const std::string& name) {
-  const std::string xyzn = mapping_test::shared_model(name + ".xyzn");
+std::optional<std::pair<SurfelModel, TriangleMesh>> meshed_test_model(const std::string& name) {
+  const std::string xyzn = mapping_test::test_model(name + ".xyzn");
   if (!std::filesystem::exists(xyzn)) return std::nullopt;
-  return std::pair{read_xyzn(xyzn), read_off(mapping_test::shared_model(name + ".off"))};
+  return std::pair{read_xyzn(xyzn), read_off(mapping_test::test_model(name + ".off"))};
 }
 
 std::vector<Vec3> radial(const std::vector<Vec3>& positions) {
@@ -93,8 +93,8 @@ TEST(TutteEmbedding, HorseshoeMapsWithoutFlipsWhereRadialFolds) {
 
 // A real model whose radial projection folds (spot: a cow with legs, ears and horns).
 TEST(TutteEmbedding, SpotMapsWithoutFlips) {
-  const auto model = shared_meshed_model("spot");
-  if (!model) GTEST_SKIP() << "shared model data not found: spot";
+  const auto model = meshed_test_model("spot");
+  if (!model) FAIL() << "bundled test model missing: tests/data/models/spot.xyzn";
   const auto& [m, mesh] = *model;
   EXPECT_GT(flipped_triangles(mesh, m.normals, radial(m.positions)), 100u);
   ParameterizationOptions o;
@@ -117,8 +117,8 @@ TEST(TutteEmbedding, SpotMapsWithoutFlips) {
 // triangles of the model's mesh once its edges follow the ridges (334 with the shortest edges,
 // 3888 with the handles left in it).
 TEST(TutteEmbedding, CamelGraphBecomesASpheresTriangulation) {
-  const auto model = shared_meshed_model("camel");
-  if (!model) GTEST_SKIP() << "shared model data not found: camel";
+  const auto model = meshed_test_model("camel");
+  if (!model) FAIL() << "bundled test model missing: tests/data/models/camel.xyzn";
   const auto& [m, mesh] = *model;
   TutteStats stats;
   const std::vector<Vec3> d = tutte_directions(m.positions, m.normals, centroid(m.positions), nullptr, &stats);
@@ -134,8 +134,8 @@ TEST(TutteEmbedding, CamelGraphBecomesASpheresTriangulation) {
 // 3e-5 rad across flipped). Now every triangle that flips is one the conformal map crowds into
 // the legs, under 1e-7 rad across, where the double-precision directions hardly resolve it.
 TEST(TutteEmbedding, CamelFlipsOnlyWhereItsLegsAreCrowded) {
-  const auto model = shared_meshed_model("camel");
-  if (!model) GTEST_SKIP() << "shared model data not found: camel";
+  const auto model = meshed_test_model("camel");
+  if (!model) FAIL() << "bundled test model missing: tests/data/models/camel.xyzn";
   const auto& [m, mesh] = *model;
   const std::vector<Vec3> d = tutte_directions(m.positions, m.normals, centroid(m.positions), nullptr, nullptr);
   std::size_t flipped = 0;
@@ -185,8 +185,8 @@ TEST(TutteEmbedding, ThinDiscRimKeepsItsAngles) {
 // the ridges into false cone points: angles summing to 301 degrees about one); two more are
 // flat, a vertex on the opposite side, and not measured.
 TEST(TutteEmbedding, TriceratopsFlipsFewMeshTriangles) {
-  const auto model = shared_meshed_model("triceratops");
-  if (!model) GTEST_SKIP() << "shared model data not found: triceratops";
+  const auto model = meshed_test_model("triceratops");
+  if (!model) FAIL() << "bundled test model missing: tests/data/models/triceratops.xyzn";
   const auto& [m, mesh] = *model;
   TutteStats stats;
   const std::vector<Vec3> d = tutte_directions(m.positions, m.normals, centroid(m.positions), nullptr, &stats);

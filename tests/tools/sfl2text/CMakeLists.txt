@@ -4,7 +4,7 @@ add_executable(sfl2text_cli_test sfl2text_cli_test.cpp)
 target_link_libraries(sfl2text_cli_test PRIVATE sfl::sfl GTest::gtest_main nlohmann_json::nlohmann_json
                       surfeltex_warnings)
 target_compile_definitions(sfl2text_cli_test PRIVATE
-  SURFELTEX_SHARED_DATA_DIR="${SURFELTEX_SHARED_DATA_DIR}"
+  SURFELTEX_TEST_DATA_DIR="${SURFELTEX_TEST_DATA_DIR}"
   SFL2TEXT_EXE="$<TARGET_FILE:sfl2text>"
   TEXT2SFL_EXE="$<TARGET_FILE:text2sfl>")
 add_dependencies(sfl2text_cli_test sfl2text text2sfl)

@@ -15,7 +15,7 @@
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kData = SURFELTEX_SHARED_DATA_DIR;
+const fs::path kData = SURFELTEX_TEST_DATA_DIR;
 
 struct Result {
   int code = -1;

@@ -14,7 +14,7 @@ foreach(test_source ${surfeltex_cli_tests})
   target_compile_features(${target} PRIVATE cxx_std_20)
   target_compile_definitions(${target} PRIVATE
     SURFELTEX_EXE="$<TARGET_FILE:surfeltex>"
-    SURFELTEX_SHARED_DATA_DIR="${SURFELTEX_SHARED_DATA_DIR}"
+    SURFELTEX_TEST_DATA_DIR="${SURFELTEX_TEST_DATA_DIR}"
     SURFELTEX_DATA_DIR="${SURFELTEX_DATA_DIR}")
   add_dependencies(${target} surfeltex)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tools)

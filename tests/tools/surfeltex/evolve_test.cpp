@@ -20,7 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kSphere = std::string(SURFELTEX_SHARED_DATA_DIR) + "/models-sfl/sphere.sfl";
+const std::string kSphere = std::string(SURFELTEX_TEST_DATA_DIR) + "/models-sfl/sphere.sfl";
 
 struct Outcome {
   int code = -1;

@@ -49,9 +49,9 @@ protected:
     return r;
   }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  static std::string model(const std::string& name) { return std::string(SURFELTEX_SHARED_DATA_DIR) + "/models/" + name; }
+  static std::string model(const std::string& name) { return std::string(SURFELTEX_TEST_DATA_DIR) + "/models/" + name; }
   static std::string texture(const std::string& name) {
-    return std::string(SURFELTEX_SHARED_DATA_DIR) + "/textures/" + name;
+    return std::string(SURFELTEX_TEST_DATA_DIR) + "/textures/" + name;
   }
 
   fs::path dir_;
