@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Fails when a tracked file outside docs/notes/ names a path beside the repository
-# ("../shared", where the reference data lives on development machines): a plain clone
+# (the shared reference-data folder beside the checkout on development machines): a plain clone
 # must build, test and run with nothing beside it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
