@@ -1,5 +1,5 @@
 # One folder per program. sfl2text needs libsfl only; surfeltex needs the level-set libraries.
 add_subdirectory(sfl2text)
-if(TARGET levelset::levelset)
+if(TARGET levelset::numerics)
   add_subdirectory(surfeltex)
 endif()

@@ -8,7 +8,7 @@ endif()
 find_package(Qt5 5.15 REQUIRED COMPONENTS Concurrent)
 
 # The static levelset libraries end up in shared objects here.
-foreach(target levelset levelset_mapping sfl)
+foreach(target levelset_base levelset_surfels levelset_numerics levelset_mapping sfl)
   if(TARGET ${target})
     set_property(TARGET ${target} PROPERTY POSITION_INDEPENDENT_CODE ON)
   endif()

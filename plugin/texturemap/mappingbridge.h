@@ -8,7 +8,7 @@
 ///   mapping:          resolve_anchors -> map_coordinates -> texture_footprints ->
 ///                     lookup_colours -> store_mapping (TEXTURE_UV, DIFFUSE_COLOR, FLAGS)
 
-#include <levelset/interrupter.h>
+#include <levelset/base/interrupter.h>
 #include <levelset/mapping/anchors.h>
 #include <levelset/mapping/parameterization.h>
 #include <levelset/mapping/surfel_model.h>

@@ -1,6 +1,6 @@
 # Google Benchmark programs, one per file, named after the library they measure:
 #   sfl_*_bench.cpp       -> links sfl::sfl
-#   levelset_*_bench.cpp  -> links levelset::levelset (and OpenVDB when found, HAVE_OPENVDB=1)
+#   levelset_*_bench.cpp  -> links levelset::numerics (and OpenVDB when found, HAVE_OPENVDB=1)
 #   mapping_*_bench.cpp   -> links levelset::mapping
 # Run them by hand (they are not tests): build/tests/bench/<name> [--benchmark_...].
 find_package(benchmark REQUIRED)
@@ -18,7 +18,7 @@ foreach(source ${sfl_benches})
   surfeltex_add_bench(${source} sfl::sfl)
 endforeach()
 
-if(TARGET levelset::levelset)
+if(TARGET levelset::numerics)
   # OpenVDB is optional and only ever linked here, for the comparison figures
   # (scripts/install-deps.sh --bench installs it; configure with -DSURFELTEX_BENCH_OPENVDB=ON).
   option(SURFELTEX_BENCH_OPENVDB "Compare against OpenVDB in the level-set benchmarks" OFF)
@@ -28,7 +28,7 @@ if(TARGET levelset::levelset)
   endif()
   file(GLOB levelset_benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/levelset_*_bench.cpp)
   foreach(source ${levelset_benches})
-    surfeltex_add_bench(${source} levelset::levelset)
+    surfeltex_add_bench(${source} levelset::numerics surfeltex_test_support)
     get_filename_component(name ${source} NAME_WE)
     if(OpenVDB_FOUND)
       target_link_libraries(${name} PRIVATE OpenVDB::openvdb)
@@ -40,6 +40,6 @@ endif()
 if(TARGET levelset::mapping)
   file(GLOB mapping_benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mapping_*_bench.cpp)
   foreach(source ${mapping_benches})
-    surfeltex_add_bench(${source} levelset::mapping)
+    surfeltex_add_bench(${source} levelset::mapping surfeltex_test_support)
   endforeach()
 endif()

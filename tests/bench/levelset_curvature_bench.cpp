@@ -4,11 +4,11 @@
 // reinitialisations of a long run); reinitialisation alone; and, with HAVE_OPENVDB, OpenVDB
 // 10's LevelSetFilter::meanCurvature on the same sphere and voxel size, with the ratios.
 //   build-<you>/tests/bench/levelset_curvature_bench [--benchmark_filter=...]
-#include "levelset/analytic_shapes.h"
-#include "levelset/diagnostics.h"
-#include "levelset/evolution.h"
-#include "levelset/parallel.h"
-#include "levelset/reinitialize.h"
+#include "support/analytic_shapes.h"
+#include "levelset/numerics/diagnostics.h"
+#include "levelset/numerics/evolution.h"
+#include "levelset/base/parallel.h"
+#include "levelset/numerics/reinitialize.h"
 
 #include <benchmark/benchmark.h>
 

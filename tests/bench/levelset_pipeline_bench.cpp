@@ -4,9 +4,9 @@
 // Run: build/tests/bench/levelset_pipeline_bench --benchmark_repetitions=3
 // Counters: steps, seconds_sdf, seconds_evolve, ns_per_voxel_step, active_voxels (medians
 // over repetitions with --benchmark_report_aggregates_only=true).
-#include "levelset/evolve_pipeline.h"
-#include "levelset/parallel.h"
-#include "../levelset/xyzn_test_io.h"
+#include "levelset/numerics/evolve_pipeline.h"
+#include "levelset/base/parallel.h"
+#include "support/xyzn_test_io.h"
 
 #include <benchmark/benchmark.h>
 

@@ -3,7 +3,7 @@ find_package(CLI11 REQUIRED)
 file(GLOB surfeltex_commands CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp
                                                ${CMAKE_CURRENT_SOURCE_DIR}/support_*.cpp)
 add_executable(surfeltex main.cpp ${surfeltex_commands})
-target_link_libraries(surfeltex PRIVATE CLI11::CLI11 sfl::sfl levelset::levelset surfeltex_warnings)
+target_link_libraries(surfeltex PRIVATE CLI11::CLI11 sfl::sfl levelset::numerics surfeltex_warnings)
 include(SurfeltexOpenImageIO)
 target_link_libraries(surfeltex PRIVATE surfeltex::openimageio)
 if(TARGET levelset::mapping)

@@ -3,10 +3,10 @@
 #include "command.h"
 #include "support_progress.h"
 
-#include "levelset/evolve_pipeline.h"
-#include "levelset/evolved_state.h"
-#include "levelset/neighbor_query.h"
-#include "levelset/parallel.h"
+#include "levelset/numerics/evolve_pipeline.h"
+#include "levelset/numerics/evolved_state.h"
+#include "levelset/surfels/neighbor_query.h"
+#include "levelset/base/parallel.h"
 
 #include <glm/geometric.hpp>
 #include <glm/mat4x4.hpp>

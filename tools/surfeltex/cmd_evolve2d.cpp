@@ -3,7 +3,7 @@
 // overlay of all curves (as in the method's 2D star figures).
 #include "command.h"
 
-#include "levelset/evolution2d.h"
+#include "levelset/numerics/evolution2d.h"
 
 #include <OpenImageIO/imageio.h>
 #include <glm/common.hpp>

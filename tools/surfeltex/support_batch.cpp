@@ -1,7 +1,7 @@
 // Batch execution of subcommands (see support_batch.h).
 #include "support_batch.h"
 
-#include "levelset/parallel.h"
+#include "levelset/base/parallel.h"
 
 #include <algorithm>
 #include <atomic>

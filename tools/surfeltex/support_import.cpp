@@ -2,7 +2,7 @@
 #include "support_import.h"
 
 #include "levelset/mapping/quality.h"
-#include "levelset/neighbor_query.h"
+#include "levelset/surfels/neighbor_query.h"
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>

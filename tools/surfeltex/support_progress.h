@@ -17,7 +17,7 @@
 ///   for (const auto& s : bar.stages()) ... s.name, s.seconds
 /// @endcode
 
-#include "levelset/interrupter.h"
+#include "levelset/base/interrupter.h"
 
 #include <chrono>
 #include <cstdio>

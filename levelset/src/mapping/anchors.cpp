@@ -1,7 +1,7 @@
 // Anchor JSON I/O and resolution of anchors to surfels.
 #include "levelset/mapping/anchors.h"
 
-#include "levelset/neighbor_query.h"
+#include "levelset/surfels/neighbor_query.h"
 
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>

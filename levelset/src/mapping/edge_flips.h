@@ -1,8 +1,8 @@
 #pragma once
 // Private to the surfel graph (surfel_graph.cpp): edge flips of its triangulation, which keep
 // the rotation system a sphere's. Steps 7 and 8 of planar_surfel_graph (surfel_graph.h).
-#include "levelset/grid_geometry.h"
-#include "levelset/interrupter.h"
+#include "levelset/numerics/grid_geometry.h"
+#include "levelset/base/interrupter.h"
 #include "rotation_system.h"
 
 #include <cstddef>

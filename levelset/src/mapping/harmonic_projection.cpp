@@ -2,10 +2,10 @@
 // sphere. See harmonic_projection.h.
 #include "levelset/mapping/harmonic_projection.h"
 
-#include "levelset/level_set.h"
-#include "levelset/parallel.h"
-#include "levelset/surfel_sdf.h"
-#include "levelset/trilinear.h"
+#include "levelset/numerics/level_set.h"
+#include "levelset/base/parallel.h"
+#include "levelset/numerics/surfel_sdf.h"
+#include "levelset/numerics/trilinear.h"
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>

@@ -2,7 +2,7 @@
 #include "levelset/mapping/parameterization.h"
 
 #include "levelset/mapping/surfel_model.h"
-#include "levelset/parallel.h"
+#include "levelset/base/parallel.h"
 
 #include <glm/geometric.hpp>
 

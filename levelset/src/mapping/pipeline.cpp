@@ -1,8 +1,8 @@
 // Whole-model parameterization: first evolution (if needed) + projection to the sphere.
 #include "levelset/mapping/pipeline.h"
 
-#if __has_include("levelset/evolve_pipeline.h")
-#include "levelset/evolve_pipeline.h"
+#if __has_include("levelset/numerics/evolve_pipeline.h")
+#include "levelset/numerics/evolve_pipeline.h"
 #define SURFELTEX_HAVE_EVOLVE_PIPELINE 1
 #else
 #define SURFELTEX_HAVE_EVOLVE_PIPELINE 0

@@ -2,8 +2,8 @@
 // Private to the mapping code (hierarchical_embedding.cpp): a triangulated sphere as rings,
 // simplified by half-edge collapses down to a tetrahedron and refined back by undoing them
 // (Hoppe's progressive mesh, with the surviving vertices' positions kept).
-#include "levelset/grid_geometry.h"
-#include "levelset/interrupter.h"
+#include "levelset/numerics/grid_geometry.h"
+#include "levelset/base/interrupter.h"
 
 #include <cstddef>
 #include <cstdint>

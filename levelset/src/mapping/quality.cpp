@@ -2,9 +2,9 @@
 // and distortion.
 #include "levelset/mapping/quality.h"
 
-#include "levelset/neighbor_query.h"
-#include "levelset/parallel.h"
-#include "levelset/surfel_tracker.h"
+#include "levelset/surfels/neighbor_query.h"
+#include "levelset/base/parallel.h"
+#include "levelset/numerics/surfel_tracker.h"
 #include "sphere_detail.h"
 
 #include <glm/geometric.hpp>

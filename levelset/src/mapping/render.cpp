@@ -1,7 +1,7 @@
 // Headless surfel splatting (oriented discs, z-buffer, headlight shading) and image output.
 #include "levelset/mapping/render.h"
 
-#include "levelset/parallel.h"
+#include "levelset/base/parallel.h"
 
 #include <OpenImageIO/imageio.h>
 

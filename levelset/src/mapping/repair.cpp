@@ -2,8 +2,8 @@
 // relaxation of the folded regions with a fixed ring around them. See repair.h.
 #include "levelset/mapping/repair.h"
 
-#include "levelset/neighbor_query.h"
-#include "levelset/parallel.h"
+#include "levelset/surfels/neighbor_query.h"
+#include "levelset/base/parallel.h"
 #include "sphere_detail.h"
 
 #include <glm/geometric.hpp>

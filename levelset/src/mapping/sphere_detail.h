@@ -2,9 +2,9 @@
 // Private helpers of the mapping code (quality.cpp, repair.cpp): tangent frames, the
 // "mapped" test of a sphere direction, and a blocked parallel loop over the surfels with
 // progress / cancellation between blocks.
-#include "levelset/grid_geometry.h"
-#include "levelset/interrupter.h"
-#include "levelset/parallel.h"
+#include "levelset/numerics/grid_geometry.h"
+#include "levelset/base/interrupter.h"
+#include "levelset/base/parallel.h"
 
 #include <glm/geometric.hpp>
 

@@ -2,8 +2,8 @@
 // Private to the mapping code (tutte_embedding.cpp): a planar neighbour graph of the surfels,
 // built from their surface fans, with a rotation system (every ring in counter-clockwise
 // order seen from outside) that is a sphere's wherever the sampling allows.
-#include "levelset/grid_geometry.h"
-#include "levelset/interrupter.h"
+#include "levelset/numerics/grid_geometry.h"
+#include "levelset/base/interrupter.h"
 #include "levelset/mapping/repair.h"
 
 #include <cstddef>

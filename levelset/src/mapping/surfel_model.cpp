@@ -1,8 +1,8 @@
 // SFL scene <-> flat surfel arrays, .xyzn reading, and the SFL extensions surfeltex writes.
 #include "levelset/mapping/surfel_model.h"
 
-#include "levelset/neighbor_query.h"
-#include "levelset/parallel.h"
+#include "levelset/surfels/neighbor_query.h"
+#include "levelset/base/parallel.h"
 
 #include <glm/geometric.hpp>
 #include <glm/mat3x3.hpp>

@@ -1,8 +1,8 @@
 // Spherical Delaunay triangulation of anchors (Qhull convex hull) and per-surfel mapping.
 #include "levelset/mapping/texture_mapper.h"
 
-#include "levelset/neighbor_query.h"
-#include "levelset/parallel.h"
+#include "levelset/surfels/neighbor_query.h"
+#include "levelset/base/parallel.h"
 
 extern "C" {
 #include <libqhull_r/qhull_ra.h>

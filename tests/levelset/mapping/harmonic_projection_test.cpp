@@ -5,7 +5,7 @@
 #include "levelset/mapping/parameterization.h"
 #include "levelset/mapping/pipeline.h"
 #include "levelset/mapping/quality.h"
-#include "levelset/parallel.h"
+#include "levelset/base/parallel.h"
 #include "test_models.h"
 
 #include <glm/geometric.hpp>

@@ -10,7 +10,7 @@ foreach(test_source ${surfeltex_cli_tests})
   endif()
   add_executable(${target} ${test_source})
   target_link_libraries(${target} PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json sfl::sfl
-                                          levelset::levelset surfeltex_warnings)
+                                          levelset::numerics surfeltex_warnings)
   target_compile_features(${target} PRIVATE cxx_std_20)
   target_compile_definitions(${target} PRIVATE
     SURFELTEX_EXE="$<TARGET_FILE:surfeltex>"

@@ -1,6 +1,6 @@
 // `surfeltex evolve` end to end on the shared sphere model: output SFL (same surfels and
 // attributes, moved onto the evolved surface), STATS.json, state reuse, error handling.
-#include "levelset/evolved_state.h"
+#include "levelset/numerics/evolved_state.h"
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>

@@ -16,7 +16,7 @@
 /// (default 0), "uv" the coordinate in that texture (v = 0 is the top image row).
 /// A top-level array of anchors is accepted as well.
 
-#include "levelset/grid_geometry.h"
+#include "levelset/numerics/grid_geometry.h"
 
 #include <glm/vec2.hpp>
 

@@ -22,8 +22,8 @@
 /// gradients (central differences) and their trilinear interpolation, the traced field, are
 /// smooth across S. Field lines are integrated with RK4 in arc length.
 
-#include "levelset/grid_geometry.h"
-#include "levelset/interrupter.h"
+#include "levelset/numerics/grid_geometry.h"
+#include "levelset/base/interrupter.h"
 
 #include <cstddef>
 #include <vector>

@@ -33,8 +33,8 @@
 /// flipped mesh triangles where the mesh's triangles are not the graph's (camel: a third of its
 /// mesh triangles, many of them slivers). So this is a fallback for maps that crowd.
 
-#include "levelset/grid_geometry.h"
-#include "levelset/interrupter.h"
+#include "levelset/numerics/grid_geometry.h"
+#include "levelset/base/interrupter.h"
 #include "levelset/mapping/repair.h"
 
 #include <cstddef>

@@ -17,8 +17,8 @@
 /// Everything here is Qt-free and image-free; the Qt viewer calls it directly.
 /// Units: positions in model units, angles in radians.
 
-#include "levelset/grid_geometry.h"
-#include "levelset/interrupter.h"
+#include "levelset/numerics/grid_geometry.h"
+#include "levelset/base/interrupter.h"
 #include "levelset/mapping/harmonic_projection.h"
 #include "levelset/mapping/hierarchical_embedding.h"
 #include "levelset/mapping/tutte_embedding.h"

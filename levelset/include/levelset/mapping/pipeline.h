@@ -11,8 +11,8 @@
 ///   levelset::mapping::store_parameterization(scene, result.param);
 /// @endcode
 
-#include "levelset/grid_geometry.h"
-#include "levelset/interrupter.h"
+#include "levelset/numerics/grid_geometry.h"
+#include "levelset/base/interrupter.h"
 #include "levelset/mapping/parameterization.h"
 #include "levelset/mapping/repair.h"
 #include "levelset/mapping/surfel_model.h"

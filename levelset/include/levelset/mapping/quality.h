@@ -15,8 +15,8 @@
 ///    ratio of a triangle's share of the total area on the sphere and on the surface),
 ///    each as mean and 95th percentile.
 
-#include "levelset/grid_geometry.h"
-#include "levelset/interrupter.h"
+#include "levelset/numerics/grid_geometry.h"
+#include "levelset/base/interrupter.h"
 
 #include <array>
 #include <cstddef>

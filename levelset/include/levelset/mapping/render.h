@@ -9,8 +9,8 @@
 /// from -Y; "AZ,EL" (degrees) rotates the front view by azimuth AZ about +Y and then
 /// elevation EL towards +Y.
 
-#include "levelset/grid_geometry.h"
-#include "levelset/interrupter.h"
+#include "levelset/numerics/grid_geometry.h"
+#include "levelset/base/interrupter.h"
 
 #include <glm/vec3.hpp>
 

@@ -33,8 +33,8 @@
 /// Positions and normals are the model's (the surface being parameterized), directions the
 /// unit sphere directions of the same surfels.
 
-#include "levelset/grid_geometry.h"
-#include "levelset/interrupter.h"
+#include "levelset/numerics/grid_geometry.h"
+#include "levelset/base/interrupter.h"
 
 #include <array>
 #include <cstddef>

@@ -19,7 +19,7 @@
 /// interpolation. A surfel in no triangle keeps texture 0 with its default (u, v). Where
 /// patches overlap the higher texture ID wins.
 
-#include "levelset/interrupter.h"
+#include "levelset/base/interrupter.h"
 #include "levelset/mapping/anchors.h"
 #include "levelset/mapping/parameterization.h"
 #include "levelset/mapping/textures.h"

@@ -33,8 +33,8 @@
 /// is the pipeline's first fallback, not its default. Bunny: 813 flipped triangles by the
 /// flow and repair, 0 by this alone.
 
-#include "levelset/grid_geometry.h"
-#include "levelset/interrupter.h"
+#include "levelset/numerics/grid_geometry.h"
+#include "levelset/base/interrupter.h"
 #include "levelset/mapping/repair.h"
 
 #include <cstddef>

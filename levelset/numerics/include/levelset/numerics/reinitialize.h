@@ -1,0 +1,59 @@
+#pragma once
+/// @file reinitialize.h
+/// @brief Reinitialisation: restores |grad phi| = 1 in the band without moving the zero
+/// level set, by iterating the PDE  phi_tau + S(phi0) (|grad phi| - 1) = 0  to steady state
+/// (Sussman–Smereka–Osher) with Godunov upwinding, TVD-RK3 pseudo-time steps of cfl x h,
+/// and the Russo–Smereka subcell fix: nodes next to the interface are driven towards the
+/// distance D = phi0 / |grad phi0| estimated from phi0 itself, so the interface stays where
+/// phi0 put it.
+
+#include "levelset/numerics/level_set.h"
+#include "levelset/numerics/schemes.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace levelset {
+
+struct ReinitOptions {
+  int iterations = 0;     ///< pseudo-time steps; 0 = auto (ceil(2 x half-width) + 2)
+  double cfl = 0.5;       ///< d tau = cfl * h
+  bool subcell_fix = true; ///< Russo–Smereka fix; false = plain smoothed-sign PDE (S = phi0 / sqrt(phi0^2 + h^2))
+  /// Subcell distance to higher order: |grad phi0| by fourth-order central differences and
+  /// the zero of phi0 along the normal line from the quadratic phi0 + t|g| + t^2 (n.H.n)/2
+  /// (H the central-difference Hessian). A distance function is then a fixed point to
+  /// O((h/R)^4) (20 calls on an exact sphere, R = 64 h: drift 8.6e-8 R against 1.6e-7 R), but
+  /// under curvature flow the error per call is dominated by something else
+  /// (docs/numerics.md), so it is off by default. false = Russo–Smereka's D = phi0 / |grad phi0|
+  /// with second-order central differences.
+  bool second_order = false;
+  /// Near-interface nodes whose |grad phi0| is within this of 1 keep phi0 as their distance
+  /// (0 = always use Russo–Smereka's phi0 / |grad phi0|, the default: measured to be more
+  /// accurate under curvature flow, docs/numerics.md).
+  double keep_tolerance = 0.0;
+  /// One-sided derivatives in the Godunov Hamiltonian. WENO5 by default: the curvature term
+  /// takes second differences of the reinitialised values, so their local error must be
+  /// O(h^4) or better for a second-order interface (ENO2 gave first order, docs/numerics.md).
+  SpatialScheme scheme = SpatialScheme::Weno5;
+  Interrupter* interrupter = nullptr;
+};
+
+/// Reinitialises `phi` in place (every allocated block). Never changes the sign of a node.
+template <typename Real>
+void reinitialize(LevelSetT<Real>& phi, const ReinitOptions& options = {});
+
+/// Pseudo-time iterations of a periodic reinitialisation (every N steps) of a band of
+/// `half_width` voxels, 2D or 3D: the field is still nearly a distance, so 4, or the
+/// half-width + 1 if fewer. On the 6-voxel band every 5 steps, 4 were as accurate as the 7
+/// this once took (the sphere at h = 1/16, 1/32, 1/48: 2.5e-5, 6.7e-6, 2.8e-6 against
+/// 2.6e-5, 7.0e-6, 3.2e-6) and the sphere bench 1.6x faster; 2 lost order at 1/48. In 2D the
+/// circle's errors on the 8-voxel band were those of 9 iterations (4.5e-4 -> 7.1e-6 at
+/// 33-257 nodes) in half the time. A call on demand repairs a drifted band and sweeps it all.
+[[nodiscard]] inline int periodic_reinit_iterations(double half_width) {
+  return std::min(int(std::ceil(half_width)) + 1, 4);
+}
+
+extern template void reinitialize<float>(LevelSetT<float>&, const ReinitOptions&);
+extern template void reinitialize<double>(LevelSetT<double>&, const ReinitOptions&);
+
+} // namespace levelset

@@ -1,0 +1,74 @@
+#pragma once
+/// @file stencils.h
+/// @brief Gathering neighbourhoods from the block-sparse grid.
+///
+/// The evolution works block by block on a padded tile: the block's 8^3 nodes plus a
+/// halo of kHalo nodes on each side copied from the 26 neighbour blocks (or the
+/// background value where a neighbour is unallocated). The kernels then read any
+/// neighbour with a constant offset, without table look-ups or branches, which keeps
+/// the inner loops contiguous and vectorisable.
+
+#include "levelset/numerics/sparse_grid.h"
+
+#include <cstddef>
+
+namespace levelset {
+
+inline constexpr int kHalo = 3;                                 ///< halo width (WENO5 needs 3)
+inline constexpr int kTileSize = kBlockSize + 2 * kHalo;        ///< tile edge (14)
+inline constexpr int kTileVoxels = kTileSize * kTileSize * kTileSize;
+inline constexpr std::ptrdiff_t kTileStrideY = kTileSize;       ///< offset of +y in a tile
+inline constexpr std::ptrdiff_t kTileStrideZ = kTileSize * kTileSize; ///< offset of +z in a tile
+
+/// Tile index of block-local node (x, y, z); x, y, z may be in [-kHalo, 8 + kHalo).
+constexpr std::ptrdiff_t tile_index(int x, int y, int z) {
+  return (std::ptrdiff_t(z + kHalo) * kTileSize + (y + kHalo)) * kTileSize + (x + kHalo);
+}
+
+/// Copies block b of `data` (laid out like grid.values()) and its halo into `tile`
+/// (kTileVoxels values, indexed with tile_index()). With Halo < kHalo only the inner
+/// (8 + 2 Halo)^3 nodes of the tile are written (kernels with narrower stencils copy less).
+template <int Halo = kHalo, typename Real>
+void gather_tile(const SparseGrid<Real>& grid, const Real* data, std::int64_t b, Real* tile) {
+  static_assert(Halo >= 1 && Halo <= kHalo, "gather_tile: halo out of range");
+  const auto& nb = grid.neighbors(b);
+  // Per axis, the three source ranges: halo from the previous block, the block, halo from the next.
+  constexpr int tile_begin[3] = {kHalo - Halo, kHalo, kHalo + kBlockSize};
+  constexpr int src_begin[3] = {kBlockSize - Halo, 0, 0};
+  constexpr int length[3] = {Halo, kBlockSize, Halo};
+  for (int dz = 0; dz < 3; ++dz)
+    for (int dy = 0; dy < 3; ++dy)
+      for (int dx = 0; dx < 3; ++dx) {
+        const std::int32_t e = nb[std::size_t(neighbor_index(dx - 1, dy - 1, dz - 1))];
+        if (e < 0) {
+          const Real v = grid.background_of(e);
+          for (int z = 0; z < length[dz]; ++z)
+            for (int y = 0; y < length[dy]; ++y) {
+              Real* dst = tile + (std::ptrdiff_t(tile_begin[dz] + z) * kTileSize + tile_begin[dy] + y) * kTileSize +
+                          tile_begin[dx];
+              for (int x = 0; x < length[dx]; ++x) dst[x] = v;
+            }
+          continue;
+        }
+        const Real* src_block = data + std::int64_t(e) * kBlockVoxels;
+        for (int z = 0; z < length[dz]; ++z)
+          for (int y = 0; y < length[dy]; ++y) {
+            Real* dst = tile + (std::ptrdiff_t(tile_begin[dz] + z) * kTileSize + tile_begin[dy] + y) * kTileSize +
+                        tile_begin[dx];
+            const Real* src = src_block + local_index(src_begin[dx], src_begin[dy] + y, src_begin[dz] + z);
+            for (int x = 0; x < length[dx]; ++x) dst[x] = src[x];
+          }
+      }
+}
+
+/// The 3x3x3 neighbourhood of node ijk, read through the grid's table (for point queries,
+/// not for loops over the band). Entry neighbor_index(dx, dy, dz) holds phi(ijk + (dx,dy,dz)).
+template <typename Real>
+void gather_box(const SparseGrid<Real>& grid, const Real* data, const Index3& ijk, Real* box27) {
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        box27[neighbor_index(dx, dy, dz)] = grid.value(data, ijk + Index3(dx, dy, dz));
+}
+
+} // namespace levelset

@@ -1,0 +1,472 @@
+#include "levelset/numerics/evolution.h"
+
+#include "curvature_extension.h"
+#include "levelset/base/parallel.h"
+#include "levelset/numerics/reinitialize.h"
+#include "levelset/numerics/stencils.h"
+#include "levelset/numerics/topology.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace levelset {
+
+const char* to_string(Accuracy a) {
+  switch (a) {
+  case Accuracy::Low: return "low";
+  case Accuracy::Medium: return "medium";
+  case Accuracy::High: return "high";
+  case Accuracy::VeryHigh: return "very-high";
+  }
+  return "?";
+}
+
+Accuracy accuracy_from_string(std::string_view s) {
+  if (s == "low") return Accuracy::Low;
+  if (s == "medium") return Accuracy::Medium;
+  if (s == "high") return Accuracy::High;
+  if (s == "very-high" || s == "very_high" || s == "veryhigh") return Accuracy::VeryHigh;
+  throw std::invalid_argument("unknown accuracy '" + std::string(s) + "' (low, medium, high, very-high)");
+}
+
+const char* display_name(Accuracy a) {
+  switch (a) {
+  case Accuracy::Low: return "Low (Euler + first-order upwind)";
+  case Accuracy::Medium: return "Medium (Euler + ENO2)";
+  case Accuracy::High: return "High (TVD-RK2 + ENO3)";
+  case Accuracy::VeryHigh: return "Very high (TVD-RK3 + WENO5)";
+  }
+  return "?";
+}
+
+const char* to_string(CurvatureSpeed s) {
+  switch (s) {
+  case CurvatureSpeed::Auto: return "auto";
+  case CurvatureSpeed::Node: return "node";
+  case CurvatureSpeed::Extension: return "extension";
+  }
+  return "?";
+}
+
+CurvatureSpeed curvature_speed_from_string(std::string_view s) {
+  if (s == "auto") return CurvatureSpeed::Auto;
+  if (s == "node") return CurvatureSpeed::Node;
+  if (s == "extension") return CurvatureSpeed::Extension;
+  throw std::invalid_argument("unknown curvature speed '" + std::string(s) + "' (auto, node, extension)");
+}
+
+TimeScheme time_scheme(Accuracy a) {
+  switch (a) {
+  case Accuracy::Low:
+  case Accuracy::Medium: return TimeScheme::Euler;
+  case Accuracy::High: return TimeScheme::TvdRk2;
+  case Accuracy::VeryHigh: return TimeScheme::TvdRk3;
+  }
+  throw std::invalid_argument("bad accuracy");
+}
+
+SpatialScheme spatial_scheme(Accuracy a) {
+  switch (a) {
+  case Accuracy::Low: return SpatialScheme::Upwind1;
+  case Accuracy::Medium: return SpatialScheme::Eno2;
+  case Accuracy::High: return SpatialScheme::Eno3;
+  case Accuracy::VeryHigh: return SpatialScheme::Weno5;
+  }
+  throw std::invalid_argument("bad accuracy");
+}
+
+namespace {
+
+/// Effective constant normal speed: a, plus b * mean kappa for volume-preserving flow
+/// (F = a - b (kappa - kappa_mean) = (a + b kappa_mean) - b kappa).
+double effective_normal_speed(const Motion& m) {
+  return m.normal_speed + (m.volume_preserving ? m.curvature_coefficient * m.mean_curvature : 0.0);
+}
+
+/// Parameters of one substep, in the value type.
+template <typename Real>
+struct SubstepParams {
+  Real dt, alpha, beta, inv_h, a, b, bg;
+  double t;
+  Real h, snap;
+};
+
+/// The per-block kernel. Conv/Normal/Curv switch the three terms at compile time.
+template <typename Real, SpatialScheme S, bool Conv, bool Normal, bool Curv>
+void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const SubstepParams<Real>& p,
+                   const Real* in, const Real* phi0, Real* out, std::int64_t b, SubstepReport* report) {
+  alignas(64) Real tile[kTileVoxels];
+  // The curvature term reads +-1 node, the thin-band check +-2, the one-sided schemes +-3.
+  if constexpr (Conv || Normal) gather_tile<kHalo>(grid, in, b, tile);
+  else gather_tile<2>(grid, in, b, tile);
+  const Real* p0 = phi0 + b * kBlockVoxels;
+  Real* o = out + b * kBlockVoxels;
+  const Index3 origin = grid.block_origin(b);
+  const GridGeometry& g = grid.geometry();
+  constexpr std::ptrdiff_t sx = 1, sy = kTileStrideY, sz = kTileStrideZ;
+  const Real half_inv_h = Real(0.5) * p.inv_h, inv_h2 = p.inv_h * p.inv_h, quarter_inv_h2 = Real(0.25) * inv_h2;
+  const Real tiny = Real(1e-12);
+  const bool positive_speed = p.a > Real(0);
+  const Real half_h = Real(0.5) * p.h;
+  Real front_kappa = Real(0);
+  bool thin = false;
+  for (int z = 0; z < kBlockSize; ++z)
+    for (int y = 0; y < kBlockSize; ++y) {
+      const Real* row = tile + tile_index(0, y, z);
+      const int base = local_index(0, y, z);
+      for (int x = 0; x < kBlockSize; ++x) {
+        const Real* c = row + x;
+        if (!(std::abs(c[0]) < p.bg) && !(std::abs(c[sx]) < p.bg) && !(std::abs(c[-sx]) < p.bg) &&
+            !(std::abs(c[sy]) < p.bg) && !(std::abs(c[-sy]) < p.bg) && !(std::abs(c[sz]) < p.bg) &&
+            !(std::abs(c[-sz]) < p.bg)) {
+          // Far field: the node and its 6 neighbours are clamped, so grad phi = 0 (central) and
+          // nothing moves here; only the RK combination applies.
+          o[base + x] = p.alpha == Real(0) ? c[0] : std::clamp(p.alpha * p0[base + x] + p.beta * c[0], -p.bg, p.bg);
+          continue;
+        }
+        Real rhs = Real(0);
+        if constexpr (Curv) {
+          const Real px = (c[sx] - c[-sx]) * half_inv_h, py = (c[sy] - c[-sy]) * half_inv_h,
+                     pz = (c[sz] - c[-sz]) * half_inv_h;
+          const Real c2 = Real(2) * c[0];
+          const Real pxx = (c[sx] - c2 + c[-sx]) * inv_h2, pyy = (c[sy] - c2 + c[-sy]) * inv_h2,
+                     pzz = (c[sz] - c2 + c[-sz]) * inv_h2;
+          const Real pxy = (c[sx + sy] - c[sx - sy] - c[-sx + sy] + c[-sx - sy]) * quarter_inv_h2;
+          const Real pxz = (c[sx + sz] - c[sx - sz] - c[-sx + sz] + c[-sx - sz]) * quarter_inv_h2;
+          const Real pyz = (c[sy + sz] - c[sy - sz] - c[-sy + sz] + c[-sy - sz]) * quarter_inv_h2;
+          const Real kg = curvature_times_gradient(px, py, pz, pxx, pyy, pzz, pxy, pxz, pyz, tiny);
+          rhs += p.b * kg;
+          if (std::abs(c[0]) < p.h) {
+            const Real g = std::sqrt(px * px + py * py + pz * pz);
+            front_kappa = std::max(front_kappa, std::min(std::abs(kg) / (g + Real(1e-6)), p.inv_h));
+          }
+        }
+        if (std::abs(c[0]) < half_h) {
+          constexpr std::ptrdiff_t s2x = 2 * sx, s2y = 2 * sy, s2z = 2 * sz;
+          thin = thin || !(std::abs(c[s2x]) < p.bg) || !(std::abs(c[-s2x]) < p.bg) || !(std::abs(c[s2y]) < p.bg) ||
+                 !(std::abs(c[-s2y]) < p.bg) || !(std::abs(c[s2z]) < p.bg) || !(std::abs(c[-s2z]) < p.bg);
+        }
+        if constexpr (Conv || Normal) {
+          Real v[7], dmx, dpx, dmy, dpy, dmz, dpz;
+          for (int k = 0; k < 7; ++k) v[k] = c[(k - 3) * sx];
+          one_sided_derivatives<S>(v, p.inv_h, dmx, dpx);
+          for (int k = 0; k < 7; ++k) v[k] = c[(k - 3) * sy];
+          one_sided_derivatives<S>(v, p.inv_h, dmy, dpy);
+          for (int k = 0; k < 7; ++k) v[k] = c[(k - 3) * sz];
+          one_sided_derivatives<S>(v, p.inv_h, dmz, dpz);
+          if constexpr (Normal) {
+            const Real g2 = godunov_axis_sqr(positive_speed, dmx, dpx) + godunov_axis_sqr(positive_speed, dmy, dpy) +
+                            godunov_axis_sqr(positive_speed, dmz, dpz);
+            rhs -= p.a * std::sqrt(g2);
+          }
+          if constexpr (Conv) {
+            const Vec3 vel = motion.velocity(g.node_to_world(origin + Index3(x, y, z)), p.t);
+            const Real u = Real(vel.x), w = Real(vel.y), s = Real(vel.z);
+            rhs -= u * upwind_select(u, dmx, dpx) + w * upwind_select(w, dmy, dpy) + s * upwind_select(s, dmz, dpz);
+          }
+        }
+        const Real stepped = c[0] + p.dt * rhs;
+        const Real combined = p.alpha == Real(0) ? stepped : p.alpha * p0[base + x] + p.beta * stepped;
+        // Values within snap of the band edge count as far field: otherwise the curvature
+        // term, which is not zero across the clamp's kink, would creep the band outwards by
+        // a node per step with ever tinier departures from +-bg. Only the last RK stage
+        // snaps: a snap in an intermediate stage is a perturbation the stage combination
+        // does not cancel (it made RK2 / RK3 less accurate than Euler, docs/numerics.md).
+        const Real clamped = std::clamp(combined, -p.bg, p.bg);
+        o[base + x] = std::abs(clamped) > p.bg - p.snap ? std::copysign(p.bg, clamped) : clamped;
+      }
+    }
+  const Index3 dims = g.dims;
+  if (origin.x + kBlockSize > dims.x || origin.y + kBlockSize > dims.y || origin.z + kBlockSize > dims.z) {
+    for (int z = 0; z < kBlockSize; ++z)
+      for (int y = 0; y < kBlockSize; ++y)
+        for (int x = 0; x < kBlockSize; ++x)
+          if (origin.x + x >= dims.x || origin.y + y >= dims.y || origin.z + z >= dims.z)
+            o[local_index(x, y, z)] = p.bg;
+  }
+  if (report != nullptr) report[b] = SubstepReport{double(front_kappa), thin};
+}
+
+template <typename Real, SpatialScheme S, bool Conv, bool Normal, bool Curv>
+void run_substep(const SparseGrid<Real>& grid, const Motion& motion, const SubstepParams<Real>& p, const Real* in,
+                 const Real* phi0, Real* out, SubstepReport* report) {
+  parallel_for(0, grid.block_count(), 16, [&](std::int64_t b) {
+    substep_block<Real, S, Conv, Normal, Curv>(grid, motion, p, in, phi0, out, b, report);
+  });
+}
+
+template <typename Real, SpatialScheme S>
+void dispatch_terms(const SparseGrid<Real>& grid, const Motion& motion, const SubstepParams<Real>& p, const Real* in,
+                    const Real* phi0, Real* out, SubstepReport* r) {
+  const bool conv = motion.has_convection(), normal = p.a != Real(0), curv = p.b != Real(0);
+  const int key = (conv ? 4 : 0) | (normal ? 2 : 0) | (curv ? 1 : 0);
+  switch (key) {
+  case 0: run_substep<Real, S, false, false, false>(grid, motion, p, in, phi0, out, r); break;
+  case 1: run_substep<Real, S, false, false, true>(grid, motion, p, in, phi0, out, r); break;
+  case 2: run_substep<Real, S, false, true, false>(grid, motion, p, in, phi0, out, r); break;
+  case 3: run_substep<Real, S, false, true, true>(grid, motion, p, in, phi0, out, r); break;
+  case 4: run_substep<Real, S, true, false, false>(grid, motion, p, in, phi0, out, r); break;
+  case 5: run_substep<Real, S, true, false, true>(grid, motion, p, in, phi0, out, r); break;
+  case 6: run_substep<Real, S, true, true, false>(grid, motion, p, in, phi0, out, r); break;
+  default: run_substep<Real, S, true, true, true>(grid, motion, p, in, phi0, out, r); break;
+  }
+}
+
+} // namespace
+
+template <typename Real>
+void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialScheme scheme, double t, double dt,
+                   const Real* in, const Real* phi0, double alpha, double beta, Real* out) {
+  euler_substep(grid, motion, scheme, t, dt, in, phi0, alpha, beta, out, nullptr, true);
+}
+
+template <typename Real>
+void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialScheme scheme, double t, double dt,
+                   const Real* in, const Real* phi0, double alpha, double beta, Real* out, SubstepReport* r,
+                   bool last_stage) {
+  SubstepParams<Real> p{Real(dt),
+                        Real(alpha),
+                        Real(beta),
+                        Real(1.0 / grid.geometry().spacing),
+                        Real(effective_normal_speed(motion)),
+                        Real(motion.curvature_coefficient),
+                        grid.background(),
+                        t,
+                        Real(grid.geometry().spacing),
+                        Real(last_stage ? 1e-2 * grid.geometry().spacing : 0.0)};
+  if (motion.curvature_coefficient < 0.0)
+    throw std::invalid_argument("evolution: curvature coefficient b must be >= 0 (backward heat flow is ill-posed)");
+  if (alpha == 0.0) phi0 = in; // not read
+  const bool hyperbolic = motion.has_convection() || p.a != Real(0);
+  if (!hyperbolic) scheme = SpatialScheme::Upwind1; // curvature only: the scheme is irrelevant
+  switch (scheme) {
+  case SpatialScheme::Upwind1: dispatch_terms<Real, SpatialScheme::Upwind1>(grid, motion, p, in, phi0, out, r); break;
+  case SpatialScheme::Eno2: dispatch_terms<Real, SpatialScheme::Eno2>(grid, motion, p, in, phi0, out, r); break;
+  case SpatialScheme::Eno3: dispatch_terms<Real, SpatialScheme::Eno3>(grid, motion, p, in, phi0, out, r); break;
+  case SpatialScheme::Weno5: dispatch_terms<Real, SpatialScheme::Weno5>(grid, motion, p, in, phi0, out, r); break;
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// EvolutionT
+
+template <typename Real>
+EvolutionT<Real>::EvolutionT(LevelSetT<Real>& level_set, EvolutionOptions options)
+    : ls_(&level_set), options_(std::move(options)) {
+  if (!(options_.cfl > 0.0) || options_.cfl > 1.0) throw std::invalid_argument("evolution: cfl must be in (0, 1]");
+  if (options_.reinit_every < 0) throw std::invalid_argument("evolution: reinit_every must be >= 0");
+  if (options_.motion.curvature_coefficient < 0.0)
+    throw std::invalid_argument("evolution: curvature coefficient b must be >= 0");
+  if (options_.reinit_distance < 0.0) throw std::invalid_argument("evolution: reinit_distance must be >= 0");
+  if (!(options_.max_dt > 0.0)) throw std::invalid_argument("evolution: max_dt must be positive");
+  const Motion& m = options_.motion;
+  const bool curvature_only =
+      !m.has_convection() && m.normal_speed == 0.0 && !m.volume_preserving && m.curvature_coefficient > 0.0;
+  // Not under topology preservation: where the constraint holds a thin part, phi is no
+  // distance and the tracked surfels there did not converge onto the extension's front
+  // (camel: 6359 of 9770 off the surface; docs/numerics.md).
+  if (options_.curvature_speed == CurvatureSpeed::Auto)
+    options_.curvature_speed =
+        curvature_only && !options_.preserve_topology && ls_->half_width() >= detail::kExtensionAutoHalfWidth
+            ? CurvatureSpeed::Extension
+            : CurvatureSpeed::Node;
+  if (options_.curvature_speed == CurvatureSpeed::Extension) {
+    if (!curvature_only)
+      throw std::invalid_argument("evolution: the extension curvature speed needs curvature as the only motion term");
+    if (ls_->half_width() < kExtensionMinHalfWidth)
+      throw std::invalid_argument("evolution: the extension curvature speed needs a band half-width >= 4 voxels");
+  }
+  if (options_.threads > 0) set_thread_count(options_.threads);
+  stats_.active_voxels = ls_->active_voxel_count();
+  stats_.blocks = ls_->block_count();
+  update_mean_curvature();
+}
+
+template <typename Real>
+void EvolutionT<Real>::update_mean_curvature() {
+  if (!options_.motion.volume_preserving) return;
+  const SparseGrid<Real>& grid = ls_->grid();
+  const double h = grid.geometry().spacing, eps = 1.5 * h;
+  const std::int64_t n = grid.block_count();
+  std::vector<double> num(std::size_t(n), 0.0), den(std::size_t(n), 0.0);
+  const auto sampler = ls_->sampler();
+  parallel_for(0, n, 4, [&](std::int64_t b) {
+    const Real* v = grid.block_values(b);
+    const Index3 o = grid.block_origin(b);
+    double sn = 0.0, sd = 0.0;
+    for (int z = 0; z < kBlockSize; ++z)
+      for (int y = 0; y < kBlockSize; ++y)
+        for (int x = 0; x < kBlockSize; ++x) {
+          const double phi = v[local_index(x, y, z)];
+          if (std::abs(phi) >= eps || !grid.geometry().contains(o + Index3(x, y, z))) continue;
+          const double delta = (1.0 + std::cos(M_PI * phi / eps)) / (2.0 * eps);
+          sn += delta * sampler.node_curvature(o + Index3(x, y, z));
+          sd += delta;
+        }
+    num[std::size_t(b)] = sn;
+    den[std::size_t(b)] = sd;
+  });
+  double sn = 0.0, sd = 0.0;
+  for (std::int64_t b = 0; b < n; ++b) {
+    sn += num[std::size_t(b)];
+    sd += den[std::size_t(b)];
+  }
+  options_.motion.mean_curvature = sd > 0.0 ? sn / sd : 0.0;
+}
+
+template <typename Real>
+double EvolutionT<Real>::stable_dt() const {
+  const SparseGrid<Real>& grid = ls_->grid();
+  const double h = grid.geometry().spacing;
+  const Motion& m = options_.motion;
+  double rate = 0.0;
+  if (m.has_convection()) {
+    const std::int64_t n = grid.block_count();
+    std::vector<double> vmax(std::size_t(n), 0.0);
+    const Real bg = grid.background();
+    parallel_for(0, n, 16, [&](std::int64_t b) {
+      const Real* v = grid.block_values(b);
+      const Index3 o = grid.block_origin(b);
+      double mx = 0.0;
+      for (int z = 0; z < kBlockSize; ++z)
+        for (int y = 0; y < kBlockSize; ++y)
+          for (int x = 0; x < kBlockSize; ++x) {
+            if (!(std::abs(v[local_index(x, y, z)]) < bg)) continue;
+            const Vec3 vel = m.velocity(grid.geometry().node_to_world(o + Index3(x, y, z)), stats_.time);
+            mx = std::max(mx, std::abs(vel.x) + std::abs(vel.y) + std::abs(vel.z));
+          }
+      vmax[std::size_t(b)] = mx;
+    });
+    double mx = 0.0;
+    for (double v : vmax) mx = std::max(mx, v);
+    rate += mx / h;
+  }
+  rate += std::abs(effective_normal_speed(m)) / h;
+  hyperbolic_speed_ = rate * h;
+  rate += 2.0 * 3.0 * m.curvature_coefficient / (h * h);
+  if (rate <= 0.0) {
+    if (std::isfinite(options_.max_dt)) return options_.max_dt;
+    throw std::logic_error("evolution: no motion term is set, so there is no time step");
+  }
+  return std::min(options_.cfl / rate, options_.max_dt);
+}
+
+template <typename Real>
+double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
+  check_interrupt(options_.interrupter);
+  SparseGrid<Real>& grid = ls_->grid();
+  const TimeScheme ts = time_scheme(options_.accuracy);
+  const SpatialScheme ss = spatial_scheme(options_.accuracy);
+  const int stages = stage_count(ts);
+  std::vector<Real>& values = grid.values();
+  start_ = values; // phi^n
+  if (stages > 1) stage_a_.resize(values.size());
+  if (stages > 2) stage_b_.resize(values.size());
+  const Real* in = start_.data();
+  reports_.assign(std::size_t(grid.block_count()), SubstepReport{});
+  std::vector<SubstepReport> stage_reports(reports_.size());
+  for (int s = 0; s < stages; ++s) {
+    const RkStage rk = rk_stage(ts, s);
+    const double t_stage = stats_.time + rk.time_offset * dt;
+    if (observer != nullptr) {
+      // Stage 0 reads phi^n, whose fields the previous step's end (or sampler()) may hold.
+      if (s > 0 || !fields_valid_) compute_node_fields(grid, in, fields_);
+      fields_valid_ = false; // the values are about to change
+      const LevelSetSampler<Real> field(grid, in, &options_.motion, t_stage, &fields_);
+      observer->on_stage(field, dt, s, stages);
+    }
+    fields_valid_ = false;
+    Real* out = s == stages - 1 ? values.data() : (s == 0 ? stage_a_.data() : stage_b_.data());
+    if (options_.curvature_speed == CurvatureSpeed::Extension)
+      detail::curvature_extension_substep(grid, options_.motion.curvature_coefficient, dt, in, start_.data(), rk.alpha,
+                                          rk.beta, out, front_curvature_, stage_reports.data(), s == stages - 1);
+    else
+      euler_substep(grid, options_.motion, ss, t_stage, dt, in, start_.data(), rk.alpha, rk.beta, out,
+                    stage_reports.data(), s == stages - 1);
+    for (std::size_t b = 0; b < reports_.size(); ++b) {
+      reports_[b].front_curvature = std::max(reports_[b].front_curvature, stage_reports[b].front_curvature);
+      reports_[b].thin = reports_[b].thin || stage_reports[b].thin;
+    }
+    in = out;
+  }
+  double front_curvature = 0.0;
+  bool thin = false;
+  for (const SubstepReport& r : reports_) {
+    front_curvature = std::max(front_curvature, r.front_curvature);
+    thin = thin || r.thin;
+  }
+  if (options_.preserve_topology) {
+    const Real eps = Real(1e-3 * grid.geometry().spacing);
+    refused_.clear();
+    stats_.topology_rejections += preserve_topology(grid, start_.data(), values.data(), eps, &refused_);
+  }
+  stats_.steps += 1;
+  stats_.time += dt;
+  stats_.last_dt = dt;
+  // The front moves at most |V|_1 + |a_eff| + b max|kappa| (kappa over the nodes next to it).
+  const double front_speed = hyperbolic_speed_ + options_.motion.curvature_coefficient * front_curvature;
+  moved_since_reinit_ += dt * front_speed / grid.geometry().spacing;
+  const bool by_count = options_.reinit_every > 0 && stats_.steps % options_.reinit_every == 0;
+  const bool by_distance = options_.reinit_distance > 0.0 && moved_since_reinit_ >= options_.reinit_distance;
+  const bool by_thinning = options_.reinit_when_thin && thin;
+  if (by_thinning && !by_count && !by_distance) stats_.thin_band_reinitializations += 1;
+  if (by_count || by_distance || by_thinning) {
+    moved_since_reinit_ = 0.0;
+    ReinitOptions ro;
+    // One on demand repairs a drifted band, so it sweeps the whole band (measured: 4
+    // iterations there left a 1e-5 R radius error per call on the h = 1/64 sphere, 8 about
+    // 3e-6, docs/numerics.md).
+    const int sweep = by_count ? periodic_reinit_iterations(ls_->half_width())
+                               : int(std::ceil(2.0 * ls_->half_width())) + 2;
+    ro.iterations = options_.reinit_iterations > 0 ? options_.reinit_iterations : sweep;
+    reinitialize(*ls_, ro);
+    stats_.reinitializations += 1;
+  }
+  stats_.band_changes += ls_->update_band();
+  stats_.active_voxels = ls_->active_voxel_count();
+  stats_.blocks = ls_->block_count();
+  update_mean_curvature();
+  if (observer != nullptr) observer->on_step_end(sampler(), stats_.time, int(stats_.steps));
+  return dt;
+}
+
+template <typename Real>
+LevelSetSampler<Real> EvolutionT<Real>::sampler() const {
+  const SparseGrid<Real>& grid = ls_->grid();
+  if (!fields_valid_) {
+    compute_node_fields(grid, grid.values().data(), fields_);
+    fields_valid_ = true;
+  }
+  return LevelSetSampler<Real>(grid, grid.values().data(), &options_.motion, stats_.time, &fields_);
+}
+
+template <typename Real>
+double EvolutionT<Real>::step(StepObserver* observer) {
+  return take_step(stable_dt(), observer);
+}
+
+template <typename Real>
+std::int64_t EvolutionT<Real>::advance_to(double t, StepObserver* observer) {
+  std::int64_t n = 0;
+  const double tol = 1e-12 * std::max(1.0, std::abs(t));
+  while (stats_.time < t - tol) {
+    const double dt = std::min(stable_dt(), t - stats_.time);
+    take_step(dt, observer);
+    ++n;
+  }
+  return n;
+}
+
+template class EvolutionT<float>;
+template class EvolutionT<double>;
+template void euler_substep<float>(const SparseGrid<float>&, const Motion&, SpatialScheme, double, double,
+                                   const float*, const float*, double, double, float*);
+template void euler_substep<double>(const SparseGrid<double>&, const Motion&, SpatialScheme, double, double,
+                                    const double*, const double*, double, double, double*);
+template void euler_substep<float>(const SparseGrid<float>&, const Motion&, SpatialScheme, double, double,
+                                   const float*, const float*, double, double, float*, SubstepReport*, bool);
+template void euler_substep<double>(const SparseGrid<double>&, const Motion&, SpatialScheme, double, double,
+                                    const double*, const double*, double, double, double*, SubstepReport*, bool);
+
+} // namespace levelset

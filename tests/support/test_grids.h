@@ -1,0 +1,18 @@
+#pragma once
+// Grids shared by the level-set tests.
+#include "levelset/numerics/grid_geometry.h"
+
+#include <cmath>
+
+namespace levelset::test {
+
+/// Cube [-extent, extent]^3 with spacing h, node 0 at the corner.
+inline GridGeometry centred_grid(double h, double extent) {
+  GridGeometry g;
+  g.spacing = h;
+  g.origin = Vec3(-extent);
+  g.dims = Index3(int(std::lround(2 * extent / h)) + 1);
+  return g;
+}
+
+} // namespace levelset::test
