@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <string>
 
 namespace sfl::detail {
 
@@ -66,10 +67,13 @@ inline constexpr std::uint32_t kMaxChildSlots = 1024;
 }  // namespace sfl::detail
 
 namespace sfl {
+class Error;
 class Resolution;
 }
 
 namespace sfl::detail {
 /// True for bits 0-35 that name a property with data (not codes or unused bits).
 bool is_known_property_bit(unsigned bit);
+/// The Error for a std::bad_alloc while reading `file` of `size` bytes.
+Error out_of_memory(const std::string& file, std::uint64_t size);
 }  // namespace sfl::detail

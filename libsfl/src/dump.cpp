@@ -6,35 +6,60 @@
 #pragma GCC diagnostic ignored "-Wrestrict"
 #endif
 
+#include <algorithm>
+#include <charconv>
 #include <cinttypes>
 #include <cstdio>
+#include <cstring>
+#include <functional>
+#include <string_view>
+#include <vector>
 
-#include <algorithm>
-
+#include "sfl/number_text.h"
 #include "parser.h"
 #include "records.h"
 
 namespace sfl {
 namespace {
 
+using TextSink = std::function<void(std::string_view)>;
+
+/// The dump's text, handed to a sink in pieces of about kFlushAt bytes.
 class Printer {
  public:
-  std::string out;
+  static constexpr std::size_t kFlushAt = std::size_t{1} << 20;
+  explicit Printer(const TextSink& sink) : sink_(sink), buf_(kFlushAt + kMaxLine) {}
 
   void line(const std::string& s) {
-    out += s;
-    out += '\n';
+    room(s.size() + 1);
+    std::memcpy(buf_.data() + used_, s.data(), s.size());
+    used_ += s.size();
+    buf_[used_++] = '\n';
   }
+  /// Room for one line of at most `n` characters; end_line() takes its end.
+  char* begin_line(std::size_t n) {
+    room(n + 1);
+    return buf_.data() + used_;
+  }
+  void end_line(char* end) {
+    *end++ = '\n';
+    used_ = static_cast<std::size_t>(end - buf_.data());
+    if (used_ >= kFlushAt) flush();
+  }
+  void flush() {
+    if (used_) sink_(std::string_view(buf_.data(), used_));
+    used_ = 0;
+  }
+
   static std::string num(double v) {
-    char b[64];
-    std::snprintf(b, sizeof b, "%.9g", v);
-    return b;
+    char b[kMaxG9Chars];
+    return std::string(b, format_g9(b, v));
   }
   static std::string nums(const float* f, std::size_t n) {
     std::string s;
     for (std::size_t i = 0; i < n; ++i) {
       if (i) s += ' ';
-      s += num(f[i]);
+      append_g9(s, f[i]);
     }
     return s;
   }
@@ -69,6 +94,46 @@ class Printer {
     float f[6] = {b->min.x, b->min.y, b->min.z, b->max.x, b->max.y, b->max.z};
     line(std::string(indent) + "bounding_box: " + nums(f, 6));
   }
+
+  /// The longest surfel line: every property, 4 colour channels, all numbers at full length.
+  static constexpr std::size_t kMaxLine = 64 + 40 * (kMaxG9Chars + 6);
+
+ private:
+  void room(std::size_t n) {
+    if (buf_.size() - used_ < n) {
+      flush();
+      if (buf_.size() < n) buf_.resize(n);
+    }
+  }
+
+  const TextSink& sink_;
+  std::vector<char> buf_;
+  std::size_t used_ = 0;
+};
+
+/// Writes the pieces of one surfel line without bounds checks (Printer::begin_line
+/// guarantees the room).
+struct Cursor {
+  char* p;
+  template <std::size_t N>
+  void key(const char (&text)[N]) {  // " pos", " nrm", ...
+    std::memcpy(p, text, N - 1);
+    p += N - 1;
+  }
+  void num(double v) {
+    *p++ = ' ';
+    p = format_g9(p, v);
+  }
+  void integer(std::uint64_t v) {
+    *p++ = ' ';
+    p = std::to_chars(p, p + 20, v).ptr;
+  }
+  void hex32(std::uint32_t v) {
+    static constexpr char kHex[] = "0123456789abcdef";
+    std::memcpy(p, " 0x", 3);
+    p += 3;
+    for (int i = 7; i >= 0; --i) *p++ = kHex[(v >> (4 * i)) & 0xF];
+  }
 };
 
 bool singular(const Mat4f& m) {
@@ -90,94 +155,145 @@ std::string hex32(std::uint32_t v) {
   return b;
 }
 
-void surfel_line(Printer& pr, const Resolution& r, const PropertySet& props, std::size_t i,
-                 double prev_normal[3]) {
-  std::string s = "    s " + std::to_string(i);
-  auto f3 = [&](const char* key, Property p) {
-    auto c = r.column<Vec3f>(p);
-    if (c.empty()) return;
-    float f[3] = {c[i].x, c[i].y, c[i].z};
-    s += std::string(" ") + key + " " + Printer::nums(f, 3);
+/// The columns of one resolution (or chunk of one), looked up once.
+struct SurfelColumns {
+  SurfelColumns(const Resolution& r, const PropertySet& props)
+      : pos(r.column<Vec3f>(Property::Position)),
+        nrm(r.column<Vec3f>(Property::Normal)),
+        sd(r.column<Vec3f>(Property::SamplingDensity)),
+        ray1(r.column<Vec3f>(Property::NormalInfoRayOne)),
+        ray2(r.column<Vec3f>(Property::NormalInfoRayTwo)),
+        rad(r.column<float>(Property::Radius)),
+        wgt(r.column<float>(Property::Weight)),
+        iso(r.column<float>(Property::Isovalue)),
+        cdep(r.column<float>(Property::CameraDepth)),
+        uv(r.column<Vec2f>(Property::TextureUv)),
+        tp(r.column<Vec2f>(Property::NormalInfoThetaPhi)),
+        amb(r.column<Rgba8>(Property::AmbientColor)),
+        dif(r.column<Rgba8>(Property::DiffuseColor)),
+        spc(r.column<Rgba8>(Property::SpecularColor)),
+        ambk(r.column<std::uint8_t>(Property::AmbientCoeff)),
+        difk(r.column<std::uint8_t>(Property::DiffuseCoeff)),
+        spck(r.column<std::uint8_t>(Property::SpecularCoeff)),
+        shn(r.column<std::uint8_t>(Property::Shininess)),
+        cid(r.column<std::uint8_t>(Property::CameraId)),
+        tangents(r.tangent_axes()),
+        flg(r.flags()),
+        cell(r.column<std::uint32_t>(Property::OriginCell)),
+        cxy(r.camera_xy()),
+        model(props.color_model()) {
+    const NormalCompression nc = props.normal_compression();
+    if (r.has(Property::Normal) && r.normal_codes().size() == r.size() &&
+        (nc == NormalCompression::Cubic16 || nc == NormalCompression::Cubic32)) {
+      codes = r.normal_codes();
+      code_bits = nc == NormalCompression::Cubic16 ? 16 : 32;
+    }
+  }
+  std::span<const Vec3f> pos, nrm, sd, ray1, ray2;
+  std::span<const float> rad, wgt, iso, cdep;
+  std::span<const Vec2f> uv, tp;
+  std::span<const Rgba8> amb, dif, spc;
+  std::span<const std::uint8_t> ambk, difk, spck, shn, cid;
+  std::span<const TangentAxes> tangents;
+  std::span<const std::uint32_t> flg, cell;
+  std::span<const Vec2u16> cxy;
+  ColorModel model;
+  std::span<const std::uint32_t> codes;  ///< compressed normals, decoded in double precision
+  int code_bits = 0;
+};
+
+/// "    s INDEX" and the stored fields of surfel i of `c`, in the order of the dump format.
+/// `prev_normal`: the last decodable compressed normal, which the original library
+/// repeats for a code it cannot decode.
+char* surfel_line(char* out, const SurfelColumns& c, std::size_t i, std::uint64_t index,
+                  double prev_normal[3]) {
+  Cursor w{out};
+  w.key("    s");
+  w.integer(index);
+  auto vec3 = [&](const Vec3f& v) {
+    w.num(v.x);
+    w.num(v.y);
+    w.num(v.z);
   };
-  auto f2 = [&](const char* key, Property p) {
-    auto c = r.column<Vec2f>(p);
-    if (c.empty()) return;
-    float f[2] = {c[i].x, c[i].y};
-    s += std::string(" ") + key + " " + Printer::nums(f, 2);
-  };
-  auto f1 = [&](const char* key, Property p) {
-    auto c = r.column<float>(p);
-    if (!c.empty()) s += std::string(" ") + key + " " + Printer::num(c[i]);
-  };
-  auto u8 = [&](const char* key, Property p) {
-    auto c = r.column<std::uint8_t>(p);
-    if (!c.empty()) s += std::string(" ") + key + " " + std::to_string(c[i]);
-  };
-  auto color = [&](const char* key, Property p) {
-    auto c = r.column<Rgba8>(p);
-    if (c.empty()) return;
-    const Rgba8& v = c[i];
-    s += std::string(" ") + key;
-    switch (props.color_model()) {
-      case ColorModel::L: s += " " + std::to_string(v.r); break;
-      case ColorModel::LA: s += " " + std::to_string(v.r) + " " + std::to_string(v.a); break;
+  auto color = [&](const Rgba8& v) {
+    switch (c.model) {
+      case ColorModel::L: w.integer(v.r); break;
+      case ColorModel::LA: w.integer(v.r); w.integer(v.a); break;
       case ColorModel::Rgb: case ColorModel::Yuv:
-        s += " " + std::to_string(v.r) + " " + std::to_string(v.g) + " " + std::to_string(v.b);
+        w.integer(v.r); w.integer(v.g); w.integer(v.b);
         break;
-      default:
-        s += " " + std::to_string(v.r) + " " + std::to_string(v.g) + " " + std::to_string(v.b) +
-             " " + std::to_string(v.a);
+      default: w.integer(v.r); w.integer(v.g); w.integer(v.b); w.integer(v.a);
     }
   };
-  f3("pos", Property::Position);
-  const auto& codes = r.normal_codes();
-  NormalCompression nc = props.normal_compression();
-  if (r.has(Property::Normal) && codes.size() == r.size() &&
-      (nc == NormalCompression::Cubic16 || nc == NormalCompression::Cubic32)) {
+  if (!c.pos.empty()) { w.key(" pos"); vec3(c.pos[i]); }
+  if (!c.codes.empty()) {
     // The original library decodes in double precision: print those values.
     double v[3];
-    if (detail::decode_cubic(codes[i], nc == NormalCompression::Cubic16 ? 16 : 32, v))
-      std::copy(v, v + 3, prev_normal);
-    s += " nrm " + Printer::num(prev_normal[0]) + " " + Printer::num(prev_normal[1]) + " " +
-         Printer::num(prev_normal[2]);
-  } else {
-    f3("nrm", Property::Normal);
+    if (detail::decode_cubic(c.codes[i], c.code_bits, v)) std::copy(v, v + 3, prev_normal);
+    w.key(" nrm");
+    w.num(prev_normal[0]);
+    w.num(prev_normal[1]);
+    w.num(prev_normal[2]);
+  } else if (!c.nrm.empty()) {
+    w.key(" nrm");
+    vec3(c.nrm[i]);
   }
-  f1("rad", Property::Radius);
-  f1("wgt", Property::Weight);
-  f3("sd", Property::SamplingDensity);
-  f2("uv", Property::TextureUv);
-  color("amb", Property::AmbientColor);
-  u8("ambk", Property::AmbientCoeff);
-  color("dif", Property::DiffuseColor);
-  u8("difk", Property::DiffuseCoeff);
-  color("spc", Property::SpecularColor);
-  u8("spck", Property::SpecularCoeff);
-  u8("shn", Property::Shininess);
-  if (auto t = r.tangent_axes(); !t.empty()) {
-    float a[3] = {t[i].one.x, t[i].one.y, t[i].one.z}, b[3] = {t[i].two.x, t[i].two.y, t[i].two.z};
-    s += " tu " + Printer::nums(a, 3) + " tv " + Printer::nums(b, 3);
+  if (!c.rad.empty()) { w.key(" rad"); w.num(c.rad[i]); }
+  if (!c.wgt.empty()) { w.key(" wgt"); w.num(c.wgt[i]); }
+  if (!c.sd.empty()) { w.key(" sd"); vec3(c.sd[i]); }
+  if (!c.uv.empty()) { w.key(" uv"); w.num(c.uv[i].x); w.num(c.uv[i].y); }
+  if (!c.amb.empty()) { w.key(" amb"); color(c.amb[i]); }
+  if (!c.ambk.empty()) { w.key(" ambk"); w.integer(c.ambk[i]); }
+  if (!c.dif.empty()) { w.key(" dif"); color(c.dif[i]); }
+  if (!c.difk.empty()) { w.key(" difk"); w.integer(c.difk[i]); }
+  if (!c.spc.empty()) { w.key(" spc"); color(c.spc[i]); }
+  if (!c.spck.empty()) { w.key(" spck"); w.integer(c.spck[i]); }
+  if (!c.shn.empty()) { w.key(" shn"); w.integer(c.shn[i]); }
+  if (!c.tangents.empty()) {
+    w.key(" tu");
+    vec3(c.tangents[i].one);
+    w.key(" tv");
+    vec3(c.tangents[i].two);
   }
-  if (auto c = r.flags(); !c.empty()) s += " flg " + hex32(c[i]);
-  f1("iso", Property::Isovalue);
-  if (auto c = r.column<std::uint32_t>(Property::OriginCell); !c.empty())
-    s += " cell " + std::to_string(c[i]);
-  f1("cdep", Property::CameraDepth);
-  u8("cid", Property::CameraId);
-  if (auto c = r.camera_xy(); !c.empty())
-    s += " cxy " + std::to_string(c[i].x) + " " + std::to_string(c[i].y);
-  f3("ray1", Property::NormalInfoRayOne);
-  f3("ray2", Property::NormalInfoRayTwo);
-  f2("tp", Property::NormalInfoThetaPhi);
-  pr.line(s);
+  if (!c.flg.empty()) { w.key(" flg"); w.hex32(c.flg[i]); }
+  if (!c.iso.empty()) { w.key(" iso"); w.num(c.iso[i]); }
+  if (!c.cell.empty()) { w.key(" cell"); w.integer(c.cell[i]); }
+  if (!c.cdep.empty()) { w.key(" cdep"); w.num(c.cdep[i]); }
+  if (!c.cid.empty()) { w.key(" cid"); w.integer(c.cid[i]); }
+  if (!c.cxy.empty()) { w.key(" cxy"); w.integer(c.cxy[i].x); w.integer(c.cxy[i].y); }
+  if (!c.ray1.empty()) { w.key(" ray1"); vec3(c.ray1[i]); }
+  if (!c.ray2.empty()) { w.key(" ray2"); vec3(c.ray2[i]); }
+  if (!c.tp.empty()) { w.key(" tp"); w.num(c.tp[i].x); w.num(c.tp[i].y); }
+  return w.p;
 }
 
-std::string render(const Scene& scene, const detail::ParseNotes* notes) {
-  Printer pr;
+void print_surfels(Printer& pr, const Resolution& r, const PropertySet& props,
+                   std::uint64_t first_index, double prev_normal[3]) {
+  const SurfelColumns columns(r, props);
+  for (std::size_t i = 0; i < r.size(); ++i)
+    pr.end_line(surfel_line(pr.begin_line(Printer::kMaxLine), columns, i, first_index + i,
+                            prev_normal));
+}
+
+/// Where the surfels of a parsed structure are (the scene itself holds none).
+struct RecordSource {
+  const detail::Source& src;
+  const std::string& name;
+  const std::vector<detail::SetInfo>& info;
+};
+
+/// Surfels decoded per chunk when dumping from a source: bounded memory for any file.
+constexpr std::size_t kChunkSurfels = 16384;
+
+/// The whole dump of `scene`; with `records`, the surfels are decoded from there
+/// chunk by chunk (and the scene's resolutions are empty).
+void render(Printer& pr, const Scene& scene, const detail::ParseNotes* notes,
+            const RecordSource* records) {
   pr.line("SFLDUMP 1 mode=raw");
   if (notes && notes->open_failed) {
     pr.line("ERROR: InStream::open failed");
-    return pr.out;
+    pr.flush();
+    return;
   }
   const Header& h = scene.header;
   pr.str_field("title", h.title);
@@ -235,9 +351,13 @@ std::string render(const Scene& scene, const detail::ParseNotes* notes) {
       pr.line("    relation " + std::to_string(i) + ": " +
               std::to_string(set.feature_relations[i].from) + " -> " +
               std::to_string(set.feature_relations[i].to));
-    pr.line("  num_resolutions: " + std::to_string(set.resolutions().size()));
+    const std::size_t unreachable =
+        notes && s < notes->sets.size() ? notes->sets[s].unreachable_resolutions : 0;
+    const std::size_t num_res = set.resolutions().size() + unreachable;
+    pr.line("  num_resolutions: " + std::to_string(num_res));
     // The original's default is NUM_RESOLUTIONS - 1, i.e. -1 for a set without resolutions.
-    std::string res0 = set.res0_index || !set.resolutions().empty() ? std::to_string(set.res0()) : "-1";
+    std::string res0 = set.res0_index ? std::to_string(*set.res0_index)
+                                      : num_res ? std::to_string(num_res - 1) : "-1";
     pr.line("  res0_index: " + res0 + (set.res0_index ? "" : " (default)"));
     for (std::size_t r = 0; r < set.resolutions().size(); ++r) {
       const detail::ParseNotes::Res* note = nullptr;
@@ -248,30 +368,66 @@ std::string render(const Scene& scene, const detail::ParseNotes* notes) {
         continue;
       }
       const Resolution& res = set.resolutions()[r];
-      std::size_t n = res.size();
+      const std::size_t n =
+          records ? static_cast<std::size_t>(records->info[s].resolutions[r].available) : res.size();
       pr.line("  resolution " + std::to_string(r) + ": num_surfels " +
               std::to_string(note && note->records_failed ? note->num_surfels : n));
       double prev_normal[3] = {0, 0, 0};
-      for (std::size_t i = 0; i < n; ++i) surfel_line(pr, res, props, i, prev_normal);
+      if (!records) {
+        print_surfels(pr, res, props, 0, prev_normal);
+      } else {
+        const detail::SetInfo& si = records->info[s];
+        Resolution chunk;
+        for (std::size_t first = 0; first < n; first += kChunkSurfels) {
+          const std::size_t k = std::min(kChunkSurfels, n - first);
+          si.plan->prepare(chunk, k);
+          detail::load_records(records->src, records->name, *si.plan, si.resolutions[r], first, k,
+                               chunk, 0);
+          print_surfels(pr, chunk, props, first, prev_normal);
+        }
+      }
       if (note && note->records_failed)
         pr.line("    ERROR: beginSurfel failed at surfel " + std::to_string(note->fail_at));
     }
+    for (std::size_t r = set.resolutions().size(); r < num_res; ++r)
+      pr.line("  resolution " + std::to_string(r) + ": ERROR: seekResolution failed");
   }
   pr.line("END");
-  return pr.out;
+  pr.flush();
+}
+
+/// Tolerant parse of the structure, then the dump with records decoded chunk by chunk.
+void dump_source(const detail::Source& src, const std::string& name, const TextSink& write) {
+  Scene scene;
+  std::vector<detail::SetInfo> info;
+  detail::ParseNotes notes;
+  detail::parse(src, name, scene, info, false, &notes);
+  Printer pr(write);
+  RecordSource records{src, name, info};
+  render(pr, scene, &notes, &records);
 }
 
 }  // namespace
 
-std::string dump(const Scene& scene) { return render(scene, nullptr); }
+std::string dump(const Scene& scene) {
+  std::string text;
+  TextSink append = [&](std::string_view piece) { text.append(piece); };
+  Printer pr(append);
+  render(pr, scene, nullptr, nullptr);
+  return text;
+}
 
 std::string dump_bytes(std::span<const std::uint8_t> bytes) {
+  std::string text;
   detail::MemorySource src(bytes.data(), bytes.size());
-  Scene scene;
-  std::vector<detail::SetInfo> info;
-  detail::ParseNotes notes;
-  detail::parse(src, "<dump>", scene, info, true, &notes);
-  return render(scene, &notes);
+  dump_source(src, "<dump>", [&](std::string_view piece) { text.append(piece); });
+  return text;
+}
+
+void dump_file(const std::filesystem::path& path,
+               const std::function<void(std::string_view)>& write) {
+  detail::FileSource src(path);
+  dump_source(src, path.string(), write);
 }
 
 }  // namespace sfl

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "detail.h"
 #include "parser.h"
 #include "sfl/error.h"
 #include "writer.h"
@@ -12,13 +13,6 @@
 namespace sfl {
 
 namespace {
-
-std::vector<std::uint8_t> slurp(const std::filesystem::path& path) {
-  detail::FileSource src(path.string());
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(src.size()));
-  src.read(0, bytes.size(), bytes.data());
-  return bytes;
-}
 
 void write_scene(detail::WriterCore& w, const Scene& scene) {
   for (const SurfelSet& set : scene.sets) {
@@ -33,37 +27,57 @@ void write_scene(detail::WriterCore& w, const Scene& scene) {
   w.finish();
 }
 
-}  // namespace
-
-Scene read_memory(std::span<const std::uint8_t> bytes, const std::string& name) {
-  detail::MemorySource src(bytes.data(), bytes.size());
-  Scene scene;
-  std::vector<detail::SetInfo> info;
-  detail::parse(src, name, scene, info, true, nullptr);
-  return scene;
+/// Runs `read`, turning std::bad_alloc (a file too large for the memory left) into an
+/// Error naming the file; counts are checked before allocating, so this takes a file
+/// that really holds that much data.
+template <class Read>
+auto guard_memory(const std::string& name, std::uint64_t size, Read&& read) {
+  try {
+    return read();
+  } catch (const std::bad_alloc&) {
+    throw detail::out_of_memory(name, size);
+  }
 }
 
-Scene read_file(const std::filesystem::path& path) {
-  detail::FileSource file(path.string());
-  if (file.size() > 0) {
-    // Map the file (pages straight from the page cache, no copy); fall back to read().
-    void* p = ::mmap(nullptr, static_cast<std::size_t>(file.size()), PROT_READ,
-                     MAP_PRIVATE | MAP_POPULATE, file.fd(), 0);
-    if (p != MAP_FAILED) {
-      struct Unmap {
-        void* p;
-        std::size_t n;
-        ~Unmap() { ::munmap(p, n); }
-      } guard{p, static_cast<std::size_t>(file.size())};
-      detail::MemorySource src(static_cast<const std::uint8_t*>(p), guard.n);
-      Scene scene;
-      std::vector<detail::SetInfo> info;
-      detail::parse(src, path.string(), scene, info, true, nullptr);
-      return scene;
+}  // namespace
+
+Scene read_memory(std::span<const std::uint8_t> bytes, const std::string& name,
+                  const ReadOptions& options) {
+  return guard_memory(name, bytes.size(), [&] {
+    detail::MemorySource src(bytes.data(), bytes.size());
+    Scene scene;
+    std::vector<detail::SetInfo> info;
+    detail::parse(src, name, scene, info, true, nullptr, options.on_warning);
+    return scene;
+  });
+}
+
+Scene read_file(const std::filesystem::path& path, const ReadOptions& options) {
+  detail::FileSource file(path);
+  const std::string name = path.string();
+  return guard_memory(name, file.size(), [&] {
+    if (file.size() > 0) {
+      // Map the file (pages straight from the page cache, no copy); fall back to pread.
+      void* p = ::mmap(nullptr, static_cast<std::size_t>(file.size()), PROT_READ,
+                       MAP_PRIVATE | MAP_POPULATE, file.file().fd(), 0);
+      if (p != MAP_FAILED) {
+        struct Unmap {
+          void* p;
+          std::size_t n;
+          ~Unmap() { ::munmap(p, n); }
+        } guard{p, static_cast<std::size_t>(file.size())};
+        detail::MemorySource src(static_cast<const std::uint8_t*>(p), guard.n);
+        Scene scene;
+        std::vector<detail::SetInfo> info;
+        detail::parse(src, name, scene, info, true, nullptr, options.on_warning);
+        return scene;
+      }
     }
-  }
-  std::vector<std::uint8_t> bytes = slurp(path);
-  return read_memory(bytes, path.string());
+    Scene scene;
+    std::vector<detail::SetInfo> info;
+    detail::parse(file, name, scene, info, true, nullptr, options.on_warning);
+    return scene;
+  });
 }
 
 std::vector<std::uint8_t> write_memory(const Scene& scene) {
@@ -80,7 +94,7 @@ std::vector<std::uint8_t> write_memory(const Scene& scene) {
 }
 
 void write_file(const std::filesystem::path& path, const Scene& scene) {
-  detail::FileSink sink(path.string());
+  detail::FileSink sink(path);
   detail::WriterCore w(sink, path.string(), scene.header);
   write_scene(w, scene);
   sink.finish();
@@ -95,17 +109,21 @@ struct StreamReader::Impl {
   std::vector<detail::SetInfo> info;
 };
 
-StreamReader::StreamReader(const std::filesystem::path& path) : impl_(std::make_unique<Impl>()) {
-  impl_->source = std::make_unique<detail::FileSource>(path.string());
+StreamReader::StreamReader(const std::filesystem::path& path, const ReadOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->source = std::make_unique<detail::FileSource>(path);
   impl_->name = path.string();
-  detail::parse(*impl_->source, impl_->name, impl_->structure, impl_->info, false, nullptr);
+  detail::parse(*impl_->source, impl_->name, impl_->structure, impl_->info, false, nullptr,
+                options.on_warning);
 }
 
-StreamReader::StreamReader(std::span<const std::uint8_t> bytes, std::string name)
+StreamReader::StreamReader(std::span<const std::uint8_t> bytes, std::string name,
+                           const ReadOptions& options)
     : impl_(std::make_unique<Impl>()) {
   impl_->source = std::make_unique<detail::MemorySource>(bytes.data(), bytes.size());
   impl_->name = std::move(name);
-  detail::parse(*impl_->source, impl_->name, impl_->structure, impl_->info, false, nullptr);
+  detail::parse(*impl_->source, impl_->name, impl_->structure, impl_->info, false, nullptr,
+                options.on_warning);
 }
 
 StreamReader::~StreamReader() = default;
@@ -122,19 +140,35 @@ std::size_t StreamReader::num_surfels(std::size_t set, std::size_t res) const {
 
 std::size_t StreamReader::read(std::size_t set, std::size_t res, std::size_t first,
                                std::size_t count, Resolution& out) {
+  num_surfels(set, res);  // checks the indices
+  return read_with(set, res, first, count, out, *impl_->info[set].plan);
+}
+
+std::size_t StreamReader::read(std::size_t set, std::size_t res, std::size_t first,
+                               std::size_t count, Resolution& out,
+                               std::span<const Property> properties) {
+  num_surfels(set, res);  // checks the indices
+  return read_with(set, res, first, count, out, impl_->info[set].plan->subset(properties));
+}
+
+std::size_t StreamReader::read_with(std::size_t set, std::size_t res, std::size_t first,
+                                    std::size_t count, Resolution& out,
+                                    const detail::RecordPlan& plan) {
   std::size_t total = num_surfels(set, res);
-  const detail::SetInfo& si = impl_->info[set];
   std::size_t n = first >= total ? 0 : std::min(count, total - first);
-  si.plan->prepare(out, n);
-  detail::load_records(*impl_->source, impl_->name, *si.plan, si.resolutions[res], first, n, out, 0);
-  return n;
+  return guard_memory(impl_->name, impl_->source->size(), [&] {
+    plan.prepare(out, n);
+    detail::load_records(*impl_->source, impl_->name, plan, impl_->info[set].resolutions[res],
+                         first, n, out, 0);
+    return n;
+  });
 }
 
 // ---- StreamWriter ------------------------------------------------------------
 
 struct StreamWriter::Impl {
   explicit Impl(const std::filesystem::path& p, const Header& h)
-      : sink(p.string()), core(sink, p.string(), h) {}
+      : sink(p), core(sink, p.string(), h) {}
   detail::FileSink sink;
   detail::WriterCore core;
 };

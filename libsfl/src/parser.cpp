@@ -1,9 +1,5 @@
 #include "parser.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -19,35 +15,6 @@ namespace sfl::detail {
 
 void MemorySource::read(std::uint64_t off, std::size_t n, std::uint8_t* dst) const {
   if (n) std::memcpy(dst, p_ + off, n);
-}
-
-FileSource::FileSource(const std::string& path) : path_(path) {
-  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd_ < 0) throw Error(path, Error::kNoOffset, std::string("cannot open: ") + std::strerror(errno));
-  struct stat st {};
-  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd_);
-    fd_ = -1;
-    throw Error(path, Error::kNoOffset, "not a regular file");
-  }
-  size_ = static_cast<std::uint64_t>(st.st_size);
-}
-
-FileSource::~FileSource() {
-  if (fd_ >= 0) ::close(fd_);
-}
-
-void FileSource::read(std::uint64_t off, std::size_t n, std::uint8_t* dst) const {
-  while (n > 0) {
-    ssize_t got = ::pread(fd_, dst, n, static_cast<off_t>(off));
-    if (got < 0 && errno == EINTR) continue;
-    if (got <= 0)
-      throw Error(path_, off, got < 0 ? std::string("read failed: ") + std::strerror(errno)
-                                      : std::string("unexpected end of file"));
-    dst += got;
-    off += static_cast<std::uint64_t>(got);
-    n -= static_cast<std::size_t>(got);
-  }
 }
 
 namespace {
@@ -75,9 +42,72 @@ std::string hex16(std::uint16_t v) {
   return b;
 }
 
+const char* type_name(std::uint16_t t) {
+  static constexpr const char* names[] = {"UINT8", "INT8",  "UINT16", "INT16", "UINT32",
+                                          "INT32", "FLOAT", "DOUBLE", "ASCII", "APPLICATION",
+                                          "LDB",   "OFFSET", "2OFFSET"};
+  return t < 13 ? names[t] : "unknown";
+}
+
+/// A field the reader interprets: its name, the stored form it accepts, and what a
+/// reader makes of the file when the field is ignored (for the warning).
+struct KnownField {
+  std::uint16_t tag;
+  const char* name;
+  const char* expected;
+  const char* when_ignored = "";
+};
+
+constexpr KnownField kHeaderFields[] = {
+    {kTitle, "TITLE", "ASCII ending in NUL", "the title is absent"},
+    {kAuthor, "AUTHOR", "ASCII ending in NUL", "the author is absent"},
+    {kApplicationTag, "APPLICATION", "ASCII ending in NUL", "the application is absent"},
+    {kDescription, "DESCRIPTION", "ASCII ending in NUL", "the description is absent"},
+    {kVersion, "VERSION", "one UINT32"},
+    {kDate, "DATE", "ASCII ending in NUL", "the date is absent"},
+    {kRightVec, "RIGHT_VEC", "3 FLOAT", "the default 1 0 0 applies"},
+    {kUpVec, "UP_VEC", "3 FLOAT", "the default 0 1 0 applies"},
+    {kBackVec, "BACK_VEC", "3 FLOAT", "the default 0 0 1 applies"},
+    {kDefaultUnits, "DEFAULT_UNITS", "one FLOAT or DOUBLE", "the default 1 applies"},
+    {kSceneCamera, "SCENE_CAMERA_TRANSFORM", "16 FLOAT", "the identity applies"},
+    {kBoundingBox, "BOUNDING_BOX", "6 FLOAT or DOUBLE", "the bounding box is absent"},
+    {kSetListIdx, "SURFEL_SET_LIST_IDX", "one UINT32", "child 0 is the surfel-set list"},
+};
+constexpr KnownField kListFields[] = {
+    {kNumSurfelSets, "NUM_SURFEL_SETS", "one UINT32", "the file reads as 0 surfel sets"},
+};
+constexpr KnownField kSetFields[] = {
+    {kNumResolutions, "SURFEL_SET_NUM_RESOLUTIONS", "one UINT32", "the set has 1 resolution"},
+    {kRes0Idx, "SURFEL_SET_RES0_IDX", "one UINT32", "the default resolution is the last one"},
+    {kFormatVersion, "SURFEL_SET_FORMAT_VERSION", "one UINT32", "format version 0 applies"},
+    {kSurfelSize, "SURFEL_SET_SURFEL_SIZE", "one UINT32"},
+    {kProperties, "SURFEL_SET_PROPERTIES", "UINT32 words"},
+    {kPropIndices, "SURFEL_SET_PROP_INDICES", "UINT16"},
+    {kPropOffsets, "SURFEL_SET_PROP_OFFSETS", "UINT32"},
+    {kSetUnits, "SURFEL_SET_UNITS", "one FLOAT"},
+    {kTransform, "SURFEL_SET_TRANSFORM", "16 FLOAT", "the identity applies"},
+    {kBoundingBox, "BOUNDING_BOX", "6 FLOAT or DOUBLE", "the bounding box is absent"},
+    {kIdentifier, "SURFEL_SET_IDENTIFIER", "ASCII ending in NUL",
+     "the set has the default identifier surfelSetNN"},
+    {kMarkerIdx, "SURFEL_SET_MARKER_IDX", "UINT32", "the markers are absent"},
+    {kMarkerU, "SURFEL_SET_MARKER_UVEC", "FLOAT", "marker u values are 0"},
+    {kMarkerV, "SURFEL_SET_MARKER_VVEC", "FLOAT", "marker v values are 0"},
+    {kFeatureRels, "SURFEL_SET_FEATURE_RELS", "an even number of UINT32",
+     "the feature relations are absent"},
+};
+constexpr KnownField kResolutionFields[] = {
+    {kNumSurfels, "SURFEL_NUM_SURFELS", "one UINT32", "the resolution has 0 surfels"},
+    {kRslData, "SURFEL_RSL_DATA", "LDB"},
+};
+
 class Parser {
  public:
-  Parser(const Source& src, const std::string& name) : src_(src), name_(name) {}
+  Parser(const Source& src, const std::string& name, const WarningHandler& warn)
+      : src_(src), name_(name), warn_(warn) {}
+
+  void warn(std::uint64_t off, std::string what) const {
+    if (warn_) warn_(Warning{name_, off, std::move(what)});
+  }
 
   [[noreturn]] void fail(std::uint64_t off, const std::string& what) const {
     throw Error(name_, off, what);
@@ -217,20 +247,53 @@ class Parser {
 
   /// Dispatches the entries of a directory: `take` returns true when it accepted a
   /// known entry; everything else is kept as an unknown entry. First occurrence wins.
-  void fields(const Dir& d, EntryOrder& order,
-              const std::function<bool(const Entry&)>& take) {
+  /// `known` lists the fields `take` interprets: one of them stored in a form `take`
+  /// refuses, or occurring twice, is tolerated like the original library does, with a
+  /// warning; so is an entry of an unknown type code.
+  template <std::size_t N>
+  void fields(const Dir& d, EntryOrder& order, const KnownField (&known)[N],
+              const std::function<bool(const Entry&)>& take, const std::string& where) {
     std::unordered_set<std::uint16_t> seen;
     for (const Entry& e : d.entries) {
       order.tags.push_back(e.tag);
-      if (seen.insert(e.tag).second && take(e)) continue;
+      const KnownField* field = nullptr;
+      for (const KnownField& k : known)
+        if (k.tag == e.tag) field = &k;
+      const bool first = seen.insert(e.tag).second;
+      if (first && take(e)) continue;
       UnknownEntry u;
       u.tag = e.tag;
       u.type = e.type;
       u.count = e.count;
       u.data = data(e, &u.out_of_line);
       if (!u.out_of_line) u.data.assign(e.raw + 8, e.raw + 12);  // all 4 inline bytes, verbatim
+      const std::string label =
+          where + ": " + (field ? std::string(field->name) + " (tag " + hex16(e.tag) + ")"
+                                : "tag " + hex16(e.tag));
+      if (type_size(e.type) == 0) {
+        warn(e.pos + 2, label + " has the unknown type code " + std::to_string(e.type) +
+                            " (valid are 0..12); its 4 value bytes are kept unread");
+      } else if (field && !first) {
+        warn(e.pos, label + " occurs again in the directory; the first one is used");
+      } else if (field) {
+        std::string found = std::to_string(e.count) + " " + type_name(e.type);
+        if (e.type == kAscii) found += string_defect(u);
+        std::string then = *field->when_ignored ? std::string("; ") + field->when_ignored : "";
+        warn(e.pos, label + " is stored as " + found + ", expected " + field->expected +
+                        "; ignored as the original library does" + then);
+      }
       order.unknown.push_back(std::move(u));
     }
+  }
+
+  /// " without a terminating NUL" / " with an embedded NUL" / "" for an ASCII entry.
+  static std::string string_defect(const UnknownEntry& u) {
+    const std::size_t n = std::min<std::size_t>(u.count, u.data.size());
+    if (n == 0) return " (not even a NUL)";
+    auto end = u.data.begin() + static_cast<std::ptrdiff_t>(n);
+    if (*(end - 1) != 0) return " without a terminating NUL";
+    if (std::find(u.data.begin(), end, std::uint8_t{0}) != end - 1) return " with an embedded NUL";
+    return "";
   }
 
   // Typed getters: return false (entry treated as absent/unknown) on a type mismatch.
@@ -279,6 +342,7 @@ class Parser {
 
   const Source& src_;
   const std::string& name_;
+  const WarningHandler& warn_;
   std::unordered_set<std::uint64_t> visited_;
   std::map<std::uint64_t, std::uint64_t> record_blocks_;  // start -> end
   std::uint64_t budget_ = 0;
@@ -286,7 +350,7 @@ class Parser {
 
 void parse_header(Parser& p, const Dir& root, Header& h, std::uint32_t& list_idx) {
   list_idx = 0;
-  p.fields(root, h.entries, [&](const Entry& e) {
+  p.fields(root, h.entries, kHeaderFields, [&](const Entry& e) {
     float f[16];
     switch (e.tag) {
       case kTitle: return p.get_string(e, h.title);
@@ -324,7 +388,7 @@ void parse_header(Parser& p, const Dir& root, Header& h, std::uint32_t& list_idx
       case kSetListIdx: return p.get_u32(e, list_idx);
       default: return false;
     }
-  });
+  }, "main header");
 }
 
 void parse_set(Parser& p, const Dir& d, SurfelSet& set, SetInfo& info, std::uint32_t& num_res,
@@ -342,7 +406,7 @@ void parse_set(Parser& p, const Dir& d, SurfelSet& set, SetInfo& info, std::uint
   std::uint32_t version = 0;
   std::uint64_t version_pos = 0;
   set.format_version = 0;
-  p.fields(d, set.entries, [&](const Entry& e) {
+  p.fields(d, set.entries, kSetFields, [&](const Entry& e) {
     float f[16];
     std::uint32_t v;
     switch (e.tag) {
@@ -401,7 +465,7 @@ void parse_set(Parser& p, const Dir& d, SurfelSet& set, SetInfo& info, std::uint
         return p.get_u32s(e, rels);
       default: return false;
     }
-  });
+  }, what);
   if (version >> 16)
     p.fail(version_pos + 8, what + ": unsupported surfel-set format version " +
                                 std::to_string(version) + " (expected 0..65535)");
@@ -447,7 +511,7 @@ void parse_resolution(Parser& p, const Dir& d, const RecordPlan& plan, Resolutio
                       ResolutionInfo& info, bool tolerant, const std::string& what) {
   std::uint32_t n = 0;
   std::optional<Entry> data;
-  p.fields(d, res.entries, [&](const Entry& e) {
+  p.fields(d, res.entries, kResolutionFields, [&](const Entry& e) {
     switch (e.tag) {
       case kNumSurfels: return p.get_u32(e, n);
       case kRslData:
@@ -456,7 +520,7 @@ void parse_resolution(Parser& p, const Dir& d, const RecordPlan& plan, Resolutio
         return true;
       default: return false;
     }
-  });
+  }, what);
   info.num_surfels = n;
   const std::uint64_t rs = plan.record_size();
   const std::uint64_t need = rs * n;
@@ -504,34 +568,58 @@ void parse_resolution(Parser& p, const Dir& d, const RecordPlan& plan, Resolutio
 
 }  // namespace
 
+namespace {
+
+/// The normal an undecodable cubic code at record `first` repeats when decoding starts
+/// there: the last decodable one before it (read backwards, block by block).
+Vec3f normal_before(const Source& src, const RecordPlan& plan, const ResolutionInfo& res,
+                    std::uint64_t first) {
+  if (first == 0 || !plan.has_cubic_normals()) return {};
+  const std::size_t rs = plan.record_size();
+  if (const std::uint8_t* base = src.data())
+    return plan.last_normal(base + res.data_offset, static_cast<std::size_t>(first)).value_or(Vec3f{});
+  const std::size_t block = std::max<std::size_t>(1, (std::size_t{1} << 16) / rs);
+  std::vector<std::uint8_t> buf;
+  for (std::uint64_t end = first; end > 0;) {
+    const auto k = static_cast<std::size_t>(std::min<std::uint64_t>(end, block));
+    buf.resize(k * rs);
+    src.read(res.data_offset + (end - k) * rs, buf.size(), buf.data());
+    if (auto v = plan.last_normal(buf.data(), k)) return *v;
+    end -= k;
+  }
+  return {};
+}
+
+}  // namespace
+
 void load_records(const Source& src, const std::string& name, const RecordPlan& plan,
                   const ResolutionInfo& res, std::uint64_t first, std::uint64_t n,
                   Resolution& out, std::uint64_t out_first) {
   const std::size_t rs = plan.record_size();
   if (n == 0 || rs == 0) return;
   std::uint64_t off = res.data_offset + first * rs;
+  if (off > src.size() || (src.size() - off) / rs < n)
+    throw Error(name, off, "surfel records extend past the end of the file");
+  const Vec3f before = out_first == 0 ? normal_before(src, plan, res, first) : Vec3f{};
   if (const std::uint8_t* base = src.data()) {
-    if (off > src.size() || (src.size() - off) / rs < n)
-      throw Error(name, off, "surfel records extend past the end of the file");
-    plan.decode(base + off, static_cast<std::size_t>(n), out, static_cast<std::size_t>(out_first));
+    plan.decode(base + off, static_cast<std::size_t>(n), out, static_cast<std::size_t>(out_first),
+                before);
     return;
   }
   const std::size_t chunk = std::max<std::size_t>(1, (std::size_t{1} << 20) / rs);
   std::vector<std::uint8_t> buf(std::min<std::uint64_t>(n, chunk) * rs);
   for (std::uint64_t done = 0; done < n;) {
     std::size_t k = static_cast<std::size_t>(std::min<std::uint64_t>(n - done, chunk));
-    if (off > src.size() || (src.size() - off) / rs < k)
-      throw Error(name, off, "surfel records extend past the end of the file");
     src.read(off, k * rs, buf.data());
-    plan.decode(buf.data(), k, out, static_cast<std::size_t>(out_first + done));
+    plan.decode(buf.data(), k, out, static_cast<std::size_t>(out_first + done), before);
     off += k * rs;
     done += k;
   }
 }
 
 void parse(const Source& src, const std::string& name, Scene& scene, std::vector<SetInfo>& info,
-           bool load, ParseNotes* notes) {
-  Parser p(src, name);
+           bool load, ParseNotes* notes, const WarningHandler& warn) {
+  Parser p(src, name, warn);
   const bool tolerant = notes != nullptr;
   scene = Scene{};
   info.clear();
@@ -560,9 +648,9 @@ void parse(const Source& src, const std::string& name, Scene& scene, std::vector
         break;
       }
     }
-    p.fields(*list, scene.header.list_entries, [&](const Entry& e) {
+    p.fields(*list, scene.header.list_entries, kListFields, [&](const Entry& e) {
       return e.tag == kNumSurfelSets && p.get_u32(e, num_sets);
-    });
+    }, "surfel-set list");
     root_next = root.next;
     root_kids.emplace(std::move(kids));
   } catch (const Error&) {
@@ -597,14 +685,16 @@ void parse(const Source& src, const std::string& name, Scene& scene, std::vector
     if (tolerant) num_res = std::min<std::uint32_t>(num_res, kMaxChildSlots);
     Parser::Children kids(p, *sd, what + " resolution");
     for (std::uint32_t r = 0; r < num_res; ++r) {
+      if (tolerant && kids.broken()) {
+        // Every later resolution is unreachable too: counted, not built (a count of
+        // up to 1024 in a tiny file must not create 1024 resolutions per set).
+        notes->sets.back().unreachable_resolutions = num_res - r;
+        break;
+      }
       Resolution& res = set.mutable_resolutions().emplace_back();
       si.resolutions.emplace_back();
       if (tolerant) notes->sets.back().resolutions.emplace_back();
       std::string rwhat = what + " resolution " + std::to_string(r);
-      if (tolerant && kids.broken()) {
-        notes->sets.back().resolutions.back().failed = true;
-        continue;
-      }
       try {
         Dir rd = kids.next();
         parse_resolution(p, rd, *si.plan, res, si.resolutions.back(), tolerant, rwhat);

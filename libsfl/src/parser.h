@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -9,6 +10,8 @@
 #include <vector>
 
 #include "records.h"
+#include "sfl/error.h"
+#include "sfl/files.h"
 #include "sfl/scene.h"
 
 namespace sfl::detail {
@@ -36,20 +39,18 @@ class MemorySource final : public Source {
   std::size_t n_;
 };
 
+/// A regular file read with pread (opened through the input gate of sfl/files.h).
 class FileSource final : public Source {
  public:
-  FileSource(const std::string& path);
-  ~FileSource() override;
-  FileSource(const FileSource&) = delete;
-  FileSource& operator=(const FileSource&) = delete;
-  std::uint64_t size() const override { return size_; }
-  void read(std::uint64_t off, std::size_t n, std::uint8_t* dst) const override;
-  int fd() const { return fd_; }
+  explicit FileSource(const std::filesystem::path& path) : file_(path) {}
+  std::uint64_t size() const override { return file_.size(); }
+  void read(std::uint64_t off, std::size_t n, std::uint8_t* dst) const override {
+    file_.read_at(off, dst, n);
+  }
+  const InputFile& file() const { return file_; }
 
  private:
-  std::string path_;
-  int fd_ = -1;
-  std::uint64_t size_ = 0;
+  InputFile file_;
 };
 
 /// Where a resolution's records are.
@@ -77,6 +78,8 @@ struct ParseNotes {
   struct Set {
     bool failed = false;
     std::vector<Res> resolutions;
+    /// Resolutions after the last one in `resolutions`, all unreachable (failed).
+    std::uint32_t unreachable_resolutions = 0;
   };
   std::vector<Set> sets;
 };
@@ -84,8 +87,9 @@ struct ParseNotes {
 /// Parses the whole tree. Strict mode throws sfl::Error at the first problem;
 /// tolerant mode (notes != nullptr) records failures like the original library's
 /// reader and carries on. With load_records, resolutions get their surfels.
+/// `warn` (may be empty) hears of the malformations both modes tolerate.
 void parse(const Source& src, const std::string& name, Scene& scene, std::vector<SetInfo>& info,
-           bool load_records, ParseNotes* notes);
+           bool load_records, ParseNotes* notes, const WarningHandler& warn = {});
 
 /// Decodes records [first, first+n) of a resolution into `out` (prepared by the caller).
 void load_records(const Source& src, const std::string& name, const RecordPlan& plan,

@@ -1,6 +1,7 @@
 #include "records.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 
@@ -167,22 +168,57 @@ RecordPlan::RecordPlan(const PropertySet& props, const RecordLayout& layout)
   keep_raw_ = reach < layout.surfel_size;
 }
 
+RecordPlan RecordPlan::subset(std::span<const Property> only) const {
+  RecordPlan plan = *this;
+  auto wanted = [&](Property p) { return std::find(only.begin(), only.end(), p) != only.end(); };
+  std::erase_if(plan.fields_, [&](const Field& f) { return !wanted(f.property); });
+  std::erase_if(plan.props_, [&](Property p) { return !wanted(p); });
+  plan.keep_raw_ = false;
+  return plan;
+}
+
 void RecordPlan::prepare(Resolution& out, std::size_t n) const {
+  // Columns the plan decodes keep their storage (a streaming reader reuses one
+  // Resolution chunk after chunk, and decode() overwrites every value); others go.
   auto& cols = ResolutionAccess::columns(out);
-  for (auto& c : cols) c = std::monostate{};
+  std::array<bool, 36> wanted{};
+  for (Property p : props_) wanted[static_cast<unsigned>(p)] = true;
+  for (std::size_t b = 0; b < cols.size(); ++b)
+    if (!wanted[b]) cols[b] = std::monostate{};
   for (Property p : props_) out.add_column(p);
-  ResolutionAccess::set_size(out, 0);
-  ResolutionAccess::raw(out).clear();
-  ResolutionAccess::normal_codes(out).clear();
+  std::vector<std::uint32_t> codes = std::move(ResolutionAccess::normal_codes(out));
+  std::vector<std::uint8_t> raw = std::move(ResolutionAccess::raw(out));
   out.resize(n);
-  if (keep_raw_) ResolutionAccess::raw(out).assign(static_cast<std::size_t>(size_) * n, 0);
+  raw.resize(keep_raw_ ? static_cast<std::size_t>(size_) * n : 0);
+  ResolutionAccess::raw(out) = std::move(raw);
+  bool coded = false;
   for (const Field& f : fields_)
-    if (f.op == Op::NormalIco8 || f.op == Op::NormalC16 || f.op == Op::NormalC32)
-      ResolutionAccess::normal_codes(out).assign(n, 0);
+    coded = coded || f.op == Op::NormalIco8 || f.op == Op::NormalC16 || f.op == Op::NormalC32;
+  codes.resize(coded ? n : 0);
+  ResolutionAccess::normal_codes(out) = std::move(codes);
+}
+
+bool RecordPlan::has_cubic_normals() const {
+  return std::any_of(fields_.begin(), fields_.end(),
+                     [](const Field& f) { return f.op == Op::NormalC16 || f.op == Op::NormalC32; });
+}
+
+std::optional<Vec3f> RecordPlan::last_normal(const std::uint8_t* src, std::size_t n) const {
+  for (const Field& f : fields_) {
+    if (f.op != Op::NormalC16 && f.op != Op::NormalC32) continue;
+    for (std::size_t i = n; i-- > 0;) {
+      const std::uint8_t* q = src + i * size_ + f.offset;
+      double v[3];
+      if (decode_cubic(f.op == Op::NormalC16 ? load_be16(q) : load_be32(q),
+                       f.op == Op::NormalC16 ? 16 : 32, v))
+        return Vec3f{static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
+    }
+  }
+  return std::nullopt;
 }
 
 void RecordPlan::decode(const std::uint8_t* src, std::size_t n, Resolution& out,
-                        std::size_t first) const {
+                        std::size_t first, const Vec3f& before) const {
   const std::size_t rs = size_;
   for (const Field& f : fields_) {
     const std::uint8_t* p = src + f.offset;
@@ -260,7 +296,7 @@ void RecordPlan::decode(const std::uint8_t* src, std::size_t n, Resolution& out,
           } else if (decode_cubic(code, bits, v)) {
             d[k] = {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
           } else {
-            d[k] = k > 0 ? d[k - 1] : Vec3f{};
+            d[k] = k > 0 ? d[k - 1] : before;
           }
         }
         break;

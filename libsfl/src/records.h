@@ -3,6 +3,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
+#include <span>
 #include <vector>
 
 #include "sfl/properties.h"
@@ -33,6 +35,10 @@ class RecordPlan {
   /// are skipped. `keep_raw` tells whether some record bytes are not covered.
   RecordPlan(const PropertySet& props, const RecordLayout& layout);
 
+  /// The same plan restricted to `only` (properties it does not decode are ignored);
+  /// records are not kept raw.
+  RecordPlan subset(std::span<const Property> only) const;
+
   std::uint32_t record_size() const { return size_; }
   bool keep_raw() const { return keep_raw_; }
   /// The properties decoded (one column each).
@@ -47,8 +53,17 @@ class RecordPlan {
 
   /// Prepares `out` (columns for the plan's properties, size n).
   void prepare(Resolution& out, std::size_t n) const;
-  /// Decodes n records from `src` into surfels [first, first+n) of `out`.
-  void decode(const std::uint8_t* src, std::size_t n, Resolution& out, std::size_t first) const;
+  /// Decodes n records from `src` into surfels [first, first+n) of `out`. A cubic
+  /// normal code that cannot be decoded repeats the normal before it, as the original
+  /// library does: surfel first - 1 of `out`, or `before` for surfel 0 of `out` (the
+  /// last decodable normal of the records before `src`, see last_normal()).
+  void decode(const std::uint8_t* src, std::size_t n, Resolution& out, std::size_t first,
+              const Vec3f& before = {}) const;
+  /// The last decodable cubic normal among n records at `src`, if the plan decodes
+  /// cubic normals and one of them is decodable.
+  std::optional<Vec3f> last_normal(const std::uint8_t* src, std::size_t n) const;
+  /// True if the plan decodes cubic normals (where decode() may repeat a normal).
+  bool has_cubic_normals() const;
   /// Encodes surfels [first, first+n) of `in` into `dst` (n * record_size bytes).
   void encode(const Resolution& in, std::size_t first, std::size_t n, std::uint8_t* dst) const;
 

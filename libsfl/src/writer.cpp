@@ -1,9 +1,5 @@
 #include "writer.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
@@ -31,43 +27,10 @@ void MemorySink::commit(std::size_t n) {
   bytes.resize(static_cast<std::size_t>(pos_));
 }
 
-FileSink::FileSink(const std::string& path) : path_(path), buf_(std::size_t{1} << 22) {
-  std::filesystem::path p(path);
-  std::filesystem::path dir = p.parent_path();
-  if (dir.empty()) dir = ".";
-  std::string leaf(".");
-  leaf.append(p.filename().string()).append(".tmpXXXXXX");
-  tmp_ = (dir / leaf).string();
-  fd_ = ::mkstemp(tmp_.data());
-  if (fd_ < 0) {
-    tmp_.clear();
-    throw Error(path_, Error::kNoOffset,
-                std::string("cannot create a temporary file in the target folder: ") +
-                    std::strerror(errno));
-  }
-  struct stat st {};
-  mode_t mode = 0644;
-  if (::stat(path_.c_str(), &st) == 0) mode = st.st_mode & 07777;
-  ::fchmod(fd_, mode);
-}
-
-FileSink::~FileSink() {
-  if (fd_ >= 0) ::close(fd_);
-  if (!tmp_.empty()) ::unlink(tmp_.c_str());
-}
-
-void FileSink::fail(const std::string& what) {
-  throw Error(path_, pos_, what + ": " + std::strerror(errno));
-}
+FileSink::FileSink(const std::filesystem::path& path) : file_(path), buf_(std::size_t{1} << 22) {}
 
 void FileSink::flush() {
-  std::size_t done = 0;
-  while (done < used_) {
-    ssize_t n = ::write(fd_, buf_.data() + done, used_ - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) fail("write failed");
-    done += static_cast<std::size_t>(n);
-  }
+  file_.write(buf_.data(), used_);
   flushed_ += used_;
   used_ = 0;
 }
@@ -91,10 +54,8 @@ void FileSink::patch32(std::uint64_t off, std::uint32_t v) {
   }
   std::uint8_t b[4];
   store_be32(b, v);
-  if (off + 4 > flushed_) {  // straddles the flushed part and the buffer
-    flush();
-  }
-  if (::pwrite(fd_, b, 4, static_cast<off_t>(off)) != 4) fail("write failed");
+  if (off + 4 > flushed_) flush();  // straddles the flushed part and the buffer
+  file_.write_at(off, b, 4);
 }
 
 std::uint8_t* FileSink::reserve(std::size_t n) {
@@ -112,13 +73,7 @@ void FileSink::commit(std::size_t n) {
 
 void FileSink::finish() {
   flush();
-  if (::close(fd_) != 0) {
-    fd_ = -1;
-    fail("close failed");
-  }
-  fd_ = -1;
-  if (::rename(tmp_.c_str(), path_.c_str()) != 0) fail("cannot rename the temporary file");
-  tmp_.clear();
+  file_.commit();
 }
 
 // ---- entry helpers ---------------------------------------------------------

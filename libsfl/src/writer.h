@@ -2,11 +2,13 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "records.h"
+#include "sfl/files.h"
 #include "sfl/scene.h"
 
 namespace sfl::detail {
@@ -35,13 +37,11 @@ class MemorySink final : public Sink {
   std::vector<std::uint8_t> bytes;
 };
 
-/// Writes a temporary file beside `path`; finish() renames it into place.
+/// Buffered writes into an AtomicFile; finish() commits it (without finish() the
+/// temporary file is removed).
 class FileSink final : public Sink {
  public:
-  explicit FileSink(const std::string& path);
-  ~FileSink() override;
-  FileSink(const FileSink&) = delete;
-  FileSink& operator=(const FileSink&) = delete;
+  explicit FileSink(const std::filesystem::path& path);
   void write(const std::uint8_t* p, std::size_t n) override;
   void patch32(std::uint64_t off, std::uint32_t v) override;
   std::uint8_t* reserve(std::size_t n) override;
@@ -50,9 +50,7 @@ class FileSink final : public Sink {
 
  private:
   void flush();
-  [[noreturn]] void fail(const std::string& what);
-  std::string path_, tmp_;
-  int fd_ = -1;
+  AtomicFile file_;
   std::vector<std::uint8_t> buf_;
   std::size_t used_ = 0;
   std::uint64_t flushed_ = 0;  // bytes already in the file

@@ -112,6 +112,53 @@ TEST(Api, StreamingReaderGivesTheSameSurfelsChunkByChunk) {
   EXPECT_EQ(reader.read(0, 0, n + 5, 10, chunk), 0u);
 }
 
+TEST(Api, StreamingReaderRepeatsTheLastDecodableNormalAcrossChunks) {
+  // An undecodable cubic code (face 7) repeats the normal before it, also when it is
+  // the first surfel of a chunk and the normal before it lies chunks back.
+  auto dir = sfl_test::temp_dir("stream_normals");
+  const std::size_t n = 1000;
+  sfl::Scene s = sfl::make_scene(
+      sfl::PropertySet({Property::Position, Property::Normal}, sfl::NormalCompression::Cubic16), n);
+  std::vector<std::uint32_t> codes(n);
+  for (std::size_t i = 0; i < n; ++i)
+    codes[i] = sfl::encode_normal(sfl::NormalCompression::Cubic16, std::cos(0.01 * static_cast<double>(i)),
+                                  std::sin(0.01 * static_cast<double>(i)), 0.3);
+  for (std::size_t i = 0; i < 350; ++i) codes[100 + i] = 0xFFFF;  // 100..449 undecodable
+  codes[0] = 0xFFFF;                                               // and the very first
+  s.sets[0].mutable_default_resolution().set_normal_codes(sfl::NormalCompression::Cubic16, codes);
+  sfl::write_file(dir / "n.sfl", s);
+  const sfl::Scene whole = sfl::read_file(dir / "n.sfl");
+  const auto expected = whole.sets[0].default_resolution().normals();
+  EXPECT_EQ(expected[0], (sfl::Vec3f{0, 0, 0}));
+  EXPECT_EQ(expected[449], expected[99]);
+  const auto bytes = sfl_test::read_bytes(dir / "n.sfl");
+  for (int source = 0; source < 2; ++source) {
+    sfl::StreamReader reader = source ? sfl::StreamReader(dir / "n.sfl") : sfl::StreamReader(bytes, "n.sfl");
+    sfl::Resolution chunk;
+    for (std::size_t first = 0; first < n; first += 128) {
+      std::size_t got = reader.read(0, 0, first, 128, chunk);
+      for (std::size_t i = 0; i < got; ++i)
+        ASSERT_EQ(chunk.normals()[i], expected[first + i]) << "surfel " << first + i;
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Api, StreamingReaderDecodesOnlyTheAskedProperties) {
+  auto path = sfl_test::test_data() / "sfl/ps3d_typical.sfl";
+  const sfl::Scene whole = sfl::read_file(path);
+  sfl::StreamReader reader(path);
+  sfl::Resolution chunk;
+  const Property only[] = {Property::Position, Property::TextureUv};  // the set has no uv
+  ASSERT_EQ(reader.read(0, 0, 2, 5, chunk, only), 5u);
+  EXPECT_EQ(chunk.columns(), std::vector<Property>{Property::Position});
+  for (std::size_t i = 0; i < 5; ++i)
+    EXPECT_EQ(chunk.positions()[i], whole.sets[0].default_resolution().positions()[2 + i]);
+  ASSERT_EQ(reader.read(0, 0, 0, 3, chunk), 3u);  // the same chunk, now with every column
+  EXPECT_EQ(chunk.columns().size(), 4u);
+  EXPECT_EQ(chunk.diffuse_colors()[1], whole.sets[0].default_resolution().diffuse_colors()[1]);
+}
+
 TEST(Api, StreamingWriterMatchesWriteFile) {
   auto dir = sfl_test::temp_dir("stream_writer");
   sfl::Scene s = sfl::read_file(sfl_test::test_data() / "sfl/multi_set.sfl");

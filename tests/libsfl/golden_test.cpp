@@ -30,6 +30,9 @@ TEST(Golden, DumpMatchesTheOriginalLibraryByteForByte) {
     std::string expected = read_text(dump_path);
     EXPECT_EQ(sfl::dump_bytes(read_bytes(f)), expected) << f;
     EXPECT_EQ(sfl::dump(sfl::read_file(f)), expected) << f;
+    std::string streamed;
+    sfl::dump_file(f, [&](std::string_view piece) { streamed.append(piece); });
+    EXPECT_EQ(streamed, expected) << f;
     ++compared;
   }
   EXPECT_GE(compared, 7);  // 4 in sfl/, 3 in models-sfl/

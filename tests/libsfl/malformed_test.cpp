@@ -14,12 +14,7 @@ using Bytes = std::vector<std::uint8_t>;
 
 Bytes golden(const char* name) { return sfl_test::read_bytes(sfl_test::test_data() / "sfl" / name); }
 
-void put32(Bytes& b, std::size_t off, std::uint32_t v) {
-  b.at(off) = static_cast<std::uint8_t>(v >> 24);
-  b.at(off + 1) = static_cast<std::uint8_t>(v >> 16);
-  b.at(off + 2) = static_cast<std::uint8_t>(v >> 8);
-  b.at(off + 3) = static_cast<std::uint8_t>(v);
-}
+using sfl_test::put32;
 
 /// Expects read_memory to fail with a message naming the buffer, a byte offset and `what`.
 void expect_error(const Bytes& b, const std::string& what) {

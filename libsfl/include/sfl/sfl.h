@@ -14,6 +14,8 @@
 
 #include "sfl/dump.h"
 #include "sfl/error.h"
+#include "sfl/files.h"
 #include "sfl/io.h"
+#include "sfl/number_text.h"
 #include "sfl/properties.h"
 #include "sfl/scene.h"
