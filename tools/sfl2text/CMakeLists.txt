@@ -6,7 +6,7 @@ find_package(nlohmann_json 3.11 REQUIRED)
 add_library(sfl2text_support STATIC text_output.cpp)
 target_link_libraries(sfl2text_support PUBLIC sfl::sfl PRIVATE surfeltex_warnings)
 
-add_executable(sfl2text sfl2text.cpp)
+add_executable(sfl2text sfl2text.cpp json_output.cpp)
 target_link_libraries(sfl2text PRIVATE sfl2text_support sfl::sfl CLI11::CLI11
                       nlohmann_json::nlohmann_json surfeltex_warnings)
 

@@ -1,18 +1,26 @@
-// sfl2text: SFL surfel files as text (positions/normals, columns, summary, canonical dump, JSON).
+// sfl2text: SFL surfel files as text (positions/normals, columns, summary, canonical dump,
+// JSON). Every mode but --json streams the surfels chunk by chunk (bounded memory).
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <charconv>
 #include <cstdio>
-#include <fstream>
-#include <iterator>
-#include <nlohmann/json.hpp>
+#include <cstring>
 #include <string>
 #include <vector>
 
+#include "json_output.h"
 #include "sfl/sfl.h"
 #include "text_output.h"
 
 namespace {
 
-using sfl2text::append_number;
+namespace fs = std::filesystem;
+using sfl2text::put_number;
+using sfl2text::TextOutput;
+
+constexpr const char* kTool = "sfl2text";
+/// Surfels decoded at a time: a few MB of columns, whatever the file's size.
+constexpr std::size_t kChunk = 65536;
 
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -23,11 +31,15 @@ struct Selection {
   long resolution = -1;  // -1: the default resolution
 };
 
-/// The (set index, resolution) pairs a selection picks, in file order.
-std::vector<std::pair<std::size_t, const sfl::Resolution*>> select(const sfl::Scene& scene,
-                                                                    const Selection& sel,
-                                                                    const std::string& file) {
-  std::vector<std::pair<std::size_t, const sfl::Resolution*>> out;
+sfl::ReadOptions print_warnings() {
+  return {[](const sfl::Warning& w) { sfl2text::print_warning(kTool, w); }};
+}
+
+/// The (set index, resolution index) pairs a selection picks, in file order.
+std::vector<std::pair<std::size_t, std::size_t>> select(const sfl::Scene& scene,
+                                                        const Selection& sel,
+                                                        const std::string& file) {
+  std::vector<std::pair<std::size_t, std::size_t>> out;
   if (sel.set >= 0 && static_cast<std::size_t>(sel.set) >= scene.sets.size())
     throw sfl::Error(file, sfl::Error::kNoOffset,
                      "no surfel set " + std::to_string(sel.set) + " (the file has " +
@@ -43,31 +55,105 @@ std::vector<std::pair<std::size_t, const sfl::Resolution*>> select(const sfl::Sc
                            std::to_string(r) + " (it has " +
                            std::to_string(set.resolutions().size()) + ")");
     }
-    out.emplace_back(s, &set.resolutions()[r]);
+    out.emplace_back(s, r);
   }
   return out;
 }
 
-void append_vec3(std::string& out, const sfl::Resolution& r, sfl::Property p, std::size_t i) {
-  for (std::size_t c = 0; c < 3; ++c) {
-    if (c) out += ' ';
-    append_number(out, r.value(p, i, c));
+/// Calls `chunk(resolution, index of its first surfel)` for the surfels of one
+/// resolution, decoding only `props`.
+template <class Chunk>
+void for_each_chunk(sfl::StreamReader& reader, std::size_t s, std::size_t r,
+                    std::span<const sfl::Property> props, Chunk&& chunk) {
+  sfl::Resolution part;
+  const std::size_t n = reader.num_surfels(s, r);
+  for (std::size_t first = 0; first < n; first += kChunk) {
+    reader.read(s, r, first, kChunk, part, props);
+    chunk(part, first);
   }
-  out += '\n';
 }
 
-int positions_normals(const std::string& in, const std::string& pos_out, const std::string& nrm_out) {
-  sfl::Scene scene = sfl::read_file(in);
-  std::string pos, nrm;
-  for (const auto& [s, r] : select(scene, {}, in)) {
-    (void)s;
-    for (std::size_t i = 0; i < r->size(); ++i) {
-      append_vec3(pos, *r, sfl::Property::Position, i);
-      append_vec3(nrm, *r, sfl::Property::Normal, i);
+/// One property's values on a line: the column of a chunk, or the property's default
+/// (0, alpha 255) when the set does not store it.
+class ColumnPrinter {
+ public:
+  ColumnPrinter(const sfl::Resolution& r, sfl::Property p) : view_(r.view(p)) {
+    if (view_.size == 0) {
+      std::string text;
+      for (std::size_t c = 0; c < view_.components; ++c) {
+        if (c) text += ' ';
+        text += r.value(p, 0, c) == 255.0 ? "255" : "0";
+      }
+      default_ = text;
     }
   }
-  sfl2text::write_text(pos_out, pos);
-  sfl2text::write_text(nrm_out, nrm);
+  /// Longest text of one surfel's values.
+  std::size_t max_chars() const { return view_.components * (sfl::kMaxG9Chars + 1) + 1; }
+
+  char* put(char* p, std::size_t i, bool first) const {
+    if (view_.size == 0) {
+      if (!first) *p++ = ' ';
+      std::memcpy(p, default_.data(), default_.size());
+      return p + default_.size();
+    }
+    const std::size_t k = view_.components;
+    for (std::size_t c = 0; c < k; ++c, first = false) {
+      switch (view_.type) {
+        case sfl::ScalarType::Float32:
+          p = put_number(p, static_cast<const float*>(view_.data)[i * k + c], first);
+          break;
+        case sfl::ScalarType::UInt8:
+          p = put_integer(p, static_cast<const std::uint8_t*>(view_.data)[i * k + c], first);
+          break;
+        case sfl::ScalarType::UInt16:
+          p = put_integer(p, static_cast<const std::uint16_t*>(view_.data)[i * k + c], first);
+          break;
+        case sfl::ScalarType::UInt32:
+          p = put_integer(p, static_cast<const std::uint32_t*>(view_.data)[i * k + c], first);
+          break;
+      }
+    }
+    return p;
+  }
+
+ private:
+  static char* put_integer(char* p, std::uint32_t v, bool first) {
+    if (!first) *p++ = ' ';
+    return std::to_chars(p, p + 10, v).ptr;
+  }
+  sfl::ColumnView view_;
+  std::string default_;
+};
+
+/// Writes one line per surfel of `r` with the values of `props`.
+void print_lines(TextOutput& out, const sfl::Resolution& r, std::span<const sfl::Property> props) {
+  std::vector<ColumnPrinter> columns;
+  std::size_t line = 1;
+  for (sfl::Property p : props) {
+    columns.emplace_back(r, p);
+    line += columns.back().max_chars();
+  }
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    char* p = out.reserve(line);
+    for (std::size_t c = 0; c < columns.size(); ++c) p = columns[c].put(p, i, c == 0);
+    *p++ = '\n';
+    out.commit(p);
+  }
+}
+
+int positions_normals(const fs::path& in, const fs::path& pos_path, const fs::path& nrm_path) {
+  sfl::StreamReader reader(in, print_warnings());
+  TextOutput pos(pos_path), nrm(nrm_path);
+  const sfl::Property position[] = {sfl::Property::Position};
+  const sfl::Property normal[] = {sfl::Property::Normal};
+  const sfl::Property both[] = {sfl::Property::Position, sfl::Property::Normal};
+  for (const auto& [s, r] : select(reader.structure(), {}, in.string()))
+    for_each_chunk(reader, s, r, both, [&](const sfl::Resolution& part, std::size_t) {
+      print_lines(pos, part, position);
+      print_lines(nrm, part, normal);
+    });
+  pos.finish();
+  nrm.finish();
   return sfl2text::kExitOk;
 }
 
@@ -86,45 +172,51 @@ std::vector<sfl::Property> parse_columns(const std::string& list) {
   return props;
 }
 
-int columns(const std::string& in, const std::vector<sfl::Property>& props, const Selection& sel,
-            const std::string& out_path) {
-  sfl::Scene scene = sfl::read_file(in);
-  std::string out;
-  for (const auto& [s, r] : select(scene, sel, in)) {
-    (void)s;
-    for (std::size_t i = 0; i < r->size(); ++i) {
-      bool first = true;
-      for (sfl::Property p : props) {
-        bool is_float = sfl::property_scalar_type(p) == sfl::ScalarType::Float32;
-        for (std::size_t c = 0; c < sfl::property_components(p); ++c) {
-          if (!first) out += ' ';
-          first = false;
-          double v = r->value(p, i, c);
-          if (is_float) append_number(out, v);
-          else out += std::to_string(static_cast<std::uint64_t>(v));
-        }
-      }
-      out += '\n';
-    }
-  }
-  sfl2text::write_text(out_path, out);
+int columns(const fs::path& in, const std::vector<sfl::Property>& props, const Selection& sel,
+            const fs::path& out_path) {
+  sfl::StreamReader reader(in, print_warnings());
+  TextOutput out(out_path);
+  for (const auto& [s, r] : select(reader.structure(), sel, in.string()))
+    for_each_chunk(reader, s, r, props,
+                   [&](const sfl::Resolution& part, std::size_t) { print_lines(out, part, props); });
+  out.finish();
   return sfl2text::kExitOk;
 }
 
 std::string fmt_vec(const sfl::Vec3f& v) {
   std::string s;
-  append_number(s, v.x);
+  sfl::append_g9(s, v.x);
   s += ' ';
-  append_number(s, v.y);
+  sfl::append_g9(s, v.y);
   s += ' ';
-  append_number(s, v.z);
+  sfl::append_g9(s, v.z);
   return s;
 }
 
-int info(const std::string& in, const std::string& out_path) {
-  sfl::Scene scene = sfl::read_file(in);
+/// The bounds of a resolution's positions, decoding nothing else.
+std::optional<std::pair<sfl::Vec3f, sfl::Vec3f>> position_bounds(sfl::StreamReader& reader,
+                                                                 std::size_t s, std::size_t r) {
+  std::optional<std::pair<sfl::Vec3f, sfl::Vec3f>> bounds;
+  const sfl::Property position[] = {sfl::Property::Position};
+  for_each_chunk(reader, s, r, position, [&](const sfl::Resolution& part, std::size_t) {
+    auto p = part.positions();
+    if (p.empty()) return;
+    if (!bounds) bounds.emplace(p[0], p[0]);
+    sfl::Vec3f lo = bounds->first, hi = bounds->second;
+    for (const sfl::Vec3f& v : p) {
+      lo = {std::min(lo.x, v.x), std::min(lo.y, v.y), std::min(lo.z, v.z)};
+      hi = {std::max(hi.x, v.x), std::max(hi.y, v.y), std::max(hi.z, v.z)};
+    }
+    bounds.emplace(lo, hi);
+  });
+  return bounds;
+}
+
+int info(const fs::path& in, const fs::path& out_path) {
+  sfl::StreamReader reader(in, print_warnings());
+  const sfl::Scene& scene = reader.structure();
   const sfl::Header& h = scene.header;
-  std::string o = "file: " + in + "\n";
+  std::string o = "file: " + in.string() + "\n";
   auto str = [&](const char* k, const std::optional<std::string>& v) {
     if (v) o += std::string(k) + ": " + *v + "\n";
   };
@@ -137,7 +229,7 @@ int info(const std::string& in, const std::string& out_path) {
   o += "axes: right " + fmt_vec(h.right()) + ", up " + fmt_vec(h.up()) + ", back " +
        fmt_vec(h.back()) + "\n";
   o += "default units: ";
-  append_number(o, h.units());
+  sfl::append_g9(o, h.units());
   o += "\n";
   if (h.bounding_box)
     o += "bounding box: " + fmt_vec(h.bounding_box->min) + " .. " + fmt_vec(h.bounding_box->max) + "\n";
@@ -162,118 +254,33 @@ int info(const std::string& in, const std::string& out_path) {
     o += "  resolutions: " + std::to_string(set.resolutions().size()) + " (default " +
          std::to_string(set.res0()) + ")\n";
     for (std::size_t r = 0; r < set.resolutions().size(); ++r) {
-      const sfl::Resolution& res = set.resolutions()[r];
-      o += "    resolution " + std::to_string(r) + ": " + std::to_string(res.size()) + " surfels";
-      auto p = res.positions();
-      if (!p.empty()) {
-        sfl::Vec3f lo = p[0], hi = p[0];
-        for (const sfl::Vec3f& v : p) {
-          lo = {std::min(lo.x, v.x), std::min(lo.y, v.y), std::min(lo.z, v.z)};
-          hi = {std::max(hi.x, v.x), std::max(hi.y, v.y), std::max(hi.z, v.z)};
-        }
-        o += ", positions in " + fmt_vec(lo) + " .. " + fmt_vec(hi);
-      }
+      o += "    resolution " + std::to_string(r) + ": " +
+           std::to_string(reader.num_surfels(s, r)) + " surfels";
+      if (auto b = position_bounds(reader, s, r))
+        o += ", positions in " + fmt_vec(b->first) + " .. " + fmt_vec(b->second);
       o += "\n";
     }
   }
-  sfl2text::write_text(out_path, o);
+  TextOutput out(out_path);
+  out.write(o);
+  out.finish();
   return sfl2text::kExitOk;
 }
 
-int dump(const std::string& in, const std::string& out_path) {
-  std::ifstream f(in, std::ios::binary);
-  if (!f) throw sfl::Error(in, sfl::Error::kNoOffset, "cannot open the file");
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)), {});
-  sfl2text::write_text(out_path, sfl::dump_bytes(bytes));
-  sfl::read_memory(bytes, in);  // damaged files: the dump shows where, the exit code says so
+int dump(const fs::path& in, const fs::path& out_path) {
+  TextOutput out(out_path);
+  sfl::dump_file(in, [&](std::string_view piece) { out.write(piece); });
+  out.finish();
+  // Damaged files: the dump shows where, the strict reader's message and the exit code say so.
+  sfl::StreamReader check(in, print_warnings());
   return sfl2text::kExitOk;
 }
 
-nlohmann::ordered_json vec_json(const sfl::Vec3f& v) { return {v.x, v.y, v.z}; }
-
-nlohmann::ordered_json column_json(const sfl::Resolution& r, sfl::Property p) {
-  nlohmann::ordered_json a = nlohmann::ordered_json::array();
-  std::size_t k = sfl::property_components(p);
-  bool is_float = sfl::property_scalar_type(p) == sfl::ScalarType::Float32;
-  for (std::size_t i = 0; i < r.size(); ++i) {
-    auto value = [&](std::size_t c) -> nlohmann::ordered_json {
-      double v = r.value(p, i, c);
-      if (is_float) return static_cast<float>(v);
-      return static_cast<std::uint64_t>(v);
-    };
-    if (k == 1) {
-      a.push_back(value(0));
-    } else {
-      nlohmann::ordered_json e = nlohmann::ordered_json::array();
-      for (std::size_t c = 0; c < k; ++c) e.push_back(value(c));
-      a.push_back(std::move(e));
-    }
-  }
-  return a;
-}
-
-int json(const std::string& in, const std::string& out_path) {
-  sfl::Scene scene = sfl::read_file(in);
-  const sfl::Header& h = scene.header;
-  nlohmann::ordered_json j;
-  auto& hj = j["header"];
-  auto opt_str = [&](const char* k, const std::optional<std::string>& v) {
-    hj[k] = v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
-  };
-  opt_str("title", h.title);
-  opt_str("author", h.author);
-  opt_str("application", h.application);
-  opt_str("description", h.description);
-  hj["version"] = h.version ? nlohmann::ordered_json(*h.version) : nlohmann::ordered_json(nullptr);
-  opt_str("date", h.date);
-  hj["right_vector"] = vec_json(h.right());
-  hj["up_vector"] = vec_json(h.up());
-  hj["back_vector"] = vec_json(h.back());
-  hj["default_units"] = h.units();
-  hj["scene_camera_transform"] = h.camera();
-  hj["bounding_box"] = h.bounding_box ? nlohmann::ordered_json{vec_json(h.bounding_box->min),
-                                                               vec_json(h.bounding_box->max)}
-                                      : nlohmann::ordered_json(nullptr);
-  j["surfel_sets"] = nlohmann::ordered_json::array();
-  for (std::size_t s = 0; s < scene.sets.size(); ++s) {
-    const sfl::SurfelSet& set = scene.sets[s];
-    const sfl::PropertySet& props = set.properties();
-    nlohmann::ordered_json sj;
-    sj["identifier"] = set.identifier_or_default(s);
-    sj["format_version"] = set.format_version;
-    sj["transform"] = set.transform_or_identity();
-    sj["bounding_box"] = set.bounding_box ? nlohmann::ordered_json{vec_json(set.bounding_box->min),
-                                                                   vec_json(set.bounding_box->max)}
-                                          : nlohmann::ordered_json(nullptr);
-    sj["property_words"] = props.words();
-    nlohmann::ordered_json names = nlohmann::ordered_json::array();
-    for (sfl::Property p : sfl::kAllProperties)
-      if (props.has(p)) names.push_back(sfl::property_key(p));
-    sj["properties"] = names;
-    sj["normal_compression"] = props.has(sfl::Property::Normal)
-                                   ? nlohmann::ordered_json(sfl::normal_compression_name(props.normal_compression()))
-                                   : nlohmann::ordered_json(nullptr);
-    sj["color_model"] = sfl::color_model_name(props.color_model());
-    sj["surfel_size"] = set.write_layout().surfel_size;
-    sj["markers"] = nlohmann::ordered_json::array();
-    for (const sfl::Marker& m : set.markers)
-      sj["markers"].push_back({{"surfel", m.surfel}, {"u", m.u}, {"v", m.v}});
-    sj["feature_relations"] = nlohmann::ordered_json::array();
-    for (const sfl::FeatureRelation& f : set.feature_relations)
-      sj["feature_relations"].push_back({f.from, f.to});
-    sj["res0_index"] = set.res0();
-    sj["resolutions"] = nlohmann::ordered_json::array();
-    for (const sfl::Resolution& r : set.resolutions()) {
-      nlohmann::ordered_json rj;
-      rj["num_surfels"] = r.size();
-      auto& cols = rj["columns"];
-      cols = nlohmann::ordered_json::object();
-      for (sfl::Property p : r.columns()) cols[std::string(sfl::property_key(p))] = column_json(r, p);
-      sj["resolutions"].push_back(std::move(rj));
-    }
-    j["surfel_sets"].push_back(std::move(sj));
-  }
-  sfl2text::write_text(out_path, j.dump(1) + "\n");
+int json(const fs::path& in, const fs::path& out_path) {
+  sfl::Scene scene = sfl::read_file(in, print_warnings());
+  TextOutput out(out_path);
+  sfl2text::write_json(scene, out);
+  out.finish();
   return sfl2text::kExitOk;
 }
 
@@ -297,7 +304,8 @@ int main(int argc, char** argv) {
   app.add_flag("--json", want_json, "Print everything as JSON");
   app.add_option("--columns", column_list,
                  "Comma-separated property names: position,normal,radius,diffuse_color,texture_uv,flags,...");
-  app.add_option("-o,--output", out, "Output file for --info/--columns/--dump/--json (default stdout)");
+  auto* out_option =
+      app.add_option("-o,--output", out, "Output file for --info/--columns/--dump/--json (default stdout)");
   app.add_option("--set", sel.set, "Only this surfel set (0-based) for --columns");
   app.add_option("--resolution", sel.resolution, "This resolution instead of the default one (--columns)");
   app.add_option("files", files, "IN.sfl [POSITIONS.txt NORMALS.txt]")->required();
@@ -313,9 +321,15 @@ int main(int argc, char** argv) {
     if (modes > 1) throw UsageError("--info, --dump, --json and --columns exclude each other");
     if (modes == 0) {
       if (files.size() != 3) throw UsageError("expected IN.sfl POSITIONS.txt NORMALS.txt");
+      if (out_option->count() > 0)
+        throw UsageError("-o is for --info, --columns, --dump and --json; name the two outputs after IN.sfl");
+      const fs::path inputs[] = {files[0]}, outputs[] = {files[1], files[2]};
+      sfl::check_outputs(inputs, outputs);
       return positions_normals(files[0], files[1], files[2]);
     }
     if (files.size() != 1) throw UsageError("expected exactly one input file");
+    const fs::path inputs[] = {files[0]}, outputs[] = {out};
+    sfl::check_outputs(inputs, outputs);
     if (want_info) return info(files[0], out);
     if (want_dump) return dump(files[0], out);
     if (want_json) return json(files[0], out);
@@ -323,8 +337,11 @@ int main(int argc, char** argv) {
   } catch (const UsageError& e) {
     std::fprintf(stderr, "sfl2text: error: %s\nRun with --help for more information.\n", e.what());
     return sfl2text::kExitUsage;
-  } catch (const std::exception& e) {
+  } catch (const sfl::Error& e) {
     std::fprintf(stderr, "sfl2text: error: %s\n", e.what());
+    return sfl2text::exit_code(e);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sfl2text: error: %s: %s\n", files.empty() ? "" : files[0].c_str(), e.what());
     return sfl2text::kExitBadInput;
   }
 }

@@ -5,10 +5,10 @@
 // (RGB when the input has colours, otherwise RGBA white).
 #include <CLI/CLI.hpp>
 #include <charconv>
-#include <cstring>
+#include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <iterator>
+#include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -22,7 +22,8 @@ struct Row {
   std::size_t n = 0;
 };
 
-/// Parses the text; every non-empty line (after '#' comments) must hold 7 or 10 numbers.
+/// Parses the text; every non-empty line (after '#' comments) must hold 7 or 10 finite
+/// numbers within the float range.
 std::vector<Row> parse(const std::string& text, const std::string& file) {
   std::vector<Row> rows;
   std::size_t line_no = 0, pos = 0, width = 0;
@@ -42,10 +43,16 @@ std::vector<Row> parse(const std::string& text, const std::string& file) {
         throw sfl::Error(file, static_cast<std::uint64_t>(p - text.data()),
                          "line " + std::to_string(line_no) + ": more than 10 numbers");
       if (*p == '+') ++p;
-      auto [q, ec] = std::from_chars(p, end, row.v[row.n]);
-      if (ec != std::errc())
-        throw sfl::Error(file, static_cast<std::uint64_t>(p - text.data()),
-                         "line " + std::to_string(line_no) + ": expected a number");
+      const auto at = static_cast<std::uint64_t>(p - text.data());
+      double& v = row.v[row.n];
+      auto [q, ec] = std::from_chars(p, end, v);
+      const std::string line = "line " + std::to_string(line_no) + ": ";
+      if (ec == std::errc::result_out_of_range ||
+          (ec == std::errc() && std::isfinite(v) && std::fabs(v) > std::numeric_limits<float>::max()))
+        throw sfl::Error(file, at, line + std::string(p, q) + " is beyond the float range of SFL");
+      if (ec != std::errc()) throw sfl::Error(file, at, line + "expected a number");
+      if (!std::isfinite(v))
+        throw sfl::Error(file, at, line + "expected a finite number, found '" + std::string(p, q) + "'");
       ++row.n;
       p = q;
     }
@@ -127,14 +134,17 @@ int main(int argc, char** argv) {
     return sfl2text::kExitUsage;
   }
   try {
-    std::ifstream f(in, std::ios::binary);
-    if (!f) throw sfl::Error(in, sfl::Error::kNoOffset, "cannot open the file");
-    std::string text((std::istreambuf_iterator<char>(f)), {});
+    const std::filesystem::path inputs[] = {in}, outputs[] = {out};
+    sfl::check_outputs(inputs, outputs);
+    std::string text = sfl::InputFile(in).read_text();
     if (name.empty()) name = std::filesystem::path(in).stem().string();
     sfl::write_file(out, build(parse(text, in), name));
     return sfl2text::kExitOk;
-  } catch (const std::exception& e) {
+  } catch (const sfl::Error& e) {
     std::fprintf(stderr, "text2sfl: error: %s\n", e.what());
+    return sfl2text::exit_code(e);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "text2sfl: error: %s: %s\n", in.c_str(), e.what());
     return sfl2text::kExitBadInput;
   }
 }

@@ -1,51 +1,56 @@
 #include "text_output.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
-
-#include "sfl/error.h"
 
 namespace sfl2text {
 
-void write_text(const std::filesystem::path& path, const std::string& text) {
-  if (path == "-") {
-    if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size())
-      throw sfl::Error("<stdout>", sfl::Error::kNoOffset, "write failed");
-    std::fflush(stdout);
-    return;
-  }
-  std::filesystem::path dir = path.parent_path();
-  if (dir.empty()) dir = ".";
-  std::string leaf(".");
-  leaf.append(path.filename().string()).append(".tmpXXXXXX");
-  std::string tmp = (dir / leaf).string();
-  int fd = ::mkstemp(tmp.data());
-  if (fd < 0)
-    throw sfl::Error(path.string(), sfl::Error::kNoOffset,
-                     std::string("cannot create a temporary file: ") + std::strerror(errno));
-  ::fchmod(fd, 0644);
-  std::size_t done = 0;
-  while (done < text.size()) {
-    ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      int err = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw sfl::Error(path.string(), done, std::string("write failed: ") + std::strerror(err));
+void print_warning(const char* tool, const sfl::Warning& w) {
+  std::fprintf(stderr, "%s: warning: %s\n", tool, w.text().c_str());
+}
+
+TextOutput::TextOutput(const std::filesystem::path& path) : buf_(kFlushAt + 4096) {
+  if (path != "-") file_.emplace(path);
+}
+
+void TextOutput::make_room(std::size_t n) {
+  flush();
+  if (buf_.size() < n) buf_.resize(n);
+}
+
+void TextOutput::write(std::string_view text) {
+  char* p = reserve(text.size());
+  std::memcpy(p, text.data(), text.size());
+  commit(p + text.size());
+}
+
+void TextOutput::flush() {
+  if (used_ == 0) return;
+  if (file_) {
+    file_->write(buf_.data(), used_);
+  } else {
+    const char* p = buf_.data();
+    std::size_t n = used_;
+    while (n > 0) {
+      ssize_t put = ::write(STDOUT_FILENO, p, n);
+      if (put < 0 && errno == EINTR) continue;
+      if (put <= 0)
+        throw sfl::Error(sfl::ErrorKind::Io, "<stdout>", written_,
+                         std::string("write failed: ") + std::strerror(put < 0 ? errno : ENOSPC));
+      p += put;
+      n -= static_cast<std::size_t>(put);
+      written_ += static_cast<std::uint64_t>(put);
     }
-    done += static_cast<std::size_t>(n);
   }
-  if (::close(fd) != 0 || ::rename(tmp.c_str(), path.c_str()) != 0) {
-    int err = errno;
-    ::unlink(tmp.c_str());
-    throw sfl::Error(path.string(), sfl::Error::kNoOffset,
-                     std::string("cannot write: ") + std::strerror(err));
-  }
+  used_ = 0;
+}
+
+void TextOutput::finish() {
+  flush();
+  if (file_) file_->commit();
 }
 
 }  // namespace sfl2text

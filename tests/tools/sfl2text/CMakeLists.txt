@@ -3,6 +3,7 @@ find_package(nlohmann_json 3.11 REQUIRED)
 add_executable(sfl2text_cli_test sfl2text_cli_test.cpp)
 target_link_libraries(sfl2text_cli_test PRIVATE sfl::sfl GTest::gtest_main nlohmann_json::nlohmann_json
                       surfeltex_warnings)
+target_include_directories(sfl2text_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/libsfl)  # test_util.h
 target_compile_definitions(sfl2text_cli_test PRIVATE
   SURFELTEX_TEST_DATA_DIR="${SURFELTEX_TEST_DATA_DIR}"
   SFL2TEXT_EXE="$<TARGET_FILE:sfl2text>"
