@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <memory>
 #include <string_view>
 #include <vector>
 
@@ -27,27 +28,28 @@ using TextSink = std::function<void(std::string_view)>;
 /// The dump's text, handed to a sink in pieces of about kFlushAt bytes.
 class Printer {
  public:
-  static constexpr std::size_t kFlushAt = std::size_t{1} << 20;
-  explicit Printer(const TextSink& sink) : sink_(sink), buf_(kFlushAt + kMaxLine) {}
+  static constexpr std::size_t kFlushAt = std::size_t{1} << 16;
+  explicit Printer(const TextSink& sink)
+      : sink_(sink), size_(kFlushAt + kMaxLine), buf_(new char[size_]) {}
 
   void line(const std::string& s) {
     room(s.size() + 1);
-    std::memcpy(buf_.data() + used_, s.data(), s.size());
+    std::memcpy(buf_.get() + used_, s.data(), s.size());
     used_ += s.size();
     buf_[used_++] = '\n';
   }
   /// Room for one line of at most `n` characters; end_line() takes its end.
   char* begin_line(std::size_t n) {
     room(n + 1);
-    return buf_.data() + used_;
+    return buf_.get() + used_;
   }
   void end_line(char* end) {
     *end++ = '\n';
-    used_ = static_cast<std::size_t>(end - buf_.data());
+    used_ = static_cast<std::size_t>(end - buf_.get());
     if (used_ >= kFlushAt) flush();
   }
   void flush() {
-    if (used_) sink_(std::string_view(buf_.data(), used_));
+    if (used_) sink_(std::string_view(buf_.get(), used_));
     used_ = 0;
   }
 
@@ -100,14 +102,18 @@ class Printer {
 
  private:
   void room(std::size_t n) {
-    if (buf_.size() - used_ < n) {
+    if (size_ - used_ < n) {
       flush();
-      if (buf_.size() < n) buf_.resize(n);
+      if (size_ < n) {  // a header line longer than the buffer (a long string)
+        size_ = n;
+        buf_.reset(new char[size_]);
+      }
     }
   }
 
   const TextSink& sink_;
-  std::vector<char> buf_;
+  std::size_t size_;
+  std::unique_ptr<char[]> buf_;  // not zero-filled: only written parts are read
   std::size_t used_ = 0;
 };
 
@@ -310,7 +316,8 @@ void render(Printer& pr, const Scene& scene, const detail::ParseNotes* notes,
   pr.line(std::string("scene_camera_transform") + (h.scene_camera_transform ? "" : " (default)") +
           ": " + Printer::nums(cam.data(), 16));
   pr.box_field("", h.bounding_box);
-  pr.line("num_surfel_sets: " + std::to_string(scene.sets.size()));
+  const std::size_t unreachable_sets = notes ? notes->unreachable_sets : 0;
+  pr.line("num_surfel_sets: " + std::to_string(scene.sets.size() + unreachable_sets));
   for (std::size_t s = 0; s < scene.sets.size(); ++s) {
     const SurfelSet& set = scene.sets[s];
     pr.line("surfel_set " + std::to_string(s));
@@ -377,11 +384,12 @@ void render(Printer& pr, const Scene& scene, const detail::ParseNotes* notes,
         print_surfels(pr, res, props, 0, prev_normal);
       } else {
         const detail::SetInfo& si = records->info[s];
+        const detail::RecordPlan plan = si.plan->codes_only();  // normals decoded here
         Resolution chunk;
         for (std::size_t first = 0; first < n; first += kChunkSurfels) {
           const std::size_t k = std::min(kChunkSurfels, n - first);
-          si.plan->prepare(chunk, k);
-          detail::load_records(records->src, records->name, *si.plan, si.resolutions[r], first, k,
+          plan.prepare(chunk, k);
+          detail::load_records(records->src, records->name, plan, si.resolutions[r], first, k,
                                chunk, 0);
           print_surfels(pr, chunk, props, first, prev_normal);
         }
@@ -391,6 +399,10 @@ void render(Printer& pr, const Scene& scene, const detail::ParseNotes* notes,
     }
     for (std::size_t r = set.resolutions().size(); r < num_res; ++r)
       pr.line("  resolution " + std::to_string(r) + ": ERROR: seekResolution failed");
+  }
+  for (std::size_t s = scene.sets.size(); s < scene.sets.size() + unreachable_sets; ++s) {
+    pr.line("surfel_set " + std::to_string(s));
+    pr.line("  ERROR: seekSurfelSet failed");
   }
   pr.line("END");
   pr.flush();

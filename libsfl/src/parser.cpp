@@ -661,6 +661,11 @@ void parse(const Source& src, const std::string& name, Scene& scene, std::vector
   if (tolerant) num_sets = std::min<std::uint32_t>(num_sets, kMaxChildSlots);
   Parser::Children sets(p, *list, "surfel set");
   for (std::uint32_t s = 0; s < num_sets; ++s) {
+    if (tolerant && sets.broken()) {
+      // Every later set is unreachable too: counted, not built.
+      notes->unreachable_sets = num_sets - s;
+      break;
+    }
     scene.sets.emplace_back();
     scene.sets.back().mutable_resolutions().clear();
     info.emplace_back();
@@ -670,10 +675,6 @@ void parse(const Source& src, const std::string& name, Scene& scene, std::vector
     std::string what = "surfel set " + std::to_string(s);
     std::optional<Dir> sd;
     std::uint32_t num_res = 0;
-    if (tolerant && sets.broken()) {  // no need to throw for each unreachable set
-      notes->sets.back().failed = true;
-      continue;
-    }
     try {
       sd = sets.next();
       parse_set(p, *sd, set, si, num_res, what);

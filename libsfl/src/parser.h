@@ -82,6 +82,8 @@ struct ParseNotes {
     std::uint32_t unreachable_resolutions = 0;
   };
   std::vector<Set> sets;
+  /// Sets after the last one in `sets`, all unreachable (failed).
+  std::uint32_t unreachable_sets = 0;
 };
 
 /// Parses the whole tree. Strict mode throws sfl::Error at the first problem;

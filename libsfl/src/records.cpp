@@ -198,8 +198,14 @@ void RecordPlan::prepare(Resolution& out, std::size_t n) const {
   ResolutionAccess::normal_codes(out) = std::move(codes);
 }
 
+RecordPlan RecordPlan::codes_only() const {
+  RecordPlan plan = *this;
+  plan.normal_floats_ = false;
+  return plan;
+}
+
 bool RecordPlan::has_cubic_normals() const {
-  return std::any_of(fields_.begin(), fields_.end(),
+  return normal_floats_ && std::any_of(fields_.begin(), fields_.end(),
                      [](const Field& f) { return f.op == Op::NormalC16 || f.op == Op::NormalC32; });
 }
 
@@ -290,6 +296,7 @@ void RecordPlan::decode(const std::uint8_t* src, std::size_t n, Resolution& out,
                                : f.op == Op::NormalC16 ? load_be16(q)
                                                        : load_be32(q);
           codes[k] = code;
+          if (!normal_floats_ && f.op != Op::NormalIco8) continue;
           double v[3];
           if (f.op == Op::NormalIco8) {
             d[k] = {};

@@ -62,8 +62,12 @@ class RecordPlan {
   /// The last decodable cubic normal among n records at `src`, if the plan decodes
   /// cubic normals and one of them is decodable.
   std::optional<Vec3f> last_normal(const std::uint8_t* src, std::size_t n) const;
-  /// True if the plan decodes cubic normals (where decode() may repeat a normal).
+  /// True if the plan decodes cubic normals to floats (where decode() may repeat one).
   bool has_cubic_normals() const;
+  /// The same plan, but cubic normals only keep their codes (normal_codes()); the float
+  /// normal column is left as it is. For the dump, which decodes the codes itself in
+  /// double precision.
+  RecordPlan codes_only() const;
   /// Encodes surfels [first, first+n) of `in` into `dst` (n * record_size bytes).
   void encode(const Resolution& in, std::size_t first, std::size_t n, std::uint8_t* dst) const;
 
@@ -83,6 +87,7 @@ class RecordPlan {
   std::vector<Overflow> overflows_;
   std::uint32_t size_ = 0;
   bool keep_raw_ = false;
+  bool normal_floats_ = true;  ///< cubic normals decoded to floats, not only kept as codes
 };
 
 }  // namespace sfl::detail

@@ -58,6 +58,27 @@ TEST(Malformed, TruncatedRecordsShowTheOriginalErrorLinesInTheDump) {
   EXPECT_EQ(sfl::dump_bytes(head), "SFLDUMP 1 mode=raw\nERROR: InStream::open failed\n");
 }
 
+TEST(Malformed, UnreachableSetsAndResolutionsShowOneErrorLineEach) {
+  Bytes b = golden("minimal_positions.sfl");
+  put32(b, 0x40, 3);  // NUM_SURFEL_SETS 3, but the list has one child
+  std::string d = sfl::dump_bytes(b);
+  EXPECT_NE(d.find("num_surfel_sets: 3\n"), std::string::npos) << d;
+  EXPECT_NE(d.find("    s 2 pos -1.5 0.25 1e+10\nsurfel_set 1\n  ERROR: seekSurfelSet failed\n"
+                   "surfel_set 2\n  ERROR: seekSurfelSet failed\nEND\n"),
+            std::string::npos)
+      << d;
+  b = golden("minimal_positions.sfl");
+  put32(b, 0x64, 3);  // NUM_RESOLUTIONS 3, but the set has one child
+  d = sfl::dump_bytes(b);
+  EXPECT_NE(d.find("  num_resolutions: 3\n  res0_index: 2 (default)\n  resolution 0: num_surfels 3\n"),
+            std::string::npos)
+      << d;
+  EXPECT_NE(d.find("  resolution 1: ERROR: seekResolution failed\n"
+                   "  resolution 2: ERROR: seekResolution failed\nEND\n"),
+            std::string::npos)
+      << d;
+}
+
 TEST(Malformed, BadMagicAndVersions) {
   Bytes b = golden("minimal_positions.sfl");
   b[0] = 'X';

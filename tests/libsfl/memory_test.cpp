@@ -65,10 +65,10 @@ Bytes sample() {
 
 TEST(Memory, NoCountMakesTheReaderAllocateBeyondTheFile) {
   // Every aligned 32-bit word of the file in turn becomes a huge count; whatever the
-  // reader then does (fail or read), no allocation exceeds a small multiple of the
-  // file's size. The dump's output buffer (1 MB) is the largest legitimate one.
+  // reader then does (fail or read), no allocation exceeds a small bound. The dump's
+  // output buffer (64 kB) and its text are the largest legitimate ones.
   const Bytes original = sample();
-  const std::size_t read_bound = 64 * 1024, dump_bound = (1u << 20) + 64 * 1024;
+  const std::size_t read_bound = 64 * 1024, dump_bound = 256 * 1024;
   for (std::size_t off = 0; off + 4 <= original.size(); off += 4) {
     for (std::uint32_t bomb : {0xFFFFFFFFu, 0x7FFFFFFFu, 0x10000000u, 0x00100000u}) {
       Bytes b = original;

@@ -20,7 +20,7 @@ std::string dump(const Scene& scene);
 std::string dump_bytes(std::span<const std::uint8_t> bytes);
 /// The dump of a file, the same text as dump_bytes() of its bytes, streamed: the
 /// structure is read first, then the surfels chunk by chunk, and the text goes to
-/// `write` in pieces of about 1 MB. Memory stays bounded whatever the file's size.
+/// `write` in pieces of about 64 kB. Memory stays bounded whatever the file's size.
 /// Damaged files are dumped as by dump_bytes() (no exception for them).
 /// @throw Error (BadInput) when the file cannot be opened (missing, not a regular file)
 /// or read; whatever `write` throws.
