@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "sfl/scene.h"
+#include "sfl/io.h"
 #include "text_output.h"
 
 namespace sfl2text {
@@ -12,8 +12,9 @@ namespace sfl2text {
 /// Latin-1 (ISO 8859-1, each byte one code point) and written as UTF-8.
 std::string to_utf8(const std::string& stored);
 
-/// Writes `scene` as JSON (docs/sfl2text.md): non-finite floats as the strings
-/// "inf", "-inf" and "nan", strings through to_utf8().
-void write_json(const sfl::Scene& scene, TextOutput& out);
+/// Writes the file of `reader` as JSON (docs/sfl2text.md), column by column and chunk by
+/// chunk: floats as the shortest text that reads back as the same float, non-finite
+/// ones as the strings "inf", "-inf" and "nan", strings through to_utf8().
+void write_json(sfl::StreamReader& reader, TextOutput& out);
 
 }  // namespace sfl2text

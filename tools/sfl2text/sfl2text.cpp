@@ -1,5 +1,5 @@
 // sfl2text: SFL surfel files as text (positions/normals, columns, summary, canonical dump,
-// JSON). Every mode but --json streams the surfels chunk by chunk (bounded memory).
+// JSON). Every mode streams the surfels chunk by chunk (bounded memory).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <charconv>
@@ -277,9 +277,9 @@ int dump(const fs::path& in, const fs::path& out_path) {
 }
 
 int json(const fs::path& in, const fs::path& out_path) {
-  sfl::Scene scene = sfl::read_file(in, print_warnings());
+  sfl::StreamReader reader(in, print_warnings());
   TextOutput out(out_path);
-  sfl2text::write_json(scene, out);
+  sfl2text::write_json(reader, out);
   out.finish();
   return sfl2text::kExitOk;
 }

@@ -356,6 +356,7 @@ TEST(Sfl2Text, JsonTranscodesLatin1StringsAndKeepsTheSignOfInfinities) {
   s.header.title = "Caf\xe9 \xabm\xe9tal\xbb";      // Latin-1
   s.header.author = "Zo\xc3\xab";                     // UTF-8 stays as it is
   s.sets[0].identifier = "M\xfcnchen";
+  s.header.description = "tab\there, \"quoted\", back\\slash, \x01";
   auto p = s.sets[0].mutable_default_resolution().mutable_positions();
   auto rad = s.sets[0].mutable_default_resolution().mutable_radii();
   p[0] = {INFINITY, -INFINITY, NAN};
@@ -368,6 +369,7 @@ TEST(Sfl2Text, JsonTranscodesLatin1StringsAndKeepsTheSignOfInfinities) {
   EXPECT_EQ(j["header"]["title"], "Caf\u00e9 \u00abm\u00e9tal\u00bb");
   EXPECT_EQ(j["header"]["author"], "Zo\u00eb");
   EXPECT_EQ(j["surfel_sets"][0]["identifier"], "M\u00fcnchen");
+  EXPECT_EQ(j["header"]["description"], *s.header.description);
   auto cols = j["surfel_sets"][0]["resolutions"][0]["columns"];
   EXPECT_EQ(cols["position"][0], nlohmann::json({"inf", "-inf", "nan"}));
   ASSERT_TRUE(cols["position"][1][0].is_number());
@@ -474,6 +476,17 @@ TEST(Sfl2Text, StreamedModesMatchTheWholeFileOverManyChunks) {
     }
   }
   EXPECT_EQ(i, n);
+  Result js = sfl2text("--json " + q(f));
+  ASSERT_EQ(js.code, 0) << js.err;
+  auto j = nlohmann::json::parse(js.out);
+  auto columns = j["surfel_sets"][0]["resolutions"][0]["columns"];
+  ASSERT_EQ(columns["position"].size(), n);
+  ASSERT_EQ(columns["normal"].size(), n);
+  for (std::size_t k : {0u, 65535u, 65536u, 131072u, 149999u}) {
+    EXPECT_EQ(columns["position"][k][2].get<float>(), b.positions()[k].z) << k;
+    EXPECT_EQ(columns["normal"][k][0].get<float>(), b.normals()[k].x) << k;
+    EXPECT_EQ(columns["radius"][k].get<float>(), b.radii()[k]) << k;
+  }
   Result info = sfl2text("--info " + q(f));
   EXPECT_NE(info.out.find("resolution 0: 150000 surfels, positions in "), std::string::npos) << info.out;
 }
