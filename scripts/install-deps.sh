@@ -7,6 +7,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config git
+  time                                 # /usr/bin/time for peak memory in scripts/bench-sfl2text.sh
   clang libclang-rt-14-dev             # fuzzer and sanitizer runtime
   libgtest-dev libgmock-dev libbenchmark-dev
   libglm-dev libnanoflann-dev libomp-dev
