@@ -36,10 +36,10 @@ constexpr std::array<int, 39> make_power_bits() {
 }
 constexpr std::array<int, 39> kPow10Bits = make_power_bits();
 
-/// The eight decimal digits of n < 10^8 as ASCII, the first in the lowest byte
-/// (SIMD within a register: 4 + 4 digits, then 2 + 2, then 1 + 1).
-std::uint64_t eight_digits(std::uint32_t n) {
-  std::uint64_t merged = (n / 10000) | (static_cast<std::uint64_t>(n % 10000) << 32);
+/// The eight decimal digits of hi4 * 10^4 + lo4 (each < 10^4) as ASCII, the first in
+/// the lowest byte (SIMD within a register: 4 + 4 digits, then 2 + 2, then 1 + 1).
+std::uint64_t eight_digits(std::uint32_t hi4, std::uint32_t lo4) {
+  std::uint64_t merged = hi4 | (static_cast<std::uint64_t>(lo4) << 32);
   const std::uint64_t div100 = ((merged * 10486) >> 20) & ((0x7Full << 32) | 0x7Full);
   merged -= div100 * 100;
   merged = (merged << 16) | div100;
@@ -81,7 +81,29 @@ bool nine_digits(double v, std::uint64_t m, int e, std::uint32_t& digits, int& e
   for (int attempt = 0; attempt < 3; ++attempt) {
     const int p = kDigits - 1 - k;  // scale so that 10^8 <= v * 10^p < 10^9
     if (p < 0 || p >= static_cast<int>(kPow10.size())) return false;
-    // v * 10^p = m * 10^p * 2^e exactly, as a 128-bit integer and remainder.
+    // v * 10^p = m * 10^p * 2^e exactly: in 64 bits for floats of ordinary magnitude
+    // (the common case, cheaper shifts), else in 128 bits.
+    if (e < 0 && e > -64 && bits + kPow10Bits[static_cast<std::size_t>(p)] <= 64) {
+      const std::uint64_t a = m * static_cast<std::uint64_t>(kPow10[static_cast<std::size_t>(p)]);
+      const int s = -e;
+      std::uint64_t q = a >> s;
+      if (q >= kHigh) {
+        ++k;
+        continue;
+      }
+      if (q < kLow) {
+        --k;
+        continue;
+      }
+      const std::uint64_t rem = a & ((std::uint64_t{1} << s) - 1), half = std::uint64_t{1} << (s - 1);
+      if ((rem > half || (rem == half && (q & 1))) && ++q == kHigh) {
+        q = kLow;
+        ++k;
+      }
+      digits = static_cast<std::uint32_t>(q);
+      exp10 = k;
+      return true;
+    }
     U128 a;
     if (p <= 19) {
       a = static_cast<U128>(m) * static_cast<std::uint64_t>(kPow10[static_cast<std::size_t>(p)]);
@@ -153,8 +175,9 @@ char* format_g9(char* out, double v) noexcept {
   }
   // The digits as ASCII bytes in registers, stored whole: byte arrays written piece
   // by piece and read back would stall on store forwarding.
-  const char first = static_cast<char>('0' + q / kLow);
-  const std::uint64_t rest = eight_digits(q % kLow);  // digits 2-9, first in the low byte
+  const std::uint32_t top5 = q / 10000, low4 = q % 10000;  // short chains of multiplications
+  const char first = static_cast<char>('0' + top5 / 10000);
+  const std::uint64_t rest = eight_digits(top5 % 10000, low4);  // digits 2-9, first in the low byte
   const std::uint64_t values = rest - 0x3030303030303030u;  // each byte 0..9
   // Significant digits without trailing zeros (the first digit is never 0).
   const int used = values ? kDigits - std::countl_zero(values) / 8 : 1;
