@@ -68,6 +68,17 @@ constexpr std::array<double, 65> make_double_powers() {
 }
 constexpr std::array<double, 65> kPow10Double = make_double_powers();
 
+/// floor(a / 2^s) for 0 < s < bits of U, and whether the rest rounds it up: more than
+/// half, or exactly half with an odd result (ties to even).
+template <class U>
+U shift_rounding(U a, int s, bool& round_up) {
+  const U q = a >> s;
+  const U rem = a & ((U{1} << s) - 1);
+  const U half = U{1} << (s - 1);
+  round_up = rem > half || (rem == half && (q & 1));
+  return q;
+}
+
 /// The nine significant digits of v = m * 2^e (correctly rounded, ties to even) and
 /// the decimal exponent of the first one. False when the exact scaled value does not
 /// fit 128 bits (very large or very small magnitudes): the caller falls back.
@@ -81,48 +92,25 @@ bool nine_digits(double v, std::uint64_t m, int e, std::uint32_t& digits, int& e
   for (int attempt = 0; attempt < 3; ++attempt) {
     const int p = kDigits - 1 - k;  // scale so that 10^8 <= v * 10^p < 10^9
     if (p < 0 || p >= static_cast<int>(kPow10.size())) return false;
+    const auto power = static_cast<std::size_t>(p);
     // v * 10^p = m * 10^p * 2^e exactly: in 64 bits for floats of ordinary magnitude
     // (the common case, cheaper shifts), else in 128 bits.
-    if (e < 0 && e > -64 && bits + kPow10Bits[static_cast<std::size_t>(p)] <= 64) {
-      const std::uint64_t a = m * static_cast<std::uint64_t>(kPow10[static_cast<std::size_t>(p)]);
-      const int s = -e;
-      std::uint64_t q = a >> s;
-      if (q >= kHigh) {
-        ++k;
-        continue;
-      }
-      if (q < kLow) {
-        --k;
-        continue;
-      }
-      const std::uint64_t rem = a & ((std::uint64_t{1} << s) - 1), half = std::uint64_t{1} << (s - 1);
-      if ((rem > half || (rem == half && (q & 1))) && ++q == kHigh) {
-        q = kLow;
-        ++k;
-      }
-      digits = static_cast<std::uint32_t>(q);
-      exp10 = k;
-      return true;
-    }
-    U128 a;
-    if (p <= 19) {
-      a = static_cast<U128>(m) * static_cast<std::uint64_t>(kPow10[static_cast<std::size_t>(p)]);
-    } else {
-      if (bits + kPow10Bits[static_cast<std::size_t>(p)] > 128) return false;
-      a = static_cast<U128>(m) * kPow10[static_cast<std::size_t>(p)];
-    }
-    U128 q;
+    std::uint64_t q;
     bool round_up = false;
-    if (e >= 0) {
-      if (bit_length(a) + e > 127) return false;
-      q = a << e;
+    if (e < 0 && e > -64 && bits + kPow10Bits[power] <= 64) {
+      q = shift_rounding(m * static_cast<std::uint64_t>(kPow10[power]), -e, round_up);
     } else {
-      const int s = -e;
-      if (s >= 128) return false;
-      q = a >> s;
-      const U128 rem = a & ((U128{1} << s) - 1);
-      const U128 half = U128{1} << (s - 1);
-      round_up = rem > half || (rem == half && (q & 1));
+      if (bits + kPow10Bits[power] > 128) return false;
+      const U128 a = p <= 19 ? static_cast<U128>(m) * static_cast<std::uint64_t>(kPow10[power])
+                             : static_cast<U128>(m) * kPow10[power];
+      if (e >= 0 && bit_length(a) + e > 127) return false;
+      if (e < -127) return false;
+      const U128 wide = e >= 0 ? a << e : shift_rounding(a, -e, round_up);
+      if (wide >= kHigh) {
+        ++k;
+        continue;
+      }
+      q = static_cast<std::uint64_t>(wide);
     }
     if (q >= kHigh) {
       ++k;
@@ -132,12 +120,11 @@ bool nine_digits(double v, std::uint64_t m, int e, std::uint32_t& digits, int& e
       --k;
       continue;
     }
-    auto d = static_cast<std::uint64_t>(q);
-    if (round_up && ++d == kHigh) {  // 999999999.5 rounds to 10^9
-      d = kLow;
+    if (round_up && ++q == kHigh) {  // 999999999.5 rounds to 10^9
+      q = kLow;
       ++k;
     }
-    digits = static_cast<std::uint32_t>(d);
+    digits = static_cast<std::uint32_t>(q);
     exp10 = k;
     return true;
   }
