@@ -97,7 +97,7 @@ table=$(
   echo
   echo "Written by \`scripts/bench-sfl2text.sh\` from the runs below (do not edit by hand)."
   echo "Input: $surfels surfels generated as text ($((xyzn_bytes / 1000000)) MB), converted by text2sfl"
-  echo "to SFL ($sfl_bytes bytes: position, cubic-32 normal, radius, colour; 23-byte records)."
+  echo "to SFL ($sfl_bytes bytes: position, cubic-32 normal, radius, colour; $((sfl_bytes / surfels))-byte records)."
   echo "Each mode ran $runs times with the page cache warm (short modes several invocations per"
   echo "run, figures per invocation), its text output to /dev/null unless a file is named;"
   echo "MB/s = input bytes / median seconds (wall clock, and CPU = user + sys)."
