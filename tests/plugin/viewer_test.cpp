@@ -16,6 +16,8 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include <random>
+
 using namespace surfeltex;
 
 namespace {
@@ -56,6 +58,7 @@ private slots:
   void cameraProjectsAndUnprojects();
   void pickFindsTheSurfelUnderItsCentre();
   void pickMissesBackground();
+  void pickerMatchesTheBruteForcePick();
   void offscreenRenderShowsTheModel_data();
   void offscreenRenderShowsTheModel();
   void brokenPluginIsReportedNotFatal();
@@ -167,6 +170,35 @@ void ViewerTest::pickMissesBackground() {
   camera.fit(QVector3D(-0.5f, -0.5f, -0.5f), QVector3D(0.5f, 0.5f, 0.5f));
   QCOMPARE(pickSurfel(data, camera.rayThrough(QPointF(5, 5))), -1);
 }
+
+void ViewerTest::pickerMatchesTheBruteForcePick() {
+  for (const SurfelData& data : {readSurfelFile(kStarSfl), makeSphere(20000)}) {
+    SurfelPicker picker;
+    picker.build(data);
+    SurfelScene scene;
+    scene.setData(data, QString());
+    const QVector3D centre = 0.5f * (scene.boundsMin() + scene.boundsMax());
+    const float radius = 0.5f * (scene.boundsMax() - scene.boundsMin()).length();
+    std::mt19937 random(3);
+    std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+    std::uniform_int_distribution<int> surfel(0, int(data.size()) - 1);
+    int hits = 0, misses = 0;
+    for (int k = 0; k < 400; ++k) {
+      const QVector3D origin = centre + 3.0f * radius * QVector3D(unit(random), unit(random), unit(random)).normalized();
+      // Half the rays aim at a surfel, half anywhere in the bounding sphere.
+      const QVector3D aim = k % 2 ? data.positions[std::size_t(surfel(random))]
+                                  : centre + radius * QVector3D(unit(random), unit(random), unit(random));
+      const Ray ray{origin, (aim - origin).normalized()};
+      const PickHit expected = pickSurfelHit(data, ray);
+      const PickHit got = picker.pick(ray);
+      QCOMPARE(got.surfel, expected.surfel);
+      if (expected.surfel >= 0) QCOMPARE(got.distance, expected.distance);
+      (expected.surfel >= 0 ? hits : misses) += 1;
+    }
+    QVERIFY2(hits > 150 && misses > 20, qPrintable(QStringLiteral("%1 hits, %2 misses").arg(hits).arg(misses)));
+  }
+}
+
 
 void ViewerTest::offscreenRenderShowsTheModel_data() {
   QTest::addColumn<QString>("view");
