@@ -36,6 +36,7 @@ void Camera::setViewportSize(const QSize& size) {
 
 void Camera::fit(const QVector3D& boundsMin, const QVector3D& boundsMax) {
   m_target = 0.5f * (boundsMin + boundsMax);
+  m_sceneCentre = m_target;
   m_sceneRadius = std::max(0.5f * (boundsMax - boundsMin).length(), 1e-6f);
   const float aspect = float(m_viewport.width()) / float(m_viewport.height());
   const float halfY = qDegreesToRadians(m_fovY) * 0.5f;
@@ -73,10 +74,38 @@ void Camera::pan(float dxPixels, float dyPixels) {
   m_target += (-dxPixels * right + dyPixels * up) * worldPerPixel;
 }
 
-void Camera::zoom(float factor) {
-  m_distance = std::clamp(m_distance * factor, m_sceneRadius * 1e-3f, m_sceneRadius * 1e3f);
+void Camera::setMinimumSurfaceDistance(float distance) { m_minSurfaceDistance = std::max(distance, 0.0f); }
+
+float Camera::minimumSurfaceDistance() const {
+  return m_minSurfaceDistance > 0.0f ? m_minSurfaceDistance : m_sceneRadius * 1e-3f;
 }
 
+void Camera::zoom(float factor) {
+  m_distance = std::clamp(m_distance * factor, minimumSurfaceDistance(), m_sceneRadius * 1e3f);
+}
+
+void Camera::zoomAbout(const QVector3D& point, float factor, float surfaceDistance) {
+  // Scaling the eye's position about `point` (orientation fixed) keeps every ray through
+  // `point`, so it stays under the cursor.
+  const float pointDistance = (point - eye()).length();
+  float k = factor;
+  if (k < 1.0f && surfaceDistance > 0.0f)
+    k = std::max(k, std::min(1.0f, minimumSurfaceDistance() / surfaceDistance));
+  k = std::clamp(k, minimumSurfaceDistance() / std::max(m_distance, 1e-30f),
+                 m_sceneRadius * 1e3f / std::max(m_distance, 1e-30f));
+  if (pointDistance <= 0.0f) return zoom(k);
+  m_target = point + k * (m_target - point);
+  m_distance *= k;
+}
+
+void Camera::centreOn(const QVector3D& point) {
+  const QVector3D from = eye();
+  const float along = QVector3D::dotProduct(point - from, forward());
+  if (along <= minimumSurfaceDistance() * 0.5f) return; // behind or at the eye
+  // Pan (the eye moves in its view plane) until `point` lies on the view axis.
+  m_target = point;
+  m_distance = along;
+}
 QVector3D Camera::eye() const {
   return m_target + m_rotation.rotatedVector(QVector3D(0, 0, m_distance));
 }
@@ -87,12 +116,24 @@ QMatrix4x4 Camera::viewMatrix() const {
   return view;
 }
 
+QVector3D Camera::forward() const { return m_rotation.rotatedVector(QVector3D(0, 0, -1)); }
+
+float Camera::nearPlane() const {
+  // The scene's sphere (with a margin) in front of the eye; once the eye is inside it,
+  // half the minimum surface distance, which zooming keeps the eye away from the surface.
+  const float toCentre = QVector3D::dotProduct(m_sceneCentre - eye(), forward());
+  return std::max(toCentre - 1.05f * m_sceneRadius, 0.5f * minimumSurfaceDistance());
+}
+
+float Camera::farPlane() const {
+  const float toCentre = QVector3D::dotProduct(m_sceneCentre - eye(), forward());
+  return std::max(toCentre + 1.05f * m_sceneRadius, 2.0f * nearPlane());
+}
+
 QMatrix4x4 Camera::projectionMatrix() const {
-  const float nearPlane = std::max(m_distance - 1.5f * m_sceneRadius, m_distance * 1e-3f);
-  const float farPlane = m_distance + 1.5f * m_sceneRadius;
   QMatrix4x4 proj;
-  proj.perspective(m_fovY, float(m_viewport.width()) / float(m_viewport.height()), nearPlane,
-                   farPlane);
+  proj.perspective(m_fovY, float(m_viewport.width()) / float(m_viewport.height()), nearPlane(),
+                   farPlane());
   return proj;
 }
 

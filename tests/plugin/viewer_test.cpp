@@ -56,6 +56,7 @@ private slots:
   void rejectsMalformedXyzn();
   void sflRoundTripKeepsColours();
   void cameraProjectsAndUnprojects();
+  void cameraZoomsAboutAPointAndStopsAtTheSurface();
   void pickFindsTheSurfelUnderItsCentre();
   void pickMissesBackground();
   void pickerMatchesTheBruteForcePick();
@@ -145,6 +146,40 @@ void ViewerTest::cameraProjectsAndUnprojects() {
   camera.zoom(0.5f);
   QVERIFY(std::abs(camera.distance() - 0.5f * before) < 1e-4f);
 }
+
+void ViewerTest::cameraZoomsAboutAPointAndStopsAtTheSurface() {
+  Camera camera;
+  camera.setViewportSize(QSize(640, 480));
+  camera.setPreset(ViewPreset::Front);
+  camera.fit(QVector3D(-1, -1, -1), QVector3D(1, 1, 1));
+  // The near plane lies in front of the whole scene, the far plane behind it.
+  QVERIFY(camera.nearPlane() > 0.0f && camera.nearPlane() < camera.distance() - std::sqrt(3.0f));
+  QVERIFY(camera.farPlane() > camera.distance() + std::sqrt(3.0f));
+  // Zooming about a point keeps it under the same pixel and halves the eye's distance to it.
+  const QVector3D p(0.3f, 0.2f, 0.5f);
+  const QPointF before = *camera.project(p);
+  const float distance = (p - camera.eye()).length();
+  camera.zoomAbout(p, 0.5f);
+  QVERIFY(QLineF(*camera.project(p), before).length() < 1e-2);
+  QVERIFY(std::abs((p - camera.eye()).length() - 0.5f * distance) < 1e-4f);
+  // Zooming in on a surface at p stops at the minimum surface distance, in front of it
+  // and of the near plane.
+  camera.setMinimumSurfaceDistance(0.1f);
+  for (int k = 0; k < 60; ++k) camera.zoomAbout(p, 0.5f, (p - camera.eye()).length());
+  QVERIFY(std::abs((p - camera.eye()).length() - 0.1f) < 1e-3f);
+  QVERIFY(QLineF(*camera.project(p), before).length() < 0.5);
+  QVERIFY(camera.nearPlane() > 0.0f && camera.nearPlane() < 0.1f);
+  camera.zoomAbout(p, 2.0f, 0.1f); // zooming out is never stopped
+  QVERIFY(std::abs((p - camera.eye()).length() - 0.2f) < 1e-3f);
+  // Centring on a point pans (the view direction stays) and makes it the target.
+  const QVector3D forward = camera.forward();
+  const QVector3D q(-0.2f, 0.1f, 0.4f);
+  camera.centreOn(q);
+  QVERIFY(QLineF(*camera.project(q), QPointF(320, 240)).length() < 1e-2);
+  QVERIFY((camera.target() - q).length() < 1e-6f);
+  QVERIFY((camera.forward() - forward).length() < 1e-6f);
+}
+
 
 void ViewerTest::pickFindsTheSurfelUnderItsCentre() {
   const SurfelData data = readSurfelFile(kStarSfl);
