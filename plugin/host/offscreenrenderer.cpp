@@ -12,10 +12,6 @@
 
 namespace surfeltex {
 
-namespace {
-const QColor kBackground(40, 44, 52);
-}
-
 void setDefaultSurfaceFormat() {
   QSurfaceFormat format;
   format.setRenderableType(QSurfaceFormat::OpenGL);
@@ -81,13 +77,15 @@ void OffscreenRenderer::updateColors(const SurfelData& data) {
   m_impl->renderer.uploadColors(data);
 }
 
-QImage OffscreenRenderer::render(Camera camera, const QSize& size, SplatMode mode, int level) {
+QImage OffscreenRenderer::render(Camera camera, const QSize& size, SplatMode mode, int level,
+                                 const SplatStyle& style, int splatsPerStep) {
   m_impl->context.makeCurrent(&m_impl->surface);
   m_impl->ensureFbo(size);
   camera.setViewportSize(size);
   m_impl->fbo->bind();
-  m_impl->renderer.render(camera, size, kBackground, mode, level);
-  QImage image = m_impl->fbo->toImage(false);
+  m_impl->renderer.render(camera, size, mode, level, style, splatsPerStep);
+  // OpenGL's rows run bottom-up: flipped, the image's first row is the top of the view.
+  QImage image = m_impl->fbo->toImage(true);
   m_impl->fbo->release();
   return image.convertToFormat(QImage::Format_RGB32);
 }
@@ -100,7 +98,7 @@ OffscreenRenderer::BenchmarkResult OffscreenRenderer::benchmark(Camera camera, c
   camera.setViewportSize(size);
   m_impl->fbo->bind();
   auto* f = m_impl->context.functions();
-  m_impl->renderer.render(camera, size, kBackground, mode, level); // warm-up
+  m_impl->renderer.render(camera, size, mode, level); // warm-up
   f->glFinish();
   BenchmarkResult result;
   std::vector<double> seconds;
@@ -109,7 +107,7 @@ OffscreenRenderer::BenchmarkResult OffscreenRenderer::benchmark(Camera camera, c
     QElapsedTimer timer;
     timer.start();
     const int drawLevel = budget ? budget->chooseLevel(m_impl->renderer.levels()) : level;
-    result.splats = m_impl->renderer.render(camera, size, kBackground, mode, drawLevel);
+    result.splats = m_impl->renderer.render(camera, size, mode, drawLevel);
     f->glFinish();
     seconds.push_back(double(timer.nsecsElapsed()) * 1e-9);
     if (budget) budget->record(result.splats, seconds.back());

@@ -31,10 +31,12 @@ public:
   bool initialize(QString* error);
   void setScene(const SurfelData& data);
   void updateColors(const SurfelData& data);
-  /// Renders one frame of `size` pixels seen by `camera` (its viewport is set to size).
-  /// `level` as in SplatRenderer::render (< 0: every surfel).
+  /// Renders one frame of `size` pixels seen by `camera` (its viewport is set to size),
+  /// upright (the first image row is the top of the view). `level` as in
+  /// SplatRenderer::render (< 0: every surfel). `splatsPerStep` > 0 draws the frame in
+  /// steps of that many splats, as the view does.
   QImage render(Camera camera, const QSize& size, SplatMode mode = SplatMode::Blended,
-                int level = -1);
+                int level = -1, const SplatStyle& style = {}, int splatsPerStep = 0);
 
   struct BenchmarkResult {
     double medianFps = 0.0; ///< 1 / median frame time

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace surfeltex {
@@ -20,19 +21,39 @@ constexpr float kLodCoverSquare = 1.0f;
 /// belong to it and are blended.
 constexpr float kBlendEpsilon = 1.0f;
 
+enum Pass { kSplatPass = 0, kAccumulatePass = 1, kNormalizePass = 2 };
+
 struct GpuSurfel {
   float position[3];
   float radius;
   float normal[3];
 };
 
+// What a splat carries from the vertex stage to the fragments (constant over a splat).
+const char* const kSplatBlock = R"(
+#ifdef FAST
+#define SPLAT_MEMBERS flat vec3 color;
+#else
+#define SPLAT_MEMBERS flat vec3 center; flat vec3 normal; flat float radius; flat vec3 color;
+#endif
+#ifdef QUADS
+#define FRAGMENT_BLOCK SplatQuad
+#else
+#define FRAGMENT_BLOCK Splat
+#endif
+)";
+
+// Head light, at most the surfel's colour; the highlight blends towards white.
 const char* const kShading = R"(
+uniform bool uLighting;
 vec3 shade(vec3 base, vec3 n, vec3 toEye) {
+  if (!uLighting) return base;
   if (dot(n, toEye) < 0.0) n = -n;
   float diffuse = max(dot(n, toEye), 0.0);
   vec3 h = normalize(toEye + vec3(0.3, 0.4, 1.0));
   float specular = pow(max(dot(n, h), 0.0), 40.0);
-  return base * (0.25 + 0.75 * diffuse) + vec3(0.15 * specular);
+  vec3 lit = base * (0.35 + 0.6 * diffuse);
+  return lit + 0.12 * specular * (vec3(1.0) - lit);
 }
 )";
 
@@ -46,54 +67,85 @@ uniform mat4 uProjection;
 uniform float uPixelScale;   // pixels per unit length at distance 1
 uniform float uMaxPointSize;
 uniform float uMinRadius;    // > 0 when a level of detail is drawn
-#ifdef FAST
-flat out vec3 vColor;
-#else
-out vec3 vCenter;            // eye space
-out vec3 vNormal;            // eye space
-out float vRadius;
-out vec3 vColor;
+uniform float uRadiusScale;
+out Splat {
+  SPLAT_MEMBERS
+#ifdef QUADS
+  flat float size;           // side of the square in pixels, 0: culled
 #endif
+} vs;
 void main() {
   vec4 eye = uModelView * vec4(aPosition, 1.0);
   vec3 n = normalize(mat3(uModelView) * aNormal);
-  float radius = max(aRadius, uMinRadius);
+  float radius = max(aRadius * uRadiusScale, uMinRadius);
   gl_Position = uProjection * eye;
+  float size = 0.0;
+  vs.color = vec3(0.0);
+#ifndef FAST
+  vs.center = eye.xyz;
+  vs.normal = n;
+  vs.radius = radius;
+#endif
   if (dot(n, eye.xyz) > 0.0 && -eye.z > radius) { // back face: outside the clip volume
     gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
-    gl_PointSize = 1.0;
+  } else {
 #ifdef FAST
-    vColor = vec3(0.0);
+    size = 2.0 * radius * uPixelScale / max(-eye.z, 1e-6);
+    vs.color = shade(aColor, n, normalize(-eye.xyz));
 #else
-    vCenter = vec3(0.0); vNormal = n; vRadius = 0.0; vColor = vec3(0.0);
+    // Bound of the disc's projection: its bounding sphere seen at the nearest depth,
+    // widened for the perspective stretch off the axis (1 / cos^2 of the angle), plus one
+    // pixel so every pixel centre the disc covers lies inside the square.
+    float depth = max(-eye.z - radius, 1e-6);
+    float cosine = max(-eye.z, 1e-6) / max(length(eye.xyz), 1e-6);
+    size = 2.0 * radius * uPixelScale / (depth * cosine * cosine) + 1.0;
+    vs.color = aColor;
 #endif
-    return;
   }
-#ifdef FAST
-  gl_PointSize = clamp(2.0 * radius * uPixelScale / max(-eye.z, 1e-6), 1.0, uMaxPointSize);
-  vColor = shade(aColor, n, normalize(-eye.xyz));
+#ifdef QUADS
+  vs.size = size;
 #else
-  // Bound of the disc's projection: its bounding sphere seen at the nearest depth, widened
-  // for the perspective stretch off the axis (1 / cos^2 of the angle), plus one pixel so
-  // every pixel centre the disc covers lies inside the square.
-  float depth = max(-eye.z - radius, 1e-6);
-  float cosine = max(-eye.z, 1e-6) / max(length(eye.xyz), 1e-6);
-  gl_PointSize = clamp(2.0 * radius * uPixelScale / (depth * cosine * cosine) + 1.0, 1.0,
-                       uMaxPointSize);
-  vCenter = eye.xyz;
-  vNormal = n;
-  vRadius = radius;
-  vColor = aColor;
+  gl_PointSize = clamp(size, 1.0, uMaxPointSize);
 #endif
+}
+)";
+
+// Expands a splat into a screen-aligned square of any size (two triangles).
+const char* const kQuadGeometryShader = R"(
+layout(points) in;
+layout(triangle_strip, max_vertices = 4) out;
+uniform vec2 uViewport;
+in Splat {
+  SPLAT_MEMBERS
+  flat float size;
+} vs[];
+out SplatQuad {
+  SPLAT_MEMBERS
+} gs;
+void main() {
+  if (vs[0].size <= 0.0) return;
+  vec4 c = gl_in[0].gl_Position;
+  vec2 extent = vec2(vs[0].size) / uViewport * c.w; // half the side, in clip units
+  const vec2 corners[4] = vec2[4](vec2(-1.0, -1.0), vec2(1.0, -1.0), vec2(-1.0, 1.0), vec2(1.0, 1.0));
+  for (int k = 0; k < 4; ++k) {
+    gl_Position = vec4(c.xy + corners[k] * extent, c.zw);
+    gs.color = vs[0].color;
+#ifndef FAST
+    gs.center = vs[0].center;
+    gs.normal = vs[0].normal;
+    gs.radius = vs[0].radius;
+#endif
+    EmitVertex();
+  }
+  EndPrimitive();
 }
 )";
 
 // Ray-cast disc: PASS 0 exact, 1 depth pushed back by epsilon, 2 weighted accumulation.
 const char* const kDiscFragmentShader = R"(
-in vec3 vCenter;
-in vec3 vNormal;
-in float vRadius;
-in vec3 vColor;
+in FRAGMENT_BLOCK {
+  SPLAT_MEMBERS
+} s;
 uniform vec2 uViewport;      // device pixels
 uniform vec2 uTanHalfFov;    // tan of half the horizontal / vertical field of view
 uniform mat4 uProjection;
@@ -102,21 +154,21 @@ out vec4 fragColor;
 void main() {
   vec2 ndc = gl_FragCoord.xy / uViewport * 2.0 - 1.0;
   vec3 dir = normalize(vec3(ndc * uTanHalfFov, -1.0));
-  float denom = dot(dir, vNormal);
+  float denom = dot(dir, s.normal);
   if (abs(denom) < 1e-5) discard;
-  vec3 hit = (dot(vCenter, vNormal) / denom) * dir;
-  vec3 d = hit - vCenter;
-  float r2 = dot(d, d) / (vRadius * vRadius);
+  vec3 hit = (dot(s.center, s.normal) / denom) * dir;
+  vec3 d = hit - s.center;
+  float r2 = dot(d, d) / (s.radius * s.radius);
   if (r2 > 1.0) discard;
 #if PASS == 1
-  hit += dir * (uEpsilon * vRadius);
+  hit += dir * (uEpsilon * s.radius);
 #endif
   vec4 clip = uProjection * vec4(hit, 1.0);
   gl_FragDepth = clamp(0.5 * clip.z / clip.w + 0.5, 0.0, 1.0);
 #if PASS == 1
   fragColor = vec4(0.0);
 #else
-  vec3 color = shade(vColor, vNormal, -dir);
+  vec3 color = shade(s.color, s.normal, -dir);
 #if PASS == 2
   float w = 1.0 - r2;
   w = 1e-3 + w * w;          // smooth falloff to the rim, never 0 inside the disc
@@ -129,9 +181,11 @@ void main() {
 )";
 
 const char* const kFastFragmentShader = R"(
-flat in vec3 vColor;
+in FRAGMENT_BLOCK {
+  SPLAT_MEMBERS
+} s;
 out vec4 fragColor;
-void main() { fragColor = vec4(vColor, 1.0); }
+void main() { fragColor = vec4(s.color, 1.0); }
 )";
 
 const char* const kFullScreenVertexShader = R"(
@@ -141,21 +195,28 @@ void main() {
 }
 )";
 
+// Blended pass 3: the weighted mean colour and the front surface's depth.
 const char* const kNormalizeFragmentShader = R"(
 uniform sampler2D uAccum;
+uniform sampler2D uDepth;
 uniform vec3 uBackground;
 out vec4 fragColor;
 void main() {
-  vec4 sum = texelFetch(uAccum, ivec2(gl_FragCoord.xy), 0);
+  ivec2 p = ivec2(gl_FragCoord.xy);
+  vec4 sum = texelFetch(uAccum, p, 0);
+  gl_FragDepth = texelFetch(uDepth, p, 0).r;
   fragColor = sum.a > 0.0 ? vec4(sum.rgb / sum.a, 1.0) : vec4(uBackground, 1.0);
 }
 )";
 
 std::unique_ptr<QOpenGLShaderProgram> buildProgram(const QByteArray& defines, const char* vertex,
-                                                   const char* fragment, QString* error) {
-  const QByteArray header = QByteArrayLiteral("#version 330 core\n") + defines + kShading;
+                                                   const char* geometry, const char* fragment,
+                                                   QString* error) {
+  const QByteArray header =
+      QByteArrayLiteral("#version 330 core\n") + defines + kSplatBlock + kShading;
   auto program = std::make_unique<QOpenGLShaderProgram>();
   if (!program->addShaderFromSourceCode(QOpenGLShader::Vertex, header + vertex) ||
+      (geometry && !program->addShaderFromSourceCode(QOpenGLShader::Geometry, header + geometry)) ||
       !program->addShaderFromSourceCode(QOpenGLShader::Fragment, header + fragment) ||
       !program->link()) {
     if (error) *error = QStringLiteral("shader error: ") + program->log();
@@ -187,15 +248,26 @@ bool SplatRenderer::initialize(QString* error) {
     if (error) *error = QStringLiteral("cannot resolve the OpenGL 3.3 core functions");
     return false;
   }
-  m_exact = buildProgram("#define PASS 0\n", kVertexShader, kDiscFragmentShader, error);
-  m_depth = buildProgram("#define PASS 1\n", kVertexShader, kDiscFragmentShader, error);
-  m_accumulate = buildProgram("#define PASS 2\n", kVertexShader, kDiscFragmentShader, error);
-  m_fast = buildProgram("#define FAST 1\n", kVertexShader, kFastFragmentShader, error);
-  m_normalize = buildProgram("", kFullScreenVertexShader, kNormalizeFragmentShader, error);
-  if (!m_exact || !m_depth || !m_accumulate || !m_fast || !m_normalize) {
-    m_exact.reset(), m_depth.reset(), m_accumulate.reset(), m_fast.reset(), m_normalize.reset();
+  bool ok = true;
+  for (const bool quads : {false, true}) {
+    Programs& p = quads ? m_quads : m_points;
+    const QByteArray variant = quads ? QByteArrayLiteral("#define QUADS 1\n") : QByteArray();
+    const char* geometry = quads ? kQuadGeometryShader : nullptr;
+    p.exact = buildProgram(variant + "#define PASS 0\n", kVertexShader, geometry, kDiscFragmentShader, error);
+    p.depth = buildProgram(variant + "#define PASS 1\n", kVertexShader, geometry, kDiscFragmentShader, error);
+    p.accumulate =
+        buildProgram(variant + "#define PASS 2\n", kVertexShader, geometry, kDiscFragmentShader, error);
+    p.fast = buildProgram(variant + "#define FAST 1\n", kVertexShader, geometry, kFastFragmentShader, error);
+    ok = ok && p.exact && p.depth && p.accumulate && p.fast;
+  }
+  m_normalize = buildProgram("", kFullScreenVertexShader, nullptr, kNormalizeFragmentShader, error);
+  if (!ok || !m_normalize) {
+    m_points = {}, m_quads = {}, m_normalize.reset();
     return false;
   }
+  GLfloat sizeRange[2] = {1.0f, 64.0f};
+  glGetFloatv(GL_POINT_SIZE_RANGE, sizeRange);
+  m_maxPointSize = sizeRange[1];
   m_vao.create();
   m_emptyVao.create();
   for (QOpenGLBuffer* buffer : {&m_surfels, &m_colors}) {
@@ -211,12 +283,21 @@ void SplatRenderer::upload(const SurfelData& data) {
   m_count = static_cast<int>(data.size());
   m_levels = buildSplatLevels(data);
   std::vector<GpuSurfel> surfels(data.size());
+  QVector3D lo, hi;
+  m_maxRadius = 0.0f;
   for (std::size_t k = 0; k < surfels.size(); ++k) {
     const std::size_t i = m_levels.order[k];
     const QVector3D& p = data.positions[i];
     const QVector3D& n = data.normals[i];
     surfels[k] = {{p.x(), p.y(), p.z()}, data.radii[i], {n.x(), n.y(), n.z()}};
+    m_maxRadius = std::max(m_maxRadius, data.radii[i]);
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = k == 0 ? p[a] : std::min(lo[a], p[a]);
+      hi[a] = k == 0 ? p[a] : std::max(hi[a], p[a]);
+    }
   }
+  m_boundsCentre = 0.5f * (lo + hi);
+  m_boundsRadius = 0.5f * (hi - lo).length();
   QOpenGLVertexArrayObject::Binder binder(&m_vao);
   m_surfels.bind();
   m_surfels.allocate(surfels.data(), static_cast<int>(surfels.size() * sizeof(GpuSurfel)));
@@ -251,79 +332,150 @@ void SplatRenderer::uploadColors(const SurfelData& data) {
   m_colors.release();
 }
 
-void SplatRenderer::drawSplats(QOpenGLShaderProgram& program, const Camera& camera,
-                               const QSize& viewport, int level) {
+int SplatRenderer::clampLevel(int level) const {
   const int last = static_cast<int>(m_levels.ends.size()) - 1;
-  if (level < 0 || level > last) level = last;
-  GLfloat sizeRange[2] = {1.0f, 64.0f};
-  glGetFloatv(GL_POINT_SIZE_RANGE, sizeRange);
+  return level < 0 || level > last ? last : level;
+}
+
+int SplatRenderer::splatCount(int level) const {
+  return m_levels.ends.empty() ? 0 : m_levels.ends[std::size_t(clampLevel(level))];
+}
+
+float SplatRenderer::minimumRadius(int level, SplatMode mode) const {
+  if (m_levels.cell.empty()) return 0.0f;
+  const float cover = mode == SplatMode::Fast ? kLodCoverSquare : kLodCoverDisc;
+  return cover * m_levels.cell[std::size_t(clampLevel(level))];
+}
+
+bool SplatRenderer::needsQuads(const SplatFrame& frame) const {
+  // The largest square a splat of this frame can need: the largest radius at the
+  // smallest depth any surfel can have, stretched by the widest angle off the axis.
+  const Camera& camera = frame.camera;
+  const float radius =
+      std::max(m_maxRadius * frame.style.radiusScale, minimumRadius(frame.level, frame.mode));
+  const float toCentre = (m_boundsCentre - camera.eye()).length();
+  const float depth = std::max(toCentre - m_boundsRadius - radius, camera.nearPlane());
+  const float tanY = std::tan(qDegreesToRadians(camera.fieldOfViewY()) * 0.5f);
+  const float tanX = tanY * float(frame.size.width()) / float(std::max(frame.size.height(), 1));
+  const float cosine2 = 1.0f / (1.0f + tanX * tanX + tanY * tanY);
+  const float pixelScale = float(frame.size.height()) * 0.5f / tanY;
+  return 2.0f * radius * pixelScale / (depth * cosine2) + 1.0f > m_maxPointSize;
+}
+
+QOpenGLShaderProgram& SplatRenderer::program(const SplatFrame& frame, int pass) {
+  Programs& p = frame.quads ? m_quads : m_points;
+  if (frame.mode == SplatMode::Fast) return *p.fast;
+  if (frame.mode == SplatMode::Exact) return *p.exact;
+  return pass == kSplatPass ? *p.depth : *p.accumulate;
+}
+
+void SplatRenderer::drawSplats(QOpenGLShaderProgram& program, const SplatFrame& frame, int first,
+                               int count) {
+  const Camera& camera = frame.camera;
+  const QSize& viewport = frame.size;
   const float tanY = std::tan(qDegreesToRadians(camera.fieldOfViewY()) * 0.5f);
   const float aspect = float(viewport.width()) / float(std::max(viewport.height(), 1));
   program.bind();
   program.setUniformValue("uModelView", camera.viewMatrix());
   program.setUniformValue("uProjection", camera.projectionMatrix());
   program.setUniformValue("uPixelScale", float(viewport.height()) * 0.5f / tanY);
-  program.setUniformValue("uMaxPointSize", sizeRange[1]);
-  const float cover = &program == m_fast.get() ? kLodCoverSquare : kLodCoverDisc;
-  program.setUniformValue("uMinRadius", cover * m_levels.cell[std::size_t(level)]);
+  program.setUniformValue("uMaxPointSize", m_maxPointSize);
+  program.setUniformValue("uMinRadius", minimumRadius(frame.level, frame.mode));
+  program.setUniformValue("uRadiusScale", frame.style.radiusScale);
+  program.setUniformValue("uLighting", frame.style.lighting);
   program.setUniformValue("uViewport", QVector2D(viewport.width(), viewport.height()));
   program.setUniformValue("uTanHalfFov", QVector2D(tanY * aspect, tanY));
   program.setUniformValue("uEpsilon", kBlendEpsilon);
   {
     QOpenGLVertexArrayObject::Binder binder(&m_vao);
-    glDrawArrays(GL_POINTS, 0, m_levels.ends[std::size_t(level)]);
+    glDrawArrays(GL_POINTS, first, count);
   }
   program.release();
 }
 
-int SplatRenderer::render(const Camera& camera, const QSize& viewportPixels,
-                          const QColor& background, SplatMode mode, int level) {
-  if (!m_initialized) return 0;
-  glViewport(0, 0, viewportPixels.width(), viewportPixels.height());
+void SplatRenderer::begin(SplatFrame& frame) {
+  frame.camera.setViewportSize(frame.size);
+  frame.pass = kSplatPass;
+  frame.next = 0;
+  frame.splats = m_initialized ? splatCount(frame.level) : 0;
+  frame.quads = m_initialized && m_count > 0 && needsQuads(frame);
+  frame.finished = false;
+  if (!m_initialized) return;
+  const QColor& background = frame.style.background;
+  glBindFramebuffer(GL_FRAMEBUFFER, frame.target);
+  glViewport(0, 0, frame.size.width(), frame.size.height());
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glDepthMask(GL_TRUE);
   glClearColor(background.redF(), background.greenF(), background.blueF(), 1.0f);
   glClearDepth(1.0);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  if (m_count == 0) return 0;
-  const int last = static_cast<int>(m_levels.ends.size()) - 1;
-  const int drawn = m_levels.ends[std::size_t(level < 0 || level > last ? last : level)];
+  if (frame.mode == SplatMode::Blended && frame.splats > 0) {
+    ensureBlendTargets(frame.size);
+    glBindFramebuffer(GL_FRAMEBUFFER, m_blendFbo);
+    glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glBindFramebuffer(GL_FRAMEBUFFER, frame.target);
+  }
+}
+
+bool SplatRenderer::step(SplatFrame& frame, int maxSplats) {
+  if (frame.finished) return true;
+  if (!m_initialized || frame.splats == 0) return frame.finished = true;
+  const bool blended = frame.mode == SplatMode::Blended;
+  if (frame.pass == kNormalizePass) {
+    normalize(frame);
+    return frame.finished = true;
+  }
+  const int count = std::min(std::max(maxSplats, 1), frame.splats - frame.next);
+  glBindFramebuffer(GL_FRAMEBUFFER, blended ? m_blendFbo : frame.target);
+  glViewport(0, 0, frame.size.width(), frame.size.height());
   glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LESS);
-  glDisable(GL_BLEND);
   glEnable(GL_PROGRAM_POINT_SIZE);
-  if (mode == SplatMode::Fast) {
-    drawSplats(*m_fast, camera, viewportPixels, level);
-    return drawn;
+  glDisable(GL_CULL_FACE);
+  if (!blended || frame.pass == kSplatPass) {
+    // Exact / fast splats, or blended pass 1: the visibility, pushed back by epsilon.
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+    const GLboolean colour = blended ? GL_FALSE : GL_TRUE;
+    glColorMask(colour, colour, colour, colour);
+  } else {
+    // Blended pass 2: every splat in front of that adds weight * colour and weight.
+    glDepthFunc(GL_LEQUAL);
+    glDepthMask(GL_FALSE);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_ONE, GL_ONE);
   }
-  if (mode == SplatMode::Exact) {
-    drawSplats(*m_exact, camera, viewportPixels, level);
-    return drawn;
-  }
-  GLint target = 0;
-  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
-  ensureBlendTargets(viewportPixels);
-  glBindFramebuffer(GL_FRAMEBUFFER, m_blendFbo);
-  glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  // 1: visibility, the front surface pushed back by epsilon
-  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
-  drawSplats(*m_depth, camera, viewportPixels, level);
-  // 2: every splat in front of that adds weight * colour and weight
+  drawSplats(program(frame, frame.pass), frame, frame.next, count);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-  glDepthMask(GL_FALSE);
-  glDepthFunc(GL_LEQUAL);
-  glEnable(GL_BLEND);
-  glBlendFunc(GL_ONE, GL_ONE);
-  drawSplats(*m_accumulate, camera, viewportPixels, level);
-  glDisable(GL_BLEND);
   glDepthMask(GL_TRUE);
   glDepthFunc(GL_LESS);
-  // 3: normalise into the caller's framebuffer
-  glBindFramebuffer(GL_FRAMEBUFFER, GLuint(target));
-  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_BLEND);
+  glBindFramebuffer(GL_FRAMEBUFFER, frame.target);
+  frame.next += count;
+  if (frame.next < frame.splats) return false;
+  frame.next = 0;
+  if (!blended) return frame.finished = true;
+  ++frame.pass;
+  return false;
+}
+
+void SplatRenderer::normalize(const SplatFrame& frame) {
+  const QColor& background = frame.style.background;
+  glBindFramebuffer(GL_FRAMEBUFFER, frame.target);
+  glViewport(0, 0, frame.size.width(), frame.size.height());
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_ALWAYS);
+  glDepthMask(GL_TRUE);
+  glDisable(GL_BLEND);
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, m_depthTexture);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, m_accumTexture);
   m_normalize->bind();
   m_normalize->setUniformValue("uAccum", 0);
+  m_normalize->setUniformValue("uDepth", 1);
   m_normalize->setUniformValue("uBackground",
                                QVector3D(background.redF(), background.greenF(), background.blueF()));
   {
@@ -331,9 +483,28 @@ int SplatRenderer::render(const Camera& camera, const QSize& viewportPixels,
     glDrawArrays(GL_TRIANGLES, 0, 3);
   }
   m_normalize->release();
+  glActiveTexture(GL_TEXTURE1);
   glBindTexture(GL_TEXTURE_2D, 0);
-  glEnable(GL_DEPTH_TEST);
-  return drawn;
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, 0);
+  glDepthFunc(GL_LESS);
+}
+
+int SplatRenderer::render(const Camera& camera, const QSize& viewportPixels, SplatMode mode,
+                          int level, const SplatStyle& style, int splatsPerStep) {
+  GLint target = 0;
+  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
+  SplatFrame frame;
+  frame.camera = camera;
+  frame.size = viewportPixels;
+  frame.mode = mode;
+  frame.level = level;
+  frame.style = style;
+  frame.target = GLuint(target);
+  begin(frame);
+  while (!step(frame, splatsPerStep > 0 ? splatsPerStep : std::numeric_limits<int>::max())) {
+  }
+  return frame.splats;
 }
 
 void SplatRenderer::ensureBlendTargets(const QSize& size) {
@@ -346,22 +517,24 @@ void SplatRenderer::ensureBlendTargets(const QSize& size) {
                nullptr);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glGenTextures(1, &m_depthTexture);
+  glBindTexture(GL_TEXTURE_2D, m_depthTexture);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, size.width(), size.height(), 0,
+               GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glBindTexture(GL_TEXTURE_2D, 0);
-  glGenRenderbuffers(1, &m_depthBuffer);
-  glBindRenderbuffer(GL_RENDERBUFFER, m_depthBuffer);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, size.width(), size.height());
-  glBindRenderbuffer(GL_RENDERBUFFER, 0);
   glGenFramebuffers(1, &m_blendFbo);
   glBindFramebuffer(GL_FRAMEBUFFER, m_blendFbo);
   glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, m_accumTexture, 0);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, m_depthBuffer);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, m_depthTexture, 0);
 }
 
 void SplatRenderer::releaseBlendTargets() {
   if (m_blendFbo != 0) glDeleteFramebuffers(1, &m_blendFbo);
   if (m_accumTexture != 0) glDeleteTextures(1, &m_accumTexture);
-  if (m_depthBuffer != 0) glDeleteRenderbuffers(1, &m_depthBuffer);
-  m_blendFbo = m_accumTexture = m_depthBuffer = 0;
+  if (m_depthTexture != 0) glDeleteTextures(1, &m_depthTexture);
+  m_blendFbo = m_accumTexture = m_depthTexture = 0;
   m_blendSize = QSize();
 }
 
@@ -372,7 +545,7 @@ void SplatRenderer::release() {
   m_colors.destroy();
   m_vao.destroy();
   m_emptyVao.destroy();
-  m_exact.reset(), m_depth.reset(), m_accumulate.reset(), m_fast.reset(), m_normalize.reset();
+  m_points = {}, m_quads = {}, m_normalize.reset();
   m_initialized = false;
   m_count = 0;
   m_levels = {};

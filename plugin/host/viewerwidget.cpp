@@ -133,7 +133,7 @@ void ViewerWidget::paintGL() {
   }
   QElapsedTimer timer;
   timer.start();
-  m_lastSplats = m_renderer.render(m_camera, pixels, QColor(40, 44, 52), mode, level);
+  m_lastSplats = m_renderer.render(m_camera, pixels, mode, level);
   m_lastMode = mode;
   // Frame times steer the level of detail; glFinish makes them the real cost.
   context()->functions()->glFinish();

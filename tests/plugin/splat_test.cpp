@@ -1,11 +1,14 @@
 // Splat rendering: the level-of-detail order (spatially even prefixes), the frame budget
-// that picks a level, and the three splat modes rendered off screen: blending smooths
-// without letting hidden surfaces through, a coarse level leaves no holes.
+// that picks a level, and the three splat modes rendered off screen: images upright,
+// blending smooths without letting hidden surfaces through, a coarse level leaves no
+// holes, splats beyond the point-size limit keep their size, lighting never saturates,
+// unlit splats show the stored colours, a frame drawn in steps equals the whole frame.
 #include "offscreenrenderer.h"
 #include "splatlod.h"
 #include "surfelio.h"
 
 #include <QGuiApplication>
+#include <QtMath>
 #include <QtTest>
 
 #include <algorithm>
@@ -49,6 +52,18 @@ double laplacianEnergy(const QImage& image, const QImage& mask) {
   return count > 0 ? sum / double(count) : 0.0;
 }
 
+/// Pixels whose colour is within `tolerance` of `colour` in every channel.
+int pixelsNear(const QImage& image, const QColor& colour, int tolerance) {
+  int count = 0;
+  for (int y = 0; y < image.height(); ++y)
+    for (int x = 0; x < image.width(); ++x) {
+      const QColor c(image.pixel(x, y));
+      count += std::abs(c.red() - colour.red()) <= tolerance && std::abs(c.green() - colour.green()) <= tolerance &&
+               std::abs(c.blue() - colour.blue()) <= tolerance;
+    }
+  return count;
+}
+
 Camera fittedCamera(const SurfelData& data, const QSize& size, ViewPreset preset) {
   SurfelScene scene;
   scene.setData(data, QString());
@@ -71,8 +86,18 @@ private slots:
   void blendingSmoothsAndKeepsTheSilhouette();
   void blendingHidesOccludedSurfaces();
   void coarseLevelLeavesNoHoles();
+  void imagesAreUpright();
+  void largeSplatsKeepTheirSize();
+  void lightingNeverSaturates();
+  void unlitSplatsShowTheStoredColours();
+  void frameInStepsEqualsTheWholeFrame();
 
 private:
+  /// Shows `data`; returns the fitted camera.
+  Camera show(const SurfelData& data, const QSize& size, ViewPreset preset);
+  /// Shows a sphere of one colour; returns the fitted front camera.
+  Camera showUniformSphere(const Rgb& colour, const QSize& size);
+
   OffscreenRenderer m_renderer;
 };
 
@@ -158,9 +183,8 @@ void SplatTest::blendingSmoothsAndKeepsTheSilhouette() {
     const auto g = std::uint8_t(grey(random));
     c = {g, g, g};
   }
-  m_renderer.setScene(data);
   const QSize size(400, 300);
-  const Camera camera = fittedCamera(data, size, ViewPreset::Front);
+  const Camera camera = show(data, size, ViewPreset::Front);
   const QImage exact = m_renderer.render(camera, size, SplatMode::Exact);
   const QImage blended = m_renderer.render(camera, size, SplatMode::Blended);
   const double exactCoverage = coverage(exact), blendedCoverage = coverage(blended);
@@ -194,9 +218,8 @@ void SplatTest::blendingHidesOccludedSurfaces() {
     outer.radii.push_back(0.6f * inner.radii[i]);
     outer.colors.push_back({20, 230, 20});
   }
-  m_renderer.setScene(outer);
   const QSize size(320, 240);
-  const Camera camera = fittedCamera(outer, size, ViewPreset::Front);
+  const Camera camera = show(outer, size, ViewPreset::Front);
   for (SplatMode mode : {SplatMode::Blended, SplatMode::Exact, SplatMode::Fast}) {
     const QImage image = m_renderer.render(camera, size, mode);
     QVERIFY(coverage(image) > 0.1);
@@ -234,6 +257,114 @@ void SplatTest::coarseLevelLeavesNoHoles() {
     // The bigger splats widen the silhouette only a little (the coarsest level most).
     QVERIFY2(coverage(coarse) < 1.2 * coverage(full),
              qPrintable(QStringLiteral("%1 vs %2").arg(coverage(coarse)).arg(coverage(full))));
+  }
+}
+
+void SplatTest::imagesAreUpright() {
+  // Red above the equator (y > 0, up in the front view), blue below.
+  SurfelData data = makeSphere(20000);
+  for (std::size_t i = 0; i < data.size(); ++i)
+    data.colors[i] = data.positions[i].y() > 0.0f ? Rgb{230, 20, 20} : Rgb{20, 20, 230};
+  const QSize size(320, 240);
+  const Camera camera = show(data, size, ViewPreset::Front);
+  const QPointF top = *camera.project(QVector3D(0.0f, 0.6f, 0.8f));
+  const QPointF bottom = *camera.project(QVector3D(0.0f, -0.6f, 0.8f));
+  QVERIFY(top.y() < bottom.y()); // pixel rows run down
+  for (SplatMode mode : {SplatMode::Blended, SplatMode::Exact, SplatMode::Fast}) {
+    const QImage image = m_renderer.render(camera, size, mode);
+    const QColor up(image.pixel(top.toPoint())), down(image.pixel(bottom.toPoint()));
+    QVERIFY2(up.red() > 3 * up.blue(), qPrintable(QStringLiteral("mode %1 top %2").arg(int(mode)).arg(up.name())));
+    QVERIFY2(down.blue() > 3 * down.red(),
+             qPrintable(QStringLiteral("mode %1 bottom %2").arg(int(mode)).arg(down.name())));
+  }
+}
+
+void SplatTest::largeSplatsKeepTheirSize() {
+  // One disc facing the camera, projected about 310 pixels wide: beyond llvmpipe's
+  // point-size limit of 255, which used to clamp it into a smaller square.
+  SurfelData data;
+  data.positions = {QVector3D(0, 0, 0)};
+  data.normals = {QVector3D(0, 0, 1)};
+  data.radii = {1.0f};
+  data.colors = {Rgb{200, 200, 200}};
+  m_renderer.setScene(data);
+  const QSize size(800, 600);
+  Camera camera;
+  camera.setViewportSize(size);
+  camera.setPreset(ViewPreset::Front);
+  camera.fit(QVector3D(-1, -1, -1), QVector3D(1, 1, 1));
+  const double pixelScale = 0.5 * size.height() / std::tan(qDegreesToRadians(camera.fieldOfViewY()) * 0.5);
+  for (const float scale : {1.0f, 0.5f}) {
+    SplatStyle style;
+    style.radiusScale = scale;
+    const double radius = scale * pixelScale / camera.distance(); // the disc's radius on screen
+    if (scale == 1.0f) QVERIFY2(2.0 * radius > 255.0, qPrintable(QString::number(radius)));
+    for (SplatMode mode : {SplatMode::Exact, SplatMode::Blended, SplatMode::Fast}) {
+      const double area = coverage(m_renderer.render(camera, size, mode, -1, style)) * size.width() * size.height();
+      const double expected = mode == SplatMode::Fast ? 4.0 * radius * radius : M_PI * radius * radius;
+      QVERIFY2(std::abs(area - expected) < 0.03 * expected,
+               qPrintable(QStringLiteral("scale %1 mode %2: %3 pixels, %4 expected")
+                              .arg(scale).arg(int(mode)).arg(area).arg(expected)));
+    }
+  }
+}
+
+Camera SplatTest::show(const SurfelData& data, const QSize& size, ViewPreset preset) {
+  m_renderer.setScene(data);
+  return fittedCamera(data, size, preset);
+}
+
+Camera SplatTest::showUniformSphere(const Rgb& colour, const QSize& size) {
+  SurfelData data = makeSphere(20000);
+  std::fill(data.colors.begin(), data.colors.end(), colour);
+  return show(data, size, ViewPreset::Front);
+}
+
+void SplatTest::lightingNeverSaturates() {
+  // A white sphere under the head light: bright, but no pixel clips to white.
+  const QSize size(320, 240);
+  const Camera camera = showUniformSphere({255, 255, 255}, size);
+  for (SplatMode mode : {SplatMode::Blended, SplatMode::Exact, SplatMode::Fast}) {
+    const QImage image = m_renderer.render(camera, size, mode);
+    int clipped = 0, brightest = 0;
+    for (int y = 0; y < size.height(); ++y)
+      for (int x = 0; x < size.width(); ++x) {
+        const QColor c(image.pixel(x, y));
+        clipped += c.red() == 255 || c.green() == 255 || c.blue() == 255;
+        brightest = std::max(brightest, c.red());
+      }
+    QVERIFY2(clipped == 0, qPrintable(QStringLiteral("mode %1: %2 clipped").arg(int(mode)).arg(clipped)));
+    QVERIFY2(brightest > 220, qPrintable(QString::number(brightest)));
+  }
+}
+
+void SplatTest::unlitSplatsShowTheStoredColours() {
+  const QSize size(320, 240);
+  const Camera camera = showUniformSphere({200, 120, 40}, size);
+  SplatStyle unlit;
+  unlit.lighting = false;
+  for (SplatMode mode : {SplatMode::Blended, SplatMode::Exact, SplatMode::Fast}) {
+    const QImage image = m_renderer.render(camera, size, mode, -1, unlit);
+    const int covered = int(std::lround(coverage(image) * size.width() * size.height()));
+    QVERIFY(covered > 1000);
+    QCOMPARE(pixelsNear(image, QColor(200, 120, 40), 1), covered);
+    // Lit, most of it is darker than the stored colour.
+    const QImage lit = m_renderer.render(camera, size, mode);
+    QVERIFY(pixelsNear(lit, QColor(200, 120, 40), 1) < covered / 2);
+  }
+}
+
+void SplatTest::frameInStepsEqualsTheWholeFrame() {
+  SurfelData data = readSurfelFile(kStarSfl);
+  std::mt19937 random(11);
+  std::uniform_int_distribution<int> channel(40, 255);
+  for (Rgb& c : data.colors) c = {std::uint8_t(channel(random)), std::uint8_t(channel(random)), 90};
+  const QSize size(320, 240);
+  const Camera camera = show(data, size, ViewPreset::Left);
+  for (SplatMode mode : {SplatMode::Blended, SplatMode::Exact, SplatMode::Fast}) {
+    const QImage whole = m_renderer.render(camera, size, mode);
+    QVERIFY(coverage(whole) > 0.05);
+    QVERIFY2(m_renderer.render(camera, size, mode, -1, {}, 997) == whole, qPrintable(QString::number(int(mode))));
   }
 }
 

@@ -47,6 +47,22 @@ QVector<int> visibleSurfels(const SurfelData& data, const Camera& camera, int wa
   return result;
 }
 
+/// A sphere, red above the equator (y > 0, up in the front view), blue below.
+SurfelData redTopSphere(int count) {
+  SurfelData data = makeSphere(count);
+  for (std::size_t i = 0; i < data.size(); ++i)
+    data.colors[i] = data.positions[i].y() > 0.0f ? Rgb{230, 20, 20} : Rgb{20, 20, 230};
+  data.hasColors = true;
+  return data;
+}
+
+/// Checks that `image` (of a front view of redTopSphere, fitted) shows red above, blue below.
+bool upright(const QImage& image) {
+  const QColor top(image.pixel(image.width() / 2, image.height() * 2 / 5));
+  const QColor bottom(image.pixel(image.width() / 2, image.height() * 3 / 5));
+  return top.red() > 3 * top.blue() && bottom.blue() > 3 * bottom.red();
+}
+
 } // namespace
 
 class ViewerTest : public QObject {
@@ -65,6 +81,7 @@ private slots:
   void brokenPluginIsReportedNotFatal();
   void mainWindowOpensAndPicksWithAClick();
   void viewDrawsALevelOfDetailWhileDragging();
+  void commandLineScreenshotIsUpright();
   void commandLineScreenshotAndListPlugins();
   void commandLineErrors();
 };
@@ -366,6 +383,23 @@ void ViewerTest::viewDrawsALevelOfDetailWhileDragging() {
   QTRY_VERIFY(view->lastMode() == SplatMode::Exact);
   QCOMPARE(view->lastSplatCount(), 50000);
 }
+
+void ViewerTest::commandLineScreenshotIsUpright() {
+  QTemporaryDir dir;
+  const QString model = dir.filePath(QStringLiteral("red_top.xyzn"));
+  writeXyzn(model, redTopSphere(8000));
+  const QString png = dir.filePath(QStringLiteral("shot.png"));
+  for (const char* splats : {"blended", "exact", "fast"}) {
+    QProcess process;
+    process.start(QStringLiteral(SURFELTEX_VIEWER_EXE),
+                  {model, QStringLiteral("--screenshot"), png, QStringLiteral("--size"),
+                   QStringLiteral("320x240"), QStringLiteral("--splats"), QLatin1String(splats)});
+    QVERIFY(process.waitForFinished(60000));
+    QCOMPARE(process.exitCode(), 0);
+    QVERIFY2(upright(QImage(png)), splats);
+  }
+}
+
 
 void ViewerTest::commandLineScreenshotAndListPlugins() {
   QTemporaryDir dir;
