@@ -2,7 +2,7 @@
 //   surfeltex-viewer [FILE] [--plugin-dir DIR]...
 //   surfeltex-viewer FILE --screenshot OUT.png [--size WxH] [--view front|back|left|right|top|bottom]
 //   surfeltex-viewer --list-plugins [--plugin-dir DIR]...
-//   surfeltex-viewer FILE --benchmark-frames N [--size WxH]
+//   surfeltex-viewer FILE [--benchmark-frames N] [--benchmark-window [--drag-seconds S]] [--size WxH]
 //   surfeltex-viewer --sphere N (--screenshot OUT.png | --benchmark-frames N) ...  (generated model)
 //   surfeltex-viewer FILE --screenshot OUT.png --splats blended|exact|fast [--level L]
 // Exit codes: 0 success, 1 bad or unreadable input, 2 usage error.
@@ -16,8 +16,10 @@
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QElapsedTimer>
+#include <QFile>
 #include <QMouseEvent>
 #include <QRegularExpression>
+#include <QTimer>
 
 #include <algorithm>
 #include <cstdio>
@@ -48,49 +50,100 @@ bool parseSize(const QString& text, QSize* size) {
          size->height() <= 8192;
 }
 
-/// Orbits a shown main window's view with synthetic mouse drags, repainting after each
-/// move, and prints the median frames per second while dragging and the time of the still
-/// frame after it.
-void benchmarkWindow(const SurfelData& data, const QSize& size, int frames, ViewPreset preset) {
+/// The load averages of the machine (1, 5, 15 minutes), "" if unknown.
+QString loadAverage() {
+  QFile file(QStringLiteral("/proc/loadavg"));
+  if (!file.open(QIODevice::ReadOnly)) return {};
+  const QList<QByteArray> fields = file.readLine().split(' ');
+  return fields.size() >= 3 ? QStringLiteral("%1 %2 %3").arg(QString::fromLatin1(fields[0]),
+                                                              QString::fromLatin1(fields[1]),
+                                                              QString::fromLatin1(fields[2]))
+                            : QString();
+}
+
+double median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(values.size() / 2), values.end());
+  return values[values.size() / 2];
+}
+
+/// Drags in a shown main window as a user would: mouse moves every 8 ms (a 125 Hz mouse)
+/// with the button held for `dragSeconds`, then the release. Prints the frames per second
+/// while dragging (median of the frame intervals after the first half second), the
+/// splats those frames drew, the time from the release until the full-quality frame is on
+/// screen, the longest the event loop was blocked meanwhile, and the load average.
+void benchmarkWindow(const SurfelData& data, const QSize& size, double dragSeconds, ViewPreset preset) {
+  const QString loadBefore = loadAverage();
   MainWindow window;
   window.resize(size);
   window.show();
   window.scene()->setData(data, QString());
   ViewerWidget* view = window.view();
   view->setViewPreset(preset);
-  QElapsedTimer wait;
-  wait.start();
-  while (view->lastSplatCount() != int(data.size()) && wait.elapsed() < 60000)
-    QCoreApplication::processEvents(QEventLoop::AllEvents, 50);
-  auto send = [view](QEvent::Type type, int x, Qt::MouseButton button, Qt::MouseButtons buttons) {
-    QMouseEvent event(type, QPointF(x, view->height() / 2), button, buttons, Qt::NoModifier);
+  QElapsedTimer clock;
+  clock.start();
+  while (!view->fullFrameShown() && clock.elapsed() < 120000)
+    QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
+  const double firstFull = double(clock.nsecsElapsed()) * 1e-9;
+
+  std::vector<qint64> frameTimes;
+  std::vector<double> frameSplats;
+  bool full = false;
+  QObject::connect(view, &ViewerWidget::frameShown, view, [&] {
+    frameTimes.push_back(clock.nsecsElapsed());
+    frameSplats.push_back(double(view->lastSplatCount()));
+    full = view->fullFrameShown();
+  });
+  auto send = [view](QEvent::Type type, double x, Qt::MouseButton button, Qt::MouseButtons buttons) {
+    QMouseEvent event(type, QPointF(x, view->height() / 2.0), button, buttons, Qt::NoModifier);
     QCoreApplication::sendEvent(view, &event);
   };
-  send(QEvent::MouseButtonPress, 10, Qt::LeftButton, Qt::LeftButton);
-  std::vector<double> seconds;
-  int splats = 0;
-  for (int i = 0; i < std::max(frames, 10) + 5; ++i) {
-    QElapsedTimer timer;
-    timer.start();
-    send(QEvent::MouseMove, 20 + 4 * i, Qt::NoButton, Qt::LeftButton);
-    view->repaint();
-    QCoreApplication::processEvents();
-    if (i >= 5) seconds.push_back(double(timer.nsecsElapsed()) * 1e-9); // after learning
-    splats = view->lastSplatCount();
+  const double x0 = view->width() * 0.25;
+  send(QEvent::MouseButtonPress, x0, Qt::LeftButton, Qt::LeftButton);
+  clock.restart();
+  frameTimes.clear();
+  frameSplats.clear();
+  int tick = 0;
+  QTimer mover;
+  mover.setTimerType(Qt::PreciseTimer);
+  QObject::connect(&mover, &QTimer::timeout, view, [&] {
+    ++tick;
+    send(QEvent::MouseMove, x0 + 2.0 * (tick % 200), Qt::NoButton, Qt::LeftButton);
+  });
+  mover.start(8);
+  while (clock.nsecsElapsed() < qint64(dragSeconds * 1e9))
+    QCoreApplication::processEvents(QEventLoop::WaitForMoreEvents, 5);
+  mover.stop();
+  std::vector<double> intervals, splats;
+  for (std::size_t k = 1; k < frameTimes.size(); ++k) {
+    if (frameTimes[k - 1] < 500000000) continue; // the budget learns the first frames
+    intervals.push_back(double(frameTimes[k] - frameTimes[k - 1]) * 1e-9);
+    splats.push_back(frameSplats[k]);
   }
-  send(QEvent::MouseButtonRelease, 20 + 4 * frames, Qt::LeftButton, Qt::NoButton);
-  std::nth_element(seconds.begin(), seconds.begin() + std::ptrdiff_t(seconds.size() / 2),
-                   seconds.end());
-  const double median = seconds[seconds.size() / 2];
-  QElapsedTimer still;
-  wait.restart();
-  while (view->lastMode() == SplatMode::Fast && wait.elapsed() < 60000) {
-    still.start();
-    QCoreApplication::processEvents(QEventLoop::AllEvents, 5);
-  }
-  std::printf("  window %dx%d (view %dx%d): dragging %d splats %7.2f fps; still frame %.0f ms\n",
-              size.width(), size.height(), view->width(), view->height(), splats,
-              median > 0 ? 1.0 / median : 0.0, double(still.nsecsElapsed()) * 1e-6);
+  const qint64 releaseTime = clock.nsecsElapsed();
+  const std::size_t dragFrames = frameTimes.size();
+  send(QEvent::MouseButtonRelease, x0, Qt::LeftButton, Qt::NoButton);
+  // Until the full frame: how long the event loop goes between two turns.
+  full = false;
+  qint64 lastTurn = clock.nsecsElapsed(), longestStall = 0;
+  QTimer probe;
+  QObject::connect(&probe, &QTimer::timeout, view, [&] {
+    const qint64 now = clock.nsecsElapsed();
+    longestStall = std::max(longestStall, now - lastTurn);
+    lastTurn = now;
+  });
+  probe.start(5);
+  while (!full && clock.nsecsElapsed() - releaseTime < qint64(60e9))
+    QCoreApplication::processEvents(QEventLoop::WaitForMoreEvents, 5);
+  probe.stop();
+  const double toFull = double((frameTimes.empty() ? clock.nsecsElapsed() : frameTimes.back()) - releaseTime) * 1e-9;
+  const double fps = median(intervals) > 0.0 ? 1.0 / median(intervals) : 0.0;
+  std::printf("  window %dx%d (view %dx%d): first full frame %.2f s; dragging %.1f s: %zu frames, "
+              "%.1f fps (median), %.0f splats (median); full frame %.0f ms after the release, "
+              "event loop blocked at most %.0f ms; load average %s -> %s\n",
+              size.width(), size.height(), view->width(), view->height(), firstFull, dragSeconds,
+              dragFrames, fps, median(splats), toFull * 1e3, double(longestStall) * 1e-6,
+              qPrintable(loadBefore), qPrintable(loadAverage()));
 }
 
 } // namespace
@@ -138,14 +191,19 @@ int main(int argc, char** argv) {
       QStringLiteral("MODE"), QStringLiteral("blended"));
   const QCommandLineOption benchWindowOption(
       QStringLiteral("benchmark-window"),
-      QStringLiteral("With --benchmark-frames: also drag in a real window of --size N times and "
-                     "print its frames per second (everything the screen shows included)."));
+      QStringLiteral("Drag in a real window of --size for --drag-seconds and print its frames per "
+                     "second, the time to the full frame after the release and the load average."));
+  const QCommandLineOption dragSecondsOption(
+      QStringLiteral("drag-seconds"),
+      QStringLiteral("How long --benchmark-window drags (default 4)."), QStringLiteral("S"),
+      QStringLiteral("4"));
   const QCommandLineOption levelOption(
       QStringLiteral("level"),
       QStringLiteral("Level of detail of --screenshot: 0 is the coarsest (default: all surfels)."),
       QStringLiteral("L"), QStringLiteral("-1"));
   parser.addOptions({screenshotOption, sizeOption, viewOption, pluginDirOption, listOption,
-                     benchOption, sphereOption, splatsOption, levelOption, benchWindowOption});
+                     benchOption, sphereOption, splatsOption, levelOption, benchWindowOption,
+                     dragSecondsOption});
   if (!parser.parse(QCoreApplication::arguments())) return usageError(parser.errorText());
   if (parser.isSet(QStringLiteral("help"))) {
     std::printf("%s", qPrintable(parser.helpText()));
@@ -197,9 +255,15 @@ int main(int argc, char** argv) {
 
   const bool screenshot = parser.isSet(screenshotOption);
   const bool bench = parser.isSet(benchOption);
-  if (screenshot || bench) {
+  const bool benchWindow = parser.isSet(benchWindowOption);
+  bool dragOk = false;
+  const double dragSeconds = parser.value(dragSecondsOption).toDouble(&dragOk);
+  if (!dragOk || dragSeconds < 1.0 || dragSeconds > 600.0)
+    return usageError(QStringLiteral("--drag-seconds wants S in 1..600"));
+  if (screenshot || bench || benchWindow) {
     if (file.isEmpty() && sphere == 0)
-      return usageError(QStringLiteral("--screenshot / --benchmark-frames need FILE or --sphere"));
+      return usageError(
+          QStringLiteral("--screenshot / --benchmark-frames / --benchmark-window need FILE or --sphere"));
     int frames = 0;
     if (bench) {
       bool ok = false;
@@ -243,7 +307,10 @@ int main(int argc, char** argv) {
                                            &budget);
       std::printf("  dragging (budget %.0f ms): %d splats  %7.2f fps\n",
                   1e3 * ViewerWidget::kFrameBudget, drag.splats, drag.medianFps);
-      if (parser.isSet(benchWindowOption)) benchmarkWindow(data, size, frames, *preset);
+    }
+    if (benchWindow) {
+      std::printf("%d surfels, %s\n", scene.surfelCount(), qPrintable(renderer.glInfo()));
+      benchmarkWindow(data, size, dragSeconds, *preset);
     }
     if (screenshot) {
       const QString out = parser.value(screenshotOption);

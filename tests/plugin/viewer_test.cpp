@@ -1,5 +1,8 @@
-// GUI tests of the host viewer: loading, camera, picking, off-screen rendering,
-// plug-in loading (also of a broken plug-in file), and the program's command line.
+// GUI tests of the host viewer: loading, camera (zoom to a point, never into the surface),
+// picking (the index against the brute-force pick), off-screen rendering, plug-in loading
+// (also of a broken plug-in file), snapshots and screenshots upright, saving (Save As
+// never proposes the input, Save asks before overwriting it), status texts, view settings,
+// and the program's command line.
 #include "camera.h"
 #include "mainwindow.h"
 #include "offscreenrenderer.h"
@@ -8,14 +11,22 @@
 #include "surfelio.h"
 #include "viewerwidget.h"
 
+#include <QAction>
 #include <QApplication>
 #include <QDir>
 #include <QFile>
+#include <QFileDialog>
+#include <QMessageBox>
 #include <QProcess>
+#include <QPushButton>
 #include <QStandardPaths>
+#include <QStatusBar>
 #include <QTemporaryDir>
+#include <QTimer>
+#include <QtMath>
 #include <QtTest>
 
+#include <functional>
 #include <random>
 
 using namespace surfeltex;
@@ -63,6 +74,38 @@ bool upright(const QImage& image) {
   return top.red() > 3 * top.blue() && bottom.blue() > 3 * bottom.red();
 }
 
+/// Runs `answer` on the next modal dialog that opens (QFileDialog, QMessageBox).
+void whenModal(std::function<void(QWidget*)> answer) {
+  auto* timer = new QTimer;
+  timer->setInterval(10);
+  QObject::connect(timer, &QTimer::timeout, [timer, answer] {
+    if (QWidget* modal = QApplication::activeModalWidget()) {
+      timer->stop();
+      timer->deleteLater();
+      answer(modal);
+    }
+  });
+  timer->start();
+}
+
+/// Shows `data` in `window` on screen; false if the window is not exposed.
+bool show(MainWindow& window, const SurfelData& data, const QSize& size) {
+  window.scene()->setData(data, QString());
+  window.resize(size);
+  window.show();
+  return QTest::qWaitForWindowExposed(&window);
+}
+
+bool writeBytes(const QString& path, const QByteArray& bytes) {
+  QFile file(path);
+  return file.open(QIODevice::WriteOnly) && file.write(bytes) == bytes.size();
+}
+
+QByteArray fileBytes(const QString& path) {
+  QFile file(path);
+  return file.open(QIODevice::ReadOnly) ? file.readAll() : QByteArray();
+}
+
 } // namespace
 
 class ViewerTest : public QObject {
@@ -81,6 +124,11 @@ private slots:
   void brokenPluginIsReportedNotFatal();
   void mainWindowOpensAndPicksWithAClick();
   void viewDrawsALevelOfDetailWhileDragging();
+  void wheelZoomsToTheCursorAndStaysOutsideTheModel();
+  void snapshotIsUprightAndErrorsSayWhere();
+  void viewSettingsChangeTheFrame();
+  void saveAsNeverProposesTheInputAndSaveAsksBeforeOverwritingIt();
+  void statusFollowsTheLastOpen();
   void commandLineScreenshotIsUpright();
   void commandLineScreenshotAndListPlugins();
   void commandLineErrors();
@@ -108,10 +156,7 @@ void ViewerTest::readsSflAndXyznAlike() {
 void ViewerTest::rejectsMalformedXyzn() {
   QTemporaryDir dir;
   const QString path = dir.filePath(QStringLiteral("bad.xyzn"));
-  QFile file(path);
-  QVERIFY(file.open(QIODevice::WriteOnly));
-  file.write("0 0 0 0 0 1 0.1\n1 2 3 oops\n");
-  file.close();
+  QVERIFY(writeBytes(path, "0 0 0 0 0 1 0.1\n1 2 3 oops\n"));
   try {
     (void)readSurfelFile(path);
     QFAIL("malformed xyzn was accepted");
@@ -197,32 +242,6 @@ void ViewerTest::cameraZoomsAboutAPointAndStopsAtTheSurface() {
   QVERIFY((camera.forward() - forward).length() < 1e-6f);
 }
 
-
-void ViewerTest::pickFindsTheSurfelUnderItsCentre() {
-  const SurfelData data = readSurfelFile(kStarSfl);
-  Camera camera;
-  camera.setViewportSize(QSize(800, 600));
-  camera.setPreset(ViewPreset::Front);
-  SurfelScene scene;
-  scene.setData(data, kStarSfl);
-  camera.fit(scene.boundsMin(), scene.boundsMax());
-  // The tip of the front spike (largest z) faces the camera and is visible.
-  std::size_t tip = 0;
-  for (std::size_t i = 0; i < data.size(); ++i)
-    if (data.positions[i].z() > data.positions[tip].z()) tip = i;
-  QCOMPARE(pickSurfel(data, camera.rayThrough(*camera.project(data.positions[tip]))), int(tip));
-  QVERIFY(visibleSurfels(data, camera, 10).size() >= 10);
-}
-
-void ViewerTest::pickMissesBackground() {
-  const SurfelData data = readSurfelFile(kStarSfl);
-  Camera camera;
-  camera.setViewportSize(QSize(800, 600));
-  camera.setPreset(ViewPreset::Front);
-  camera.fit(QVector3D(-0.5f, -0.5f, -0.5f), QVector3D(0.5f, 0.5f, 0.5f));
-  QCOMPARE(pickSurfel(data, camera.rayThrough(QPointF(5, 5))), -1);
-}
-
 void ViewerTest::pickerMatchesTheBruteForcePick() {
   for (const SurfelData& data : {readSurfelFile(kStarSfl), makeSphere(20000)}) {
     SurfelPicker picker;
@@ -251,6 +270,30 @@ void ViewerTest::pickerMatchesTheBruteForcePick() {
   }
 }
 
+void ViewerTest::pickFindsTheSurfelUnderItsCentre() {
+  const SurfelData data = readSurfelFile(kStarSfl);
+  Camera camera;
+  camera.setViewportSize(QSize(800, 600));
+  camera.setPreset(ViewPreset::Front);
+  SurfelScene scene;
+  scene.setData(data, kStarSfl);
+  camera.fit(scene.boundsMin(), scene.boundsMax());
+  // The tip of the front spike (largest z) faces the camera and is visible.
+  std::size_t tip = 0;
+  for (std::size_t i = 0; i < data.size(); ++i)
+    if (data.positions[i].z() > data.positions[tip].z()) tip = i;
+  QCOMPARE(pickSurfel(data, camera.rayThrough(*camera.project(data.positions[tip]))), int(tip));
+  QVERIFY(visibleSurfels(data, camera, 10).size() >= 10);
+}
+
+void ViewerTest::pickMissesBackground() {
+  const SurfelData data = readSurfelFile(kStarSfl);
+  Camera camera;
+  camera.setViewportSize(QSize(800, 600));
+  camera.setPreset(ViewPreset::Front);
+  camera.fit(QVector3D(-0.5f, -0.5f, -0.5f), QVector3D(0.5f, 0.5f, 0.5f));
+  QCOMPARE(pickSurfel(data, camera.rayThrough(QPointF(5, 5))), -1);
+}
 
 void ViewerTest::offscreenRenderShowsTheModel_data() {
   QTest::addColumn<QString>("view");
@@ -356,10 +399,7 @@ void ViewerTest::mainWindowOpensAndPicksWithAClick() {
 
 void ViewerTest::viewDrawsALevelOfDetailWhileDragging() {
   MainWindow window;
-  window.scene()->setData(makeSphere(50000), QString());
-  window.resize(640, 480);
-  window.show();
-  QVERIFY(QTest::qWaitForWindowExposed(&window));
+  QVERIFY(show(window, makeSphere(50000), QSize(640, 480)));
   ViewerWidget* view = window.view();
   QVERIFY2(view->glError().isEmpty(), qPrintable(view->glError()));
   view->setFrameBudget(1e-9); // no full frame fits: dragging must draw the coarsest level
@@ -384,6 +424,155 @@ void ViewerTest::viewDrawsALevelOfDetailWhileDragging() {
   QCOMPARE(view->lastSplatCount(), 50000);
 }
 
+void ViewerTest::wheelZoomsToTheCursorAndStaysOutsideTheModel() {
+  MainWindow window;
+  QVERIFY(show(window, makeSphere(20000), QSize(800, 600)));
+  ViewerWidget* view = window.view();
+  view->setViewPreset(ViewPreset::Front);
+  // A point of the unit sphere off the view's centre, under the cursor.
+  const QVector3D aim = QVector3D(0.45f, 0.3f, 1.0f).normalized();
+  const QPoint cursor = view->camera().project(aim)->toPoint();
+  const Ray ray = view->camera().rayThrough(cursor);
+  const QVector3D surfacePoint = ray.origin + pickSurfelHit(window.scene()->data(), ray).distance * ray.direction;
+  const float minimum = view->camera().minimumSurfaceDistance();
+  QVERIFY(minimum > 0.0f && minimum < 0.2f); // a few splat radii
+  for (int k = 0; k < 80; ++k) {
+    QWheelEvent wheel(QPointF(cursor), QPointF(view->mapToGlobal(cursor)), QPoint(), QPoint(0, 120),
+                      Qt::NoButton, Qt::NoModifier, Qt::NoScrollPhase, false);
+    QApplication::sendEvent(view, &wheel);
+    // Never inside the sphere: the minimum holds along the cursor's ray, which meets the
+    // sphere at an angle, so the eye's nearest distance to it is a little less.
+    QVERIFY2(view->camera().eye().length() >= 1.0f + 0.5f * minimum,
+             qPrintable(QString::number(view->camera().eye().length())));
+  }
+  // It got there: the point it zoomed to is under the cursor, at the minimum distance.
+  const float eyeToSurface = (surfacePoint - view->camera().eye()).length();
+  QVERIFY2(eyeToSurface < 1.5f * minimum, qPrintable(QStringLiteral("%1 vs %2").arg(eyeToSurface).arg(minimum)));
+  QVERIFY(QLineF(*view->camera().project(surfacePoint), QPointF(cursor)).length() < 2.0);
+  // And the view shows the surface, not an empty inside.
+  const QImage frame = view->grabFrame();
+  QVERIFY(!frame.isNull());
+  int background = 0;
+  for (int y = 0; y < frame.height(); y += 4)
+    for (int x = 0; x < frame.width(); x += 4) background += QColor(frame.pixel(x, y)) == kBackground;
+  QVERIFY2(background < frame.width() * frame.height() / 16 / 10, qPrintable(QString::number(background)));
+}
+
+void ViewerTest::snapshotIsUprightAndErrorsSayWhere() {
+  MainWindow window;
+  QVERIFY(show(window, redTopSphere(20000), QSize(640, 520)));
+  QTemporaryDir dir;
+  const QString png = dir.filePath(QStringLiteral("snapshot.png"));
+  QVERIFY2(window.saveSnapshot(png, true), qPrintable(window.lastError()));
+  const QImage image(png);
+  QCOMPARE(image.size(), window.view()->size() * window.view()->devicePixelRatioF());
+  QVERIFY(upright(image));
+  QVERIFY(window.statusBar()->currentMessage().contains(QStringLiteral("snapshot.png")));
+  const QString bad = dir.filePath(QStringLiteral("no/such/folder/snapshot.png"));
+  QVERIFY(!window.saveSnapshot(bad, true));
+  QVERIFY2(window.lastError().contains(bad), qPrintable(window.lastError()));
+}
+
+void ViewerTest::viewSettingsChangeTheFrame() {
+  SurfelData data = makeSphere(20000);
+  std::fill(data.colors.begin(), data.colors.end(), Rgb{200, 120, 40});
+  MainWindow window;
+  QVERIFY(show(window, data, QSize(640, 520)));
+  ViewerWidget* view = window.view();
+  view->setBackground(QColor(10, 90, 30));
+  QImage frame = view->grabFrame();
+  QCOMPARE(QColor(frame.pixel(2, 2)), QColor(10, 90, 30));
+  auto* lighting = window.findChild<QAction*>(QStringLiteral("lightingAction"));
+  QVERIFY(lighting && lighting->isChecked());
+  const QPoint centre(frame.width() / 2, frame.height() / 2);
+  QVERIFY(QColor(frame.pixel(centre)) != QColor(200, 120, 40));
+  lighting->trigger();
+  QCOMPARE(QColor(view->grabFrame().pixel(centre)), QColor(200, 120, 40)); // unlit: as stored
+  lighting->trigger();
+  // The frame-rate overlay counts the frames the view shows.
+  auto* frameRate = window.findChild<QAction*>(QStringLiteral("frameRateAction"));
+  QVERIFY(frameRate);
+  frameRate->setChecked(true);
+  QVERIFY(view->showsFrameRate());
+  for (int k = 0; k < 5; ++k) {
+    view->requestFrame();
+    QVERIFY(QTest::qWaitFor([&] { return true; }, 30));
+  }
+  QTRY_VERIFY(view->frameRate() > 0.0);
+  frameRate->setChecked(false);
+}
+
+void ViewerTest::saveAsNeverProposesTheInputAndSaveAsksBeforeOverwritingIt() {
+  QTemporaryDir dir;
+  const QString input = dir.filePath(QStringLiteral("star.sfl"));
+  QVERIFY(QFile::copy(kStarSfl, input));
+  const QByteArray original = fileBytes(input);
+  MainWindow window;
+  window.resize(800, 600);
+  window.show();
+  QVERIFY(QTest::qWaitForWindowExposed(&window));
+  QApplication::setActiveWindow(&window);
+  QVERIFY(window.openFile(input, true));
+  QCOMPARE(window.inputPath(), QFileInfo(input).absoluteFilePath());
+  const QString proposed = window.proposedSaveAsPath();
+  QVERIFY(proposed != window.inputPath());
+  QCOMPARE(QFileInfo(proposed).absolutePath(), QFileInfo(input).absolutePath());
+  QVERIFY(!QFileInfo::exists(proposed));
+  // Ctrl+Shift+S opens the Save As dialog with that name; saving there confirms it.
+  QString offered;
+  whenModal([&](QWidget* modal) {
+    auto* dialog = qobject_cast<QFileDialog*>(modal);
+    QVERIFY(dialog);
+    offered = dialog->selectedFiles().value(0);
+    static_cast<QDialog*>(dialog)->accept(); // QFileDialog::accept is protected
+  });
+  QTest::keyClick(&window, Qt::Key_S, Qt::ControlModifier | Qt::ShiftModifier);
+  QTRY_VERIFY(!offered.isEmpty());
+  QCOMPARE(QFileInfo(offered).absoluteFilePath(), proposed);
+  QTRY_VERIFY(QFileInfo::exists(proposed));
+  QVERIFY2(window.statusBar()->currentMessage().startsWith(QStringLiteral("saved ")),
+           qPrintable(window.statusBar()->currentMessage()));
+  // Now a name is taken: the next proposal is another new one.
+  QVERIFY(window.proposedSaveAsPath() != proposed && window.proposedSaveAsPath() != window.inputPath());
+  // Ctrl+S onto the saved copy asks nothing; onto the input it asks, and Cancel keeps it.
+  QVERIFY(window.save());
+  QVERIFY(window.openFile(input, true));
+  whenModal([](QWidget* modal) {
+    auto* box = qobject_cast<QMessageBox*>(modal);
+    QVERIFY(box && box->objectName() == QStringLiteral("overwriteInputBox"));
+    box->button(QMessageBox::Cancel)->click();
+  });
+  QTest::keyClick(&window, Qt::Key_S, Qt::ControlModifier);
+  QCOMPARE(fileBytes(input), original);
+  // Overwrite, when chosen, writes it (and is not asked again for that file).
+  whenModal([](QWidget* modal) {
+    auto* box = qobject_cast<QMessageBox*>(modal);
+    QVERIFY(box);
+    for (QAbstractButton* button : box->buttons())
+      if (box->buttonRole(button) == QMessageBox::DestructiveRole) button->click();
+  });
+  const QDateTime before = QFileInfo(input).lastModified();
+  QTest::qWait(20);
+  QVERIFY(window.save());
+  QVERIFY(QFileInfo(input).lastModified() >= before);
+  QVERIFY(window.save());
+  QCOMPARE(readSurfelFile(input).size(), std::size_t(12290));
+}
+
+void ViewerTest::statusFollowsTheLastOpen() {
+  MainWindow window;
+  QTemporaryDir dir;
+  const QString bad = dir.filePath(QStringLiteral("bad.sfl"));
+  QVERIFY(writeBytes(bad, "not an SFL file at all"));
+  QVERIFY(!window.openFile(bad, true));
+  QVERIFY2(window.lastError().contains(bad), qPrintable(window.lastError()));
+  QVERIFY(window.statusBar()->currentMessage().contains(bad));
+  QVERIFY(window.openFile(kStarSfl, true));
+  QVERIFY(window.lastError().isEmpty());
+  QVERIFY2(window.statusBar()->currentMessage().startsWith(QStringLiteral("opened ")),
+           qPrintable(window.statusBar()->currentMessage()));
+}
+
 void ViewerTest::commandLineScreenshotIsUpright() {
   QTemporaryDir dir;
   const QString model = dir.filePath(QStringLiteral("red_top.xyzn"));
@@ -399,7 +588,6 @@ void ViewerTest::commandLineScreenshotIsUpright() {
     QVERIFY2(upright(QImage(png)), splats);
   }
 }
-
 
 void ViewerTest::commandLineScreenshotAndListPlugins() {
   QTemporaryDir dir;
