@@ -50,7 +50,7 @@ public:
   virtual bool projectToView(const QVector3D& world, QPointF* viewPos) const = 0;
   /// Whether a surfel's centre is visible in the view: inside it and not behind the
   /// surface the view shows (by the depth buffer of the frame on screen, with a tolerance
-  /// of the splat's size). Markers of hidden surfels should be neither drawn nor picked.
+  /// of a few splat radii). Markers of hidden surfels should be neither drawn nor picked.
   virtual bool isSurfelVisible(int surfel) const = 0;
   /// The 3D view widget (for coordinates and as a parent for dialogs).
   virtual QWidget* viewWidget() = 0;

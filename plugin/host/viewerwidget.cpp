@@ -27,6 +27,9 @@ constexpr double kDirectFullFrameSeconds = 0.05;
 constexpr int kDirectFullFrameSurfels = 100000;
 /// What one step of a full frame aims at.
 constexpr double kStepSeconds = 0.02;
+/// A surfel is visible when the surface drawn at its pixel is at most this many of its
+/// radii in front of it.
+constexpr float kVisibilityRadii = 4.0f;
 /// Zooming stops this many typical splat radii in front of the surface.
 constexpr float kMinimumSurfaceRadii = 4.0f;
 
@@ -189,6 +192,7 @@ int ViewerWidget::pickAt(const QPointF& pos) const {
 }
 
 void ViewerWidget::fitToView() {
+  m_hovered = -1;
   m_camera.setViewportSize(size());
   if (!m_scene->isEmpty()) m_camera.fit(m_scene->boundsMin(), m_scene->boundsMax());
   invalidateFrame();
@@ -532,7 +536,9 @@ bool ViewerWidget::isSurfelVisible(int index) {
   const float surface = 2.0f * n * f / (f + n - ndc * (f - n));
   const float depth = QVector3D::dotProduct(p - camera.eye(), camera.forward());
   const float radius = std::max(m_scene->data().radii[std::size_t(index)] * m_style.radiusScale, m_lastMinRadius);
-  return depth <= surface + 2.0f * radius + 1e-5f * camera.sceneRadius();
+  // Neighbouring discs stick out in front of a surfel by up to a few radii at sharp
+  // features (a spike's tip), so the surface drawn there may be that much nearer.
+  return depth <= surface + kVisibilityRadii * radius + 1e-5f * camera.sceneRadius();
 }
 
 QImage ViewerWidget::grabFrame() {
