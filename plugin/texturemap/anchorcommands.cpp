@@ -28,7 +28,14 @@ ChangeAnchorCommand::ChangeAnchorCommand(TextureMapModel* model, int row, Anchor
 }
 void ChangeAnchorCommand::redo() { m_model->setAnchorRaw(m_row, m_after); }
 void ChangeAnchorCommand::undo() { m_model->setAnchorRaw(m_row, m_before); }
-int ChangeAnchorCommand::id() const { return m_kind == Kind::Uv ? 0x5f1 : -1; }
+int ChangeAnchorCommand::id() const {
+  switch (m_kind) {
+  case Kind::Uv: return 0x5f1;
+  case Kind::Surfel: return 0x5f2;
+  case Kind::Texture: break;
+  }
+  return -1;
+}
 bool ChangeAnchorCommand::mergeWith(const QUndoCommand* other) {
   const auto* next = static_cast<const ChangeAnchorCommand*>(other);
   if (next->m_row != m_row || !next->m_continuing) return false;

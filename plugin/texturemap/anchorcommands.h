@@ -32,8 +32,8 @@ private:
   AnchorItem m_item;
 };
 
-/// Replaces one anchor's fields. Kind::Uv steps with `continuing` merge into the previous
-/// uv step of the same anchor (a drag is one undo step).
+/// Replaces one anchor's fields. Kind::Uv and Kind::Surfel steps with `continuing` merge
+/// into the previous step of the same kind and anchor (a drag is one undo step).
 class ChangeAnchorCommand : public QUndoCommand {
 public:
   enum class Kind { Uv, Texture, Surfel };

@@ -190,7 +190,7 @@ void TextureMapDock::updateButtons() {
   const bool busy = m_model->isParameterizing();
   m_parameterize->setEnabled(m_model->hasModel() && !busy);
   m_cancel->setEnabled(busy);
-  m_apply->setEnabled(m_model->hasModel() && !busy);
+  m_apply->setEnabled(m_model->hasParameterization() && !busy);
   m_delete->setEnabled(m_model->currentAnchor() >= 0);
 }
 

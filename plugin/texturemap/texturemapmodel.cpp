@@ -142,13 +142,13 @@ void TextureMapModel::setAnchorTexture(int row, int texture) {
                                       ChangeAnchorCommand::Kind::Texture, false));
 }
 
-void TextureMapModel::setAnchorSurfel(int row, int surfel) {
+void TextureMapModel::setAnchorSurfel(int row, int surfel, bool continuingDrag) {
   if (row < 0 || row >= anchorCount() || surfel < 0 || surfel >= surfelCount()) return;
   AnchorItem after = m_anchors[std::size_t(row)];
   if (after.surfel == surfel) return;
   after.surfel = surfel;
   m_undo.push(new ChangeAnchorCommand(this, row, m_anchors[std::size_t(row)], after,
-                                      ChangeAnchorCommand::Kind::Surfel, false));
+                                      ChangeAnchorCommand::Kind::Surfel, continuingDrag));
 }
 
 void TextureMapModel::replaceAnchors(std::vector<AnchorItem> anchors, const QString& text) {

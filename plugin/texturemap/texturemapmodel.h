@@ -63,7 +63,8 @@ public:
   /// of the same anchor (one undo step per drag).
   void setAnchorUv(int row, const QPointF& uv, bool continuingDrag = false);
   void setAnchorTexture(int row, int texture);
-  void setAnchorSurfel(int row, int surfel);
+  /// Moves an anchor to another surfel; `continuingDrag` as for setAnchorUv.
+  void setAnchorSurfel(int row, int surfel, bool continuingDrag = false);
   /// Replaces all anchors (one undo step), e.g. after loading a file.
   void replaceAnchors(std::vector<AnchorItem> anchors, const QString& text);
 

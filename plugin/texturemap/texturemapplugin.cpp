@@ -55,24 +55,53 @@ QWidget* TextureMapPlugin::createDockWidget(QWidget* parent) {
 int TextureMapPlugin::anchorNear(const QPointF& viewPos) const {
   const auto& anchors = m_model.anchors();
   for (int row = int(anchors.size()) - 1; row >= 0; --row) {
+    const int surfel = anchors[std::size_t(row)].surfel;
     QPointF p;
-    if (m_host->projectToView(m_model.surfelPosition(anchors[std::size_t(row)].surfel), &p) &&
-        QLineF(p, viewPos).length() <= 5.0)
+    if (m_host->projectToView(m_model.surfelPosition(surfel), &p) && QLineF(p, viewPos).length() <= 6.0 &&
+        m_host->isSurfelVisible(surfel))
       return row;
   }
   return -1;
 }
 
 bool TextureMapPlugin::mousePressEvent(QMouseEvent* event) {
-  if (!m_host || event->button() != Qt::LeftButton || event->modifiers() != Qt::NoModifier)
-    return false;
+  if (!m_host || event->button() != Qt::LeftButton) return false;
   const int near = anchorNear(event->localPos());
-  if (near >= 0) {
-    m_model.setCurrentAnchor(near);
+  if (near < 0) return false; // a click places, a drag orbits: the view decides
+  m_model.setCurrentAnchor(near);
+  m_dragRow = near;
+  m_dragMoved = false;
+  return true;
+}
+
+bool TextureMapPlugin::mouseMoveEvent(QMouseEvent* event) {
+  if (m_dragRow < 0 || !(event->buttons() & Qt::LeftButton)) return false;
+  const int surfel = m_host->pickSurfel(event->localPos());
+  if (surfel >= 0 && surfel != m_model.anchors()[std::size_t(m_dragRow)].surfel) {
+    m_model.setAnchorSurfel(m_dragRow, surfel, m_dragMoved);
+    m_dragMoved = true;
+  }
+  return true;
+}
+
+bool TextureMapPlugin::mouseReleaseEvent(QMouseEvent*) {
+  if (m_dragRow < 0) return false;
+  if (m_dragMoved)
+    m_host->showStatusMessage(
+        tr("anchor %1 moved to surfel %2").arg(m_dragRow).arg(m_model.anchors()[std::size_t(m_dragRow)].surfel));
+  m_dragRow = -1;
+  return true;
+}
+
+bool TextureMapPlugin::mouseClickEvent(QMouseEvent* event) {
+  if (!m_host) return false;
+  const int surfel = m_host->pickSurfel(event->localPos());
+  if (surfel < 0) return false; // background
+  if (!m_model.hasParameterization()) {
+    m_host->showStatusMessage(tr("Parameterize the model first: an anchor takes its (u, v) from the "
+                                 "parameterization"));
     return true;
   }
-  const int surfel = m_host->pickSurfel(event->localPos());
-  if (surfel < 0) return false; // background: let the view orbit
   m_model.addAnchor(surfel, m_model.currentTexture());
   m_host->showStatusMessage(tr("anchor %1 on surfel %2").arg(m_model.anchorCount() - 1).arg(surfel));
   return true;
@@ -82,8 +111,9 @@ void TextureMapPlugin::paintOverlay(QPainter& painter) {
   if (!m_host) return;
   const auto& anchors = m_model.anchors();
   for (int row = 0; row < int(anchors.size()); ++row) {
+    const int surfel = anchors[std::size_t(row)].surfel;
     QPointF p;
-    if (!m_host->projectToView(m_model.surfelPosition(anchors[std::size_t(row)].surfel), &p)) continue;
+    if (!m_host->projectToView(m_model.surfelPosition(surfel), &p) || !m_host->isSurfelVisible(surfel)) continue;
     const bool current = row == m_model.currentAnchor();
     painter.setPen(QPen(Qt::black, 1.5));
     painter.setBrush(current ? QColor(255, 60, 60) : QColor(60, 200, 255));

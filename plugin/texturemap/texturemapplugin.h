@@ -1,8 +1,11 @@
 #pragma once
 /// @file texturemapplugin.h
-/// @brief The texture-mapping tool plug-in: a click on the model adds an anchor at the
-/// picked surfel (or selects the anchor under the cursor); anchors are drawn on the model;
-/// Apply writes the mapped colours into the viewer's scene.
+/// @brief The texture-mapping tool plug-in. In its mode ("Place anchors", key P) a click
+/// on the model adds an anchor at the picked surfel, once the model is parameterized (an
+/// anchor takes its first (u, v) from the parameterization); a press on a marker selects
+/// that anchor and dragging it over the model moves it to the surfel under the cursor (one
+/// undo step). Markers of hidden surfels are neither drawn nor picked. Apply writes the
+/// mapped colours into the viewer's scene.
 
 #include "texturemapmodel.h"
 #include "toolplugin.h"
@@ -20,9 +23,14 @@ public:
 
   QString name() const override { return QStringLiteral("Texture Mapping"); }
   QIcon icon() const override;
+  QString modeName() const override { return tr("Place anchors"); }
+  QKeySequence shortcut() const override { return QKeySequence(Qt::Key_P); }
   void attach(ViewerHost* host) override;
   QWidget* createDockWidget(QWidget* parent) override;
   bool mousePressEvent(QMouseEvent* event) override;
+  bool mouseMoveEvent(QMouseEvent* event) override;
+  bool mouseReleaseEvent(QMouseEvent* event) override;
+  bool mouseClickEvent(QMouseEvent* event) override;
   void paintOverlay(QPainter& painter) override;
 
   TextureMapModel* model() { return &m_model; }
@@ -32,6 +40,8 @@ private:
 
   ViewerHost* m_host = nullptr;
   TextureMapModel m_model;
+  int m_dragRow = -1;       ///< the anchor whose marker is being dragged
+  bool m_dragMoved = false; ///< the drag has moved it (later steps merge into one undo step)
 };
 
 } // namespace surfeltex::texturemap

@@ -1,7 +1,10 @@
 // GUI tests of the texture-mapping plug-in, loaded with QPluginLoader into the main window:
-// clicks on the model add anchors, clicks / drags on the texture view set (u, v),
-// undo/redo, parameterization in a worker (and its cancellation), Apply, saving the SFL,
-// which must equal what the mapping library (the code `surfeltex map` runs) produces.
+// the mode switch (Navigate / Place anchors), placing only once the model is
+// parameterized, clicks on the model add anchors, dragging a marker over the model moves
+// it to another surfel, hidden markers are neither drawn nor picked, clicks / drags on the
+// texture view set (u, v), undo/redo, parameterization in a worker (and its
+// cancellation), Apply, saving the SFL, which must equal what the mapping library (the
+// code `surfeltex map` runs) produces.
 #include "mainwindow.h"
 #include "offscreenrenderer.h"
 #include "picking.h"
@@ -22,9 +25,12 @@
 #include <levelset/mapping/textures.h>
 #include <sfl/io.h>
 
+#include <QAction>
 #include <QApplication>
 #include <QDockWidget>
+#include <QLabel>
 #include <QPushButton>
+#include <QStatusBar>
 #include <QStandardPaths>
 #include <QTableView>
 #include <QToolButton>
@@ -51,6 +57,21 @@ std::vector<Rgb> sceneColours(const sfl::Scene& scene) {
   return out;
 }
 
+/// A left click with `modifiers` at `pos` of the view, as the view's window delivers it.
+void click(QWidget* view, const QPoint& pos, Qt::KeyboardModifiers modifiers = Qt::NoModifier) {
+  QTest::mouseClick(view, Qt::LeftButton, modifiers, pos);
+}
+
+/// A left drag on the view from `from` by `by` in six moves.
+void drag(QWidget* view, const QPoint& from, const QPoint& by, Qt::KeyboardModifiers modifiers = Qt::NoModifier) {
+  QTest::mousePress(view, Qt::LeftButton, modifiers, from);
+  for (int k = 1; k <= 6; ++k) {
+    QMouseEvent move(QEvent::MouseMove, QPointF(from + by * k / 6), Qt::NoButton, Qt::LeftButton, modifiers);
+    QApplication::sendEvent(view, &move);
+  }
+  QTest::mouseRelease(view, Qt::LeftButton, modifiers, from + by);
+}
+
 } // namespace
 
 class TextureMapTest : public QObject {
@@ -59,17 +80,24 @@ private slots:
   void initTestCase();
   void cleanupTestCase();
   void pluginIsLoadedWithItsDock();
+  void placingWaitsForTheParameterization();
+  void cancelledParameterizationChangesNothing();
+  void parameterizationEnablesPlacing();
+  void modesDecideWhatAClickDoes();
   void clicksOnTheModelAddAnchors();
+  void draggingAMarkerOnTheModelMovesItsSurfel();
+  void hiddenMarkersAreNeitherDrawnNorPicked();
   void clicksOnTheTextureSetUv();
   void dragIsOneUndoStep();
   void undoRedoAnchors();
   void tableEditsAreUndoable();
   void anchorsJsonRoundTrip();
-  void cancelledParameterizationChangesNothing();
   void parameterizeApplyAndSaveMatchTheLibrary();
 
 private:
   bool parameterize();
+  /// Front-facing surfels whose click picks them, with their pixels (front view).
+  std::vector<std::pair<int, QPointF>> visibleSurfels() const;
 
   MainWindow* m_window = nullptr;
   TextureMapDock* m_dock = nullptr;
@@ -90,6 +118,7 @@ void TextureMapTest::initTestCase() {
   m_window->resize(1200, 800);
   m_window->show();
   QVERIFY(QTest::qWaitForWindowExposed(m_window));
+  QApplication::setActiveWindow(m_window);
   QVERIFY(m_window->activateTool(QStringLiteral("Texture Mapping")));
   m_window->view()->setViewPreset(ViewPreset::Front);
   QCoreApplication::processEvents();
@@ -123,17 +152,83 @@ void TextureMapTest::pluginIsLoadedWithItsDock() {
   QVERIFY(!m_model->hasParameterization());
 }
 
-void TextureMapTest::clicksOnTheModelAddAnchors() {
-  QVERIFY(m_model);
+std::vector<std::pair<int, QPointF>> TextureMapTest::visibleSurfels() const {
   ViewerWidget* view = m_window->view();
   const SurfelData& data = m_window->scene()->data();
-  // Three front-facing surfels far apart on screen: leftmost, rightmost, lowest visible.
   std::vector<std::pair<int, QPointF>> visible;
   for (int i = 0; i < int(data.size()); i += 7) {
     if (data.normals[std::size_t(i)].z() < 0.5f) continue;
     const auto p = view->camera().project(data.positions[std::size_t(i)]);
     if (p && view->pickAt(QPointF(p->toPoint())) == i) visible.emplace_back(i, QPointF(p->toPoint()));
   }
+  return visible;
+}
+
+void TextureMapTest::placingWaitsForTheParameterization() {
+  QVERIFY(m_model && !m_model->hasParameterization());
+  const auto visible = visibleSurfels();
+  QVERIFY(visible.size() > 20);
+  click(m_window->view(), visible[0].second.toPoint());
+  QCOMPARE(m_model->anchorCount(), 0); // it would get (0.5, 0.5): no parameterization yet
+  QVERIFY2(m_window->statusBar()->currentMessage().contains(QStringLiteral("Parameterize")),
+           qPrintable(m_window->statusBar()->currentMessage()));
+  QVERIFY(!m_dock->findChild<QPushButton*>(QStringLiteral("applyButton"))->isEnabled());
+}
+
+void TextureMapTest::parameterizationEnablesPlacing() {
+  QVERIFY(m_model && m_model->anchorCount() == 0);
+  QVERIFY(parameterize());
+  QVERIFY(m_model->hasParameterization());
+  QVERIFY(!m_model->parameterizationReused());
+  QVERIFY(m_dock->findChild<QPushButton*>(QStringLiteral("applyButton"))->isEnabled());
+}
+
+void TextureMapTest::modesDecideWhatAClickDoes() {
+  QVERIFY(m_model && m_model->hasParameterization());
+  ViewerWidget* view = m_window->view();
+  const auto visible = visibleSurfels();
+  const auto [surfel, pos] = visible[visible.size() / 2];
+  const QList<QAction*> modes = m_window->modeActions();
+  QCOMPARE(modes.size(), 2);
+  QCOMPARE(modes[1]->text(), QStringLiteral("Place anchors"));
+  QVERIFY(modes[1]->isChecked());
+  // N: Navigate. A click picks the surfel for the status bar, it adds no anchor.
+  QTest::keyClick(m_window, Qt::Key_N);
+  QVERIFY(modes[0]->isChecked() && view->activeTool() == nullptr);
+  QVERIFY(m_window->findChild<QLabel*>(QStringLiteral("modeLabel"))->text().startsWith(QStringLiteral("Navigate")));
+  click(view, pos.toPoint());
+  QCOMPARE(m_model->anchorCount(), 0);
+  QCOMPARE(view->pickedSurfel(), surfel);
+  QCOMPARE(view->hoveredSurfel(), -1);
+  // P: Place anchors. Ctrl + click still navigates; a drag orbits and places nothing.
+  QTest::keyClick(m_window, Qt::Key_P);
+  QVERIFY(modes[1]->isChecked() && view->activeTool() != nullptr);
+  QVERIFY(m_window->findChild<QLabel*>(QStringLiteral("modeLabel"))->text().startsWith(QStringLiteral("Place anchors")));
+  click(view, pos.toPoint(), Qt::ControlModifier);
+  QCOMPARE(m_model->anchorCount(), 0);
+  const QQuaternion before = view->camera().rotation();
+  drag(view, pos.toPoint(), QPoint(40, 0));
+  QCOMPARE(m_model->anchorCount(), 0);
+  QVERIFY(!qFuzzyCompare(before, view->camera().rotation()));
+  view->setViewPreset(ViewPreset::Front);
+  // Hovering shows the surfel a click would pick.
+  QMouseEvent hover(QEvent::MouseMove, pos, Qt::NoButton, Qt::NoButton, Qt::NoModifier);
+  QApplication::sendEvent(view, &hover);
+  QCOMPARE(view->hoveredSurfel(), surfel);
+  // Esc in the view returns to Navigate.
+  view->setFocus();
+  QTest::keyClick(view, Qt::Key_Escape);
+  QVERIFY(modes[0]->isChecked());
+  modes[1]->trigger();
+  QVERIFY(view->activeTool() != nullptr);
+}
+
+void TextureMapTest::clicksOnTheModelAddAnchors() {
+  QVERIFY(m_model && m_model->hasParameterization());
+  ViewerWidget* view = m_window->view();
+  const SurfelData& data = m_window->scene()->data();
+  // Three front-facing surfels far apart on screen: leftmost, rightmost, lowest visible.
+  const auto visible = visibleSurfels();
   QVERIFY(visible.size() > 20);
   auto by = [&](auto better) {
     return std::min_element(visible.begin(), visible.end(), better)->first;
@@ -148,6 +243,9 @@ void TextureMapTest::clicksOnTheModelAddAnchors() {
     QCOMPARE(m_model->anchorCount(), k + 1);
     QCOMPARE(m_model->anchors()[std::size_t(k)].surfel, m_targets[k]);
     QCOMPARE(m_model->currentAnchor(), k);
+    // Its first (u, v) comes from the parameterization, not the image centre.
+    const levelset::mapping::Vec2 uv = m_model->parameterization()->default_uv(std::size_t(m_targets[k]));
+    QCOMPARE(m_model->anchors()[std::size_t(k)].uv, QPointF(uv.x, uv.y));
   }
   QCOMPARE(m_dock->anchorTable()->model()->rowCount(), 3);
   // A click on the background adds nothing (the view navigates instead).
@@ -159,6 +257,65 @@ void TextureMapTest::clicksOnTheModelAddAnchors() {
   QTest::mouseClick(view, Qt::LeftButton, Qt::NoModifier, first.toPoint());
   QCOMPARE(m_model->anchorCount(), 3);
   QCOMPARE(m_model->currentAnchor(), 0);
+}
+
+void TextureMapTest::draggingAMarkerOnTheModelMovesItsSurfel() {
+  QVERIFY(m_model && m_model->anchorCount() == 3);
+  ViewerWidget* view = m_window->view();
+  const SurfelData& data = m_window->scene()->data();
+  const int steps = m_model->undoStack()->count();
+  QPointF from;
+  QVERIFY(m_window->projectToView(data.positions[std::size_t(m_targets[1])], &from));
+  // Drag anchor 1's marker 30 pixels left, onto another visible surfel.
+  const QPoint to = from.toPoint() + QPoint(-30, 0);
+  const int target = view->pickAt(to);
+  QVERIFY(target >= 0 && target != m_targets[1]);
+  drag(view, from.toPoint(), to - from.toPoint());
+  QCOMPARE(m_model->anchorCount(), 3);
+  QCOMPARE(m_model->currentAnchor(), 1);
+  QCOMPARE(m_model->anchors()[1].surfel, target);
+  QCOMPARE(m_model->undoStack()->count(), steps + 1); // the whole drag is one step
+  m_model->undoStack()->undo();
+  QCOMPARE(m_model->anchors()[1].surfel, m_targets[1]);
+  QCOMPARE(m_model->undoStack()->count(), steps + 1); // the undone step goes with the next edit
+}
+
+void TextureMapTest::hiddenMarkersAreNeitherDrawnNorPicked() {
+  QVERIFY(m_model && m_model->anchorCount() == 3);
+  ViewerWidget* view = m_window->view();
+  const SurfelData& data = m_window->scene()->data();
+  // An anchor near the view's centre, on the spike that points at the viewer: from
+  // behind, the whole star hides it.
+  const QPointF centre(view->width() / 2.0, view->height() / 2.0);
+  const auto visible = visibleSurfels();
+  const int front = std::min_element(visible.begin(), visible.end(), [&](const auto& a, const auto& b) {
+                      return QLineF(a.second, centre).length() < QLineF(b.second, centre).length();
+                    })->first;
+  click(view, view->camera().project(data.positions[std::size_t(front)])->toPoint());
+  QCOMPARE(m_model->anchorCount(), 4);
+  QCOMPARE(m_model->anchors()[3].surfel, front);
+  QVERIFY(m_window->isSurfelVisible(front));
+  view->setViewPreset(ViewPreset::Back);
+  QVERIFY(!m_window->isSurfelVisible(front));
+  QPointF p;
+  QVERIFY(m_window->projectToView(data.positions[std::size_t(front)], &p));
+  const QImage frame = view->grabFrame();
+  const QPoint pixel = (p * frame.devicePixelRatio()).toPoint();
+  for (const QPoint& d : {QPoint(0, 0), QPoint(2, 0), QPoint(-2, 0), QPoint(0, 2), QPoint(0, -2)}) {
+    const QColor c(frame.pixel(pixel + d));
+    QVERIFY2(c != QColor(60, 200, 255) && c != QColor(255, 60, 60), qPrintable(c.name())); // no marker
+  }
+  // A click where the hidden marker projects adds an anchor on the visible surface.
+  const int visibleThere = view->pickAt(p.toPoint());
+  QVERIFY(visibleThere >= 0 && visibleThere != front);
+  click(view, p.toPoint());
+  QCOMPARE(m_model->anchorCount(), 5);
+  QCOMPARE(m_model->anchors()[4].surfel, visibleThere);
+  QVERIFY(m_window->isSurfelVisible(visibleThere));
+  m_model->undoStack()->undo();
+  m_model->undoStack()->undo();
+  QCOMPARE(m_model->anchorCount(), 3);
+  view->setViewPreset(ViewPreset::Front);
 }
 
 void TextureMapTest::clicksOnTheTextureSetUv() {
@@ -289,9 +446,7 @@ void TextureMapTest::cancelledParameterizationChangesNothing() {
 
 void TextureMapTest::parameterizeApplyAndSaveMatchTheLibrary() {
   QVERIFY(m_model && m_model->anchorCount() == 3);
-  QVERIFY(parameterize());
-  QVERIFY(m_model->hasParameterization());
-  QVERIFY(!m_model->parameterizationReused());
+  QVERIFY(m_model->hasParameterization()); // computed, not reused (parameterizationEnablesPlacing)
   QCOMPARE(int(m_model->triangulation(0).size()), 1); // three anchors: one triangle
   const std::vector<Rgb> before = m_window->scene()->data().colors;
   QVERIFY(m_window->scene()->data().source != nullptr);
