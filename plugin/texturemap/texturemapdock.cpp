@@ -8,6 +8,7 @@
 #include <QButtonGroup>
 #include <QComboBox>
 #include <QFileDialog>
+#include <QFileInfo>
 #include <QFormLayout>
 #include <QGridLayout>
 #include <QHBoxLayout>
@@ -19,11 +20,47 @@
 #include <QPushButton>
 #include <QTableView>
 #include <QToolButton>
+#include <QUndoStack>
 #include <QVBoxLayout>
 
 namespace surfeltex::texturemap {
 
 namespace lm = levelset::mapping;
+
+namespace {
+
+/// A label that wraps its text within the width it gets and never asks for more.
+QLabel* wrappingLabel(QWidget* parent) {
+  auto* label = new QLabel(parent);
+  label->setWordWrap(true);
+  label->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
+  return label;
+}
+
+/// Undo or redo with a fixed label; the step it would take is its tooltip.
+QAction* undoAction(QUndoStack* stack, bool redo, QObject* parent) {
+  auto* action = new QAction(redo ? QObject::tr("Redo") : QObject::tr("Undo"), parent);
+  if (redo) {
+    action->setShortcuts({QKeySequence(QStringLiteral("Ctrl+Shift+Z")), QKeySequence(QStringLiteral("Ctrl+Y"))});
+    QObject::connect(action, &QAction::triggered, stack, &QUndoStack::redo);
+    QObject::connect(stack, &QUndoStack::canRedoChanged, action, &QAction::setEnabled);
+    QObject::connect(stack, &QUndoStack::redoTextChanged, action, [action](const QString& text) {
+      action->setToolTip(text.isEmpty() ? QObject::tr("Redo") : QObject::tr("Redo: %1").arg(text));
+    });
+    action->setEnabled(stack->canRedo());
+  } else {
+    action->setShortcut(QKeySequence(QStringLiteral("Ctrl+Z")));
+    QObject::connect(action, &QAction::triggered, stack, &QUndoStack::undo);
+    QObject::connect(stack, &QUndoStack::canUndoChanged, action, &QAction::setEnabled);
+    QObject::connect(stack, &QUndoStack::undoTextChanged, action, [action](const QString& text) {
+      action->setToolTip(text.isEmpty() ? QObject::tr("Undo") : QObject::tr("Undo: %1").arg(text));
+    });
+    action->setEnabled(stack->canUndo());
+  }
+  return action;
+}
+
+} // namespace
 
 TextureMapDock::TextureMapDock(TextureMapModel* model, QWidget* parent)
     : QWidget(parent), m_model(model), m_tableModel(new AnchorTableModel(model, this)) {
@@ -68,16 +105,22 @@ TextureMapDock::TextureMapDock(TextureMapModel* model, QWidget* parent)
   auto* editRow = new QHBoxLayout;
   m_delete = new QPushButton(tr("Delete"), this);
   m_delete->setObjectName(QStringLiteral("deleteAnchorButton"));
-  connect(m_delete, &QPushButton::clicked, this, [this] { m_model->removeAnchor(m_model->currentAnchor()); });
+  m_delete->setToolTip(tr("Delete the selected anchor (Del)"));
+  // The Delete key anywhere in the window (a cell editor keeps it for its text).
+  m_deleteAction = new QAction(tr("Delete anchor"), this);
+  m_deleteAction->setShortcut(QKeySequence::Delete);
+  addAction(m_deleteAction);
+  connect(m_deleteAction, &QAction::triggered, this, [this] { m_model->removeAnchor(m_model->currentAnchor()); });
+  connect(m_delete, &QPushButton::clicked, m_deleteAction, &QAction::trigger);
   auto* undo = new QToolButton(this);
   undo->setObjectName(QStringLiteral("undoButton"));
-  undo->setDefaultAction(model->undoStack()->createUndoAction(this, tr("Undo")));
-  undo->defaultAction()->setShortcut(QKeySequence::Undo);
+  undo->setDefaultAction(undoAction(model->undoStack(), false, this));
   auto* redo = new QToolButton(this);
   redo->setObjectName(QStringLiteral("redoButton"));
-  redo->setDefaultAction(model->undoStack()->createRedoAction(this, tr("Redo")));
-  redo->defaultAction()->setShortcut(QKeySequence::Redo);
-  editRow->addWidget(new QLabel(tr("Click the model to add an anchor."), this), 1);
+  redo->setDefaultAction(undoAction(model->undoStack(), true, this));
+  m_hint = wrappingLabel(this);
+  m_hint->setObjectName(QStringLiteral("hintLabel"));
+  editRow->addWidget(m_hint, 1);
   editRow->addWidget(m_delete);
   editRow->addWidget(undo);
   editRow->addWidget(redo);
@@ -141,9 +184,8 @@ TextureMapDock::TextureMapDock(TextureMapModel* model, QWidget* parent)
   applyRow->addWidget(saveAnchors);
   applyRow->addWidget(saveSfl);
   layout->addLayout(applyRow);
-  m_status = new QLabel(this);
+  m_status = wrappingLabel(this);
   m_status->setObjectName(QStringLiteral("statusLabel"));
-  m_status->setWordWrap(true);
   layout->addWidget(m_status);
 
   // Model -> widgets
@@ -157,7 +199,13 @@ TextureMapDock::TextureMapDock(TextureMapModel* model, QWidget* parent)
   });
   connect(model, &TextureMapModel::anchorsReset, this, &TextureMapDock::syncSelection);
   connect(model, &TextureMapModel::anchorInserted, this, &TextureMapDock::syncSelection);
-  connect(model, &TextureMapModel::modelChanged, this, &TextureMapDock::updateButtons);
+  connect(model, &TextureMapModel::modelChanged, this, [this] {
+    // A new model: nothing said about the previous one still holds.
+    m_progress->setValue(0);
+    m_progress->setFormat(QStringLiteral("%p%"));
+    m_status->clear();
+    updateButtons();
+  });
   connect(model, &TextureMapModel::applied, this, [this] { showStatus(tr("textures applied")); });
   connect(m_table->selectionModel(), &QItemSelectionModel::currentRowChanged, this,
           [this](const QModelIndex& current) {
@@ -192,38 +240,52 @@ void TextureMapDock::updateButtons() {
   m_cancel->setEnabled(busy);
   m_apply->setEnabled(m_model->hasParameterization() && !busy);
   m_delete->setEnabled(m_model->currentAnchor() >= 0);
+  m_deleteAction->setEnabled(m_delete->isEnabled());
+  m_hint->setText(m_model->hasParameterization()
+                      ? tr("Place anchors (P): click the model; drag a marker to move it.")
+                      : tr("Parameterize first: anchors take their (u, v) from it."));
 }
 
-void TextureMapDock::showStatus(const QString& text) { m_status->setText(text); }
+void TextureMapDock::showStatus(const QString& text) {
+  m_status->setText(text);
+  if (!text.isEmpty()) emit statusMessage(text);
+}
 
 void TextureMapDock::loadTextureDialog() {
   const QString path = QFileDialog::getOpenFileName(
       this, tr("Texture image for ID %1").arg(m_model->currentTexture()), QString(),
       tr("Images (*.png *.jpg *.jpeg *.bmp *.tif *.tiff *.exr);;All files (*)"));
   if (path.isEmpty()) return;
+  const int id = m_model->currentTexture();
   QString error;
-  if (!m_model->loadTexture(m_model->currentTexture(), path, &error)) showStatus(error);
+  if (!m_model->loadTexture(id, path, &error)) return showStatus(error);
+  showStatus(tr("texture %1: %2").arg(id).arg(QFileInfo(path).fileName()));
 }
 
 void TextureMapDock::saveAnchorsDialog() {
   const QString path = QFileDialog::getSaveFileName(this, tr("Save anchors"), QString(),
                                                     tr("Anchor JSON (*.json)"));
   QString error;
-  if (!path.isEmpty() && !m_model->saveAnchors(path, &error)) showStatus(error);
+  if (path.isEmpty()) return;
+  showStatus(m_model->saveAnchors(path, &error) ? tr("saved the anchors to %1").arg(path) : error);
 }
 
 void TextureMapDock::loadAnchorsDialog() {
   const QString path = QFileDialog::getOpenFileName(this, tr("Load anchors"), QString(),
                                                     tr("Anchor JSON (*.json);;All files (*)"));
   QString error;
-  if (!path.isEmpty() && !m_model->loadAnchors(path, &error)) showStatus(error);
+  if (path.isEmpty()) return;
+  showStatus(m_model->loadAnchors(path, &error)
+                 ? tr("loaded %n anchor(s) from %1", nullptr, m_model->anchorCount()).arg(path)
+                 : error);
 }
 
 void TextureMapDock::saveSflDialog() {
   const QString path = QFileDialog::getSaveFileName(this, tr("Save textured model"), QString(),
                                                     tr("SFL (*.sfl)"));
   QString error;
-  if (!path.isEmpty() && !m_model->saveSfl(path, &error)) showStatus(error);
+  if (path.isEmpty()) return;
+  showStatus(m_model->saveSfl(path, &error) ? tr("saved the textured model to %1").arg(path) : error);
 }
 
 void TextureMapDock::applyMapping() {

@@ -1,11 +1,14 @@
 #pragma once
 /// @file texturemapdock.h
 /// @brief The texture-mapping tool's dock: eight texture slots, the texture view, the
-/// anchor table with delete / undo / redo, Parameterize (progress + Cancel), Apply, and
-/// saving / loading anchors and the textured SFL.
+/// anchor table with delete (also the Delete key) / undo / redo, Parameterize (progress +
+/// Cancel), Apply, and saving / loading anchors and the textured SFL.
+/// Its width never follows its texts: the undo / redo buttons keep their labels (the step
+/// is in the tooltip) and the status texts wrap within the width the dock has.
 
 #include <QWidget>
 
+class QAction;
 class QButtonGroup;
 class QComboBox;
 class QLabel;
@@ -27,6 +30,10 @@ public:
   TextureMapModel* model() const { return m_model; }
   TextureView* textureView() const { return m_textureView; }
   QTableView* anchorTable() const { return m_table; }
+
+signals:
+  /// Every status text, for the host's status bar too.
+  void statusMessage(const QString& text);
 
 public slots:
   void loadTextureDialog();
@@ -51,7 +58,9 @@ private:
   QPushButton* m_cancel;
   QPushButton* m_apply;
   QPushButton* m_delete;
+  QAction* m_deleteAction;
   QProgressBar* m_progress;
+  QLabel* m_hint;
   QLabel* m_status;
 };
 

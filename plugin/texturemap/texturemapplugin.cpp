@@ -49,7 +49,11 @@ void TextureMapPlugin::attach(ViewerHost* host) {
 }
 
 QWidget* TextureMapPlugin::createDockWidget(QWidget* parent) {
-  return new TextureMapDock(&m_model, parent);
+  auto* dock = new TextureMapDock(&m_model, parent);
+  connect(dock, &TextureMapDock::statusMessage, this, [this](const QString& text) {
+    if (m_host) m_host->showStatusMessage(text);
+  });
+  return dock;
 }
 
 int TextureMapPlugin::anchorNear(const QPointF& viewPos) const {

@@ -11,6 +11,7 @@
 #include "surfelio.h"
 #include "texturemapdock.h"
 #include "texturemapmodel.h"
+#include "anchortablemodel.h"
 #include "textureview.h"
 #include "viewerwidget.h"
 
@@ -91,6 +92,8 @@ private slots:
   void dragIsOneUndoStep();
   void undoRedoAnchors();
   void tableEditsAreUndoable();
+  void layoutStaysStillThroughEdits();
+  void deleteKeyDeletesTheSelectedAnchor();
   void anchorsJsonRoundTrip();
   void parameterizeApplyAndSaveMatchTheLibrary();
 
@@ -397,6 +400,69 @@ void TextureMapTest::tableEditsAreUndoable() {
   QVERIFY(!table->setData(table->index(0, 2), 9, Qt::EditRole));   // texture ID > 7
   m_model->undoStack()->undo();
   QCOMPARE(m_model->anchors()[0].uv.x(), oldU);
+}
+
+void TextureMapTest::layoutStaysStillThroughEdits() {
+  QVERIFY(m_model && m_model->anchorCount() == 3);
+  ViewerWidget* view = m_window->view();
+  QDockWidget* dock = m_window->toolDock(QStringLiteral("Texture Mapping"));
+  auto settle = [] {
+    QCoreApplication::sendPostedEvents(); // layout requests
+    QCoreApplication::processEvents();
+  };
+  settle();
+  const QSize viewSize = view->size();
+  const int dockWidth = dock->width();
+  auto unchanged = [&] {
+    settle();
+    return view->size() == viewSize && dock->width() == dockWidth;
+  };
+  // Twenty edits; the first has a long undo text (loading anchors from a long file name).
+  const std::vector<AnchorItem> before = m_model->anchors();
+  const QString path =
+      m_dir.filePath(QStringLiteral("anchors_of_the_star_model_with_three_points_on_its_spikes.json"));
+  QString error;
+  QVERIFY2(m_model->saveAnchors(path, &error), qPrintable(error));
+  QVERIFY2(m_model->loadAnchors(path, &error), qPrintable(error));
+  QVERIFY(unchanged());
+  QAbstractItemModel* table = m_dock->anchorTable()->model();
+  for (int k = 0; k < 19; ++k) {
+    QVERIFY(table->setData(table->index(k % 3, AnchorTableModel::U), 0.1 + 0.01 * k, Qt::EditRole));
+    QVERIFY2(unchanged(), qPrintable(QStringLiteral("edit %1: view %2x%3").arg(k).arg(view->width()).arg(view->height())));
+  }
+  auto* undo = m_dock->findChild<QToolButton*>(QStringLiteral("undoButton"));
+  QCOMPARE(undo->text(), QStringLiteral("Undo"));
+  QVERIFY2(undo->toolTip().contains(QStringLiteral("Move anchor")), qPrintable(undo->toolTip()));
+  for (int k = 0; k < 20; ++k) {
+    m_model->undoStack()->undo();
+    QVERIFY(unchanged());
+  }
+  QVERIFY(m_model->anchors() == before);
+  for (int k = 0; k < 20; ++k) {
+    m_model->undoStack()->redo();
+    QVERIFY(unchanged());
+  }
+  // A long status text wraps within the dock instead of widening it.
+  auto* status = m_dock->findChild<QLabel*>(QStringLiteral("statusLabel"));
+  status->setText(QStringLiteral("/a/very/long/path/without/any/space/in/it/").repeated(6));
+  QVERIFY(unchanged());
+  status->clear();
+  for (int k = 0; k < 20; ++k) m_model->undoStack()->undo();
+  QVERIFY(m_model->anchors() == before);
+}
+
+void TextureMapTest::deleteKeyDeletesTheSelectedAnchor() {
+  QVERIFY(m_model && m_model->anchorCount() == 3);
+  const std::vector<AnchorItem> before = m_model->anchors();
+  for (QWidget* focus : {static_cast<QWidget*>(m_dock->anchorTable()), static_cast<QWidget*>(m_window->view())}) {
+    m_model->setCurrentAnchor(1);
+    focus->setFocus();
+    QTest::keyClick(focus, Qt::Key_Delete);
+    QCOMPARE(m_model->anchorCount(), 2);
+    QCOMPARE(m_model->anchors()[1].surfel, before[2].surfel);
+    m_model->undoStack()->undo();
+    QVERIFY(m_model->anchors() == before);
+  }
 }
 
 void TextureMapTest::anchorsJsonRoundTrip() {
