@@ -7,6 +7,7 @@
 #include <QAction>
 #include <QButtonGroup>
 #include <QComboBox>
+#include <QDoubleSpinBox>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFormLayout>
@@ -19,6 +20,7 @@
 #include <QProgressBar>
 #include <QPushButton>
 #include <QTableView>
+#include <QStyledItemDelegate>
 #include <QToolButton>
 #include <QUndoStack>
 #include <QVBoxLayout>
@@ -60,6 +62,39 @@ QAction* undoAction(QUndoStack* stack, bool redo, QObject* parent) {
   return action;
 }
 
+/// Edits u and v with six decimals (QDoubleSpinBox's default two would round 0.1889 to
+/// 0.19); an edit that leaves the value as shown changes nothing and adds no undo step.
+class UvDelegate : public QStyledItemDelegate {
+public:
+  using QStyledItemDelegate::QStyledItemDelegate;
+
+  QWidget* createEditor(QWidget* parent, const QStyleOptionViewItem& option,
+                        const QModelIndex& index) const override {
+    if (!isUv(index)) return QStyledItemDelegate::createEditor(parent, option, index);
+    auto* editor = new QDoubleSpinBox(parent);
+    editor->setDecimals(6);
+    editor->setRange(0.0, 1.0);
+    editor->setSingleStep(0.01);
+    editor->setFrame(false);
+    return editor;
+  }
+
+  void setModelData(QWidget* editor, QAbstractItemModel* model, const QModelIndex& index) const override {
+    auto* spin = qobject_cast<QDoubleSpinBox*>(editor);
+    if (!spin || !isUv(index)) return QStyledItemDelegate::setModelData(editor, model, index);
+    spin->interpretText();
+    // The editor showed the stored value rounded to its decimals; unchanged, keep it.
+    const double shown = QString::number(index.data(Qt::EditRole).toDouble(), 'f', spin->decimals()).toDouble();
+    if (spin->value() == shown) return;
+    model->setData(index, spin->value(), Qt::EditRole);
+  }
+
+private:
+  static bool isUv(const QModelIndex& index) {
+    return index.column() == AnchorTableModel::U || index.column() == AnchorTableModel::V;
+  }
+};
+
 } // namespace
 
 TextureMapDock::TextureMapDock(TextureMapModel* model, QWidget* parent)
@@ -97,6 +132,7 @@ TextureMapDock::TextureMapDock(TextureMapModel* model, QWidget* parent)
   m_table = new QTableView(this);
   m_table->setObjectName(QStringLiteral("anchorTable"));
   m_table->setModel(m_tableModel);
+  m_table->setItemDelegate(new UvDelegate(m_table));
   m_table->setSelectionBehavior(QAbstractItemView::SelectRows);
   m_table->setSelectionMode(QAbstractItemView::SingleSelection);
   m_table->horizontalHeader()->setStretchLastSection(true);

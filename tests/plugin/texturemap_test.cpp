@@ -29,6 +29,7 @@
 #include <QAction>
 #include <QApplication>
 #include <QDockWidget>
+#include <QDoubleSpinBox>
 #include <QLabel>
 #include <QPushButton>
 #include <QStatusBar>
@@ -92,6 +93,7 @@ private slots:
   void dragIsOneUndoStep();
   void undoRedoAnchors();
   void tableEditsAreUndoable();
+  void uvEditsKeepFourDecimals();
   void layoutStaysStillThroughEdits();
   void deleteKeyDeletesTheSelectedAnchor();
   void anchorsJsonRoundTrip();
@@ -400,6 +402,42 @@ void TextureMapTest::tableEditsAreUndoable() {
   QVERIFY(!table->setData(table->index(0, 2), 9, Qt::EditRole));   // texture ID > 7
   m_model->undoStack()->undo();
   QCOMPARE(m_model->anchors()[0].uv.x(), oldU);
+}
+
+void TextureMapTest::uvEditsKeepFourDecimals() {
+  QVERIFY(m_model && m_model->anchorCount() == 3);
+  QTableView* table = m_dock->anchorTable();
+  const std::vector<AnchorItem> before = m_model->anchors();
+  const int steps = m_model->undoStack()->index();
+  auto openEditor = [table](int column) -> QDoubleSpinBox* {
+    QCoreApplication::sendPostedEvents(nullptr, QEvent::DeferredDelete); // the last editor
+    const QModelIndex cell = table->model()->index(0, column);
+    table->setCurrentIndex(cell);
+    table->edit(cell);
+    return table->findChild<QDoubleSpinBox*>();
+  };
+  // Enter without typing: the anchor keeps its full-precision value, no undo step.
+  QDoubleSpinBox* editor = openEditor(AnchorTableModel::U);
+  QVERIFY(editor && editor->decimals() >= 4);
+  QTest::keyClick(editor, Qt::Key_Return);
+  QCoreApplication::processEvents(); // the delegate commits queued
+  QVERIFY(m_model->anchors() == before);
+  QCOMPARE(m_model->undoStack()->index(), steps);
+  // Typing 0.1889 stores 0.1889, one undo step.
+  for (const int column : {int(AnchorTableModel::U), int(AnchorTableModel::V)}) {
+    editor = openEditor(column);
+    QVERIFY(editor);
+    editor->clear();
+    QTest::keyClicks(editor, editor->locale().toString(0.1889, 'f', 4));
+    QTest::keyClick(editor, Qt::Key_Return);
+    QCoreApplication::processEvents();
+    const QPointF uv = m_model->anchors()[0].uv;
+    QCOMPARE(column == AnchorTableModel::U ? uv.x() : uv.y(), 0.1889);
+  }
+  QCOMPARE(m_model->undoStack()->index(), steps + 2);
+  m_model->undoStack()->undo();
+  m_model->undoStack()->undo();
+  QVERIFY(m_model->anchors() == before);
 }
 
 void TextureMapTest::layoutStaysStillThroughEdits() {
