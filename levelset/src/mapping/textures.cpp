@@ -12,6 +12,7 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <vector>
 
 namespace levelset::mapping {
 namespace {
@@ -28,6 +29,27 @@ struct Slot {
   int width = 0, height = 0;
   bool linear = false;
 };
+
+/// Decodes the whole image once, a band of rows at a time: OIIO's readers fill what a
+/// truncated or corrupt file lacks (a JPEG: grey) and only report it as an error message.
+void check_decodes(OIIO::ImageInput& in, const std::string& path) {
+  const OIIO::ImageSpec& spec = in.spec();
+  const int band = spec.tile_height > 0 ? spec.tile_height : 64;
+  std::vector<float> rows(std::size_t(spec.width) * std::size_t(band) * std::size_t(spec.nchannels) *
+                          std::size_t(std::max(spec.tile_depth, 1)));
+  for (int y = spec.y; y < spec.y + spec.height; y += band) {
+    const int end = std::min(y + band, spec.y + spec.height);
+    const bool ok =
+        spec.tile_width > 0
+            ? in.read_tiles(0, 0, spec.x, spec.x + spec.width, y, end, spec.z, spec.z + std::max(spec.depth, 1), 0,
+                            spec.nchannels, OIIO::TypeDesc::FLOAT, rows.data())
+            : in.read_scanlines(0, 0, y, end, spec.z, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, rows.data());
+    const std::string error = in.geterror();
+    if (!ok || !error.empty())
+      throw TextureError(path + ": cannot decode the image (rows " + std::to_string(y) + "-" +
+                         std::to_string(end - 1) + "): " + (error.empty() ? "read failed" : error));
+  }
+}
 
 void check_id(int id) {
   if (id < 0 || id > 7) throw TextureError("texture ID " + std::to_string(id) + " outside 0-7");
@@ -72,8 +94,9 @@ void TextureSet::load(int id, const std::string& path) {
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw TextureError(path + ": cannot read image: " + OIIO::geterror());
   const OIIO::ImageSpec spec = in->spec();
-  in->close();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) throw TextureError(path + ": empty image");
+  check_decodes(*in, path);
+  in->close();
   Slot slot;
   slot.path = path;
   slot.name = OIIO::ustring(std::filesystem::absolute(path).string());

@@ -139,6 +139,28 @@ TEST(Textures, ClearErrors) {
   EXPECT_FALSE(t.has(2));
 }
 
+TEST(Textures, TruncatedImagesAreRefused) {
+  // OIIO's readers fill the missing part of a truncated file (a JPEG with grey) and only
+  // report it; load() must refuse such a file, naming it. (A truncated PNG is refused too,
+  // but OIIO 2.4's PNG reader leaks its error string when libpng jumps out of the read,
+  // which LeakSanitizer reports.)
+  for (const char* ext : {".jpg"}) {
+    const std::string path = write_test_image(std::string("gradient") + ext, 256, 256, 3, OIIO::TypeDesc::UINT8,
+                                              [](int x, int y) { return glm::dvec3(x / 255.0, y / 255.0, 0.5); });
+    TextureSet whole;
+    EXPECT_NO_THROW(whole.load(0, path));
+    fs::resize_file(path, fs::file_size(path) / 2);
+    TextureSet t;
+    try {
+      t.load(0, path);
+      ADD_FAILURE() << ext << ": a truncated image was accepted";
+    } catch (const TextureError& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(t.has(0));
+  }
+}
+
 TEST(Textures, ParseTextureArgument) {
   EXPECT_EQ(parse_texture_argument("1=eye.png"), std::make_pair(1, std::string("eye.png")));
   EXPECT_EQ(parse_texture_argument("0=dir/a=b.png").second, "dir/a=b.png");
