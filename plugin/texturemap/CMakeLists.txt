@@ -16,7 +16,7 @@ endforeach()
 
 add_library(surfeltex_texturemap_core SHARED
   mappingbridge.cpp texturemapmodel.cpp anchorcommands.cpp anchortablemodel.cpp
-  textureview.cpp texturemapdock.cpp)
+  textureview.cpp texturemapdock.cpp texturepreview.cpp)
 target_include_directories(surfeltex_texturemap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(surfeltex_texturemap_core
   PUBLIC surfeltex::viewer levelset::mapping sfl::sfl Qt5::Widgets Qt5::Concurrent

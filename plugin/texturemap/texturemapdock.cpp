@@ -290,7 +290,7 @@ void TextureMapDock::showStatus(const QString& text) {
 void TextureMapDock::loadTextureDialog() {
   const QString path = QFileDialog::getOpenFileName(
       this, tr("Texture image for ID %1").arg(m_model->currentTexture()), QString(),
-      tr("Images (*.png *.jpg *.jpeg *.bmp *.tif *.tiff *.exr);;All files (*)"));
+      tr("Images (*.png *.jpg *.jpeg *.bmp *.tif *.tiff *.exr *.webp *.tga *.hdr);;All files (*)"));
   if (path.isEmpty()) return;
   const int id = m_model->currentTexture();
   QString error;

@@ -1,6 +1,7 @@
 #include "texturemapmodel.h"
 
 #include "anchorcommands.h"
+#include "texturepreview.h"
 
 #include <sfl/io.h>
 
@@ -242,13 +243,11 @@ bool TextureMapModel::loadTexture(int id, const QString& path, QString* error) {
     if (error) *error = tr("texture ID %1 outside 0..7").arg(id);
     return false;
   }
-  QImage image(path);
-  if (image.isNull()) {
-    if (error) *error = tr("%1: cannot read the image").arg(path);
-    return false;
-  }
+  // Through the library's loader, as `surfeltex map` reads it; a failure keeps the slot.
+  const QImage image = loadTexturePreview(path, kTexturePreviewSide, error);
+  if (image.isNull()) return false;
   m_texturePaths[std::size_t(id)] = QFileInfo(path).absoluteFilePath();
-  m_textureImages[std::size_t(id)] = image.convertToFormat(QImage::Format_RGB32);
+  m_textureImages[std::size_t(id)] = image;
   emit textureChanged(id);
   return true;
 }

@@ -25,6 +25,8 @@
 namespace surfeltex::texturemap {
 
 constexpr int kTextureSlots = levelset::mapping::kMaxTextures;
+/// Texture images are shown at most this many pixels on their longer side.
+constexpr int kTexturePreviewSide = 1024;
 
 struct AnchorItem {
   int surfel = -1;
@@ -87,6 +89,8 @@ public:
   bool loadAnchors(const QString& path, QString* error);
 
   // --- textures ---------------------------------------------------------------------
+  /// Loads an image into slot `id` through the mapping library's loader (OpenImageIO);
+  /// false and `error` (what and which file) if it cannot be used, the slot unchanged.
   bool loadTexture(int id, const QString& path, QString* error);
   QString texturePath(int id) const;
   QImage textureImage(int id) const;

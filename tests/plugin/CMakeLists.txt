@@ -26,7 +26,8 @@ if(TARGET surfeltex_texturemap)
   add_dependencies(viewer_test surfeltex_texturemap)
   target_compile_definitions(viewer_test PRIVATE SURFELTEX_HAVE_TEXTUREMAP=1)
   surfeltex_gui_test(texturemap_test texturemap_test.cpp)
-  target_link_libraries(texturemap_test PRIVATE surfeltex_texturemap_core)
+  # The test writes TIFF, EXR and WebP images with OpenImageIO.
+  target_link_libraries(texturemap_test PRIVATE surfeltex_texturemap_core surfeltex::openimageio)
   add_dependencies(texturemap_test surfeltex_texturemap)
   # Compare with the CLI binary too when it has the map command.
   if(TARGET surfeltex AND EXISTS ${PROJECT_SOURCE_DIR}/tools/surfeltex/cmd_map.cpp)

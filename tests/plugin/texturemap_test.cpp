@@ -26,6 +26,8 @@
 #include <levelset/mapping/textures.h>
 #include <sfl/io.h>
 
+#include <OpenImageIO/imageio.h>
+
 #include <QAction>
 #include <QApplication>
 #include <QDockWidget>
@@ -57,6 +59,18 @@ std::vector<Rgb> sceneColours(const sfl::Scene& scene) {
     for (const sfl::Rgba8& x : c) out.push_back({x.r, x.g, x.b});
   }
   return out;
+}
+
+/// Writes a w x h image of colour f(x, y) (floats, linear for float types) with OIIO.
+template <class F>
+bool writeImage(const QString& path, int w, int h, OIIO::TypeDesc type, F f) {
+  std::vector<float> pixels(std::size_t(w * h * 3));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int k = 0; k < 3; ++k) pixels[std::size_t((y * w + x) * 3 + k)] = f(x, y)[k];
+  auto out = OIIO::ImageOutput::create(path.toStdString());
+  return out && out->open(path.toStdString(), OIIO::ImageSpec(w, h, 3, type)) &&
+         out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) && out->close();
 }
 
 /// A left click with `modifiers` at `pos` of the view, as the view's window delivers it.
@@ -97,6 +111,7 @@ private slots:
   void layoutStaysStillThroughEdits();
   void deleteKeyDeletesTheSelectedAnchor();
   void anchorsJsonRoundTrip();
+  void texturesLoadThroughOpenImageIO();
   void parameterizeApplyAndSaveMatchTheLibrary();
 
 private:
@@ -526,6 +541,45 @@ void TextureMapTest::anchorsJsonRoundTrip() {
   QVERIFY(!m_model->loadAnchors(bad.fileName(), &error));
   QVERIFY(!error.isEmpty());
   QVERIFY(m_model->anchors() == before);
+}
+
+void TextureMapTest::texturesLoadThroughOpenImageIO() {
+  QVERIFY(m_model);
+  constexpr int kSlot = 5; // no anchor uses it
+  using Colour = std::array<float, 3>;
+  auto halves = [](int x, int) { return x < 32 ? Colour{1.0f, 0.0f, 0.0f} : Colour{0.0f, 0.0f, 1.0f}; };
+  const std::pair<const char*, OIIO::TypeDesc> formats[] = {
+      {"halves16.tif", OIIO::TypeDesc::UINT16}, {"halves.exr", OIIO::TypeDesc::HALF}, {"halves.webp", OIIO::TypeDesc::UINT8}};
+  QString error;
+  for (const auto& [name, type] : formats) {
+    const QString path = m_dir.filePath(QLatin1String(name));
+    QVERIFY2(writeImage(path, 64, 32, type, halves), name);
+    QVERIFY2(m_model->loadTexture(kSlot, path, &error), qPrintable(error));
+    const QImage image = m_model->textureImage(kSlot);
+    QCOMPARE(image.size(), QSize(64, 32));
+    const QColor left(image.pixel(8, 16)), right(image.pixel(56, 16));
+    QVERIFY2(left.red() > 235 && left.blue() < 20, qPrintable(QStringLiteral("%1: %2").arg(name, left.name())));
+    QVERIFY2(right.blue() > 235 && right.red() < 20, qPrintable(QStringLiteral("%1: %2").arg(name, right.name())));
+    QCOMPARE(m_model->texturePath(kSlot), QFileInfo(path).absoluteFilePath());
+  }
+  // A float image holds linear values: shown sRGB-encoded, as the mapping samples it.
+  const QString grey = m_dir.filePath(QStringLiteral("grey.exr"));
+  QVERIFY(writeImage(grey, 16, 16, OIIO::TypeDesc::FLOAT, [](int, int) { return Colour{0.2f, 0.2f, 0.2f}; }));
+  QVERIFY2(m_model->loadTexture(kSlot, grey, &error), qPrintable(error));
+  QVERIFY2(std::abs(qRed(m_model->textureImage(kSlot).pixel(8, 8)) - 124) <= 1,
+           qPrintable(QString::number(qRed(m_model->textureImage(kSlot).pixel(8, 8)))));
+  // A truncated JPEG is refused with a message naming it; the slot keeps its image.
+  const QImage kept = m_model->textureImage(kSlot);
+  const QString jpeg = m_dir.filePath(QStringLiteral("truncated.jpg"));
+  QVERIFY(writeImage(jpeg, 256, 256, OIIO::TypeDesc::UINT8,
+                     [](int x, int y) { return Colour{x / 255.0f, y / 255.0f, 0.5f}; }));
+  QFile file(jpeg);
+  QVERIFY(file.resize(file.size() / 2));
+  error.clear();
+  QVERIFY(!m_model->loadTexture(kSlot, jpeg, &error));
+  QVERIFY2(error.contains(jpeg), qPrintable(error));
+  QCOMPARE(m_model->textureImage(kSlot), kept);
+  QCOMPARE(m_model->texturePath(kSlot), QFileInfo(grey).absoluteFilePath());
 }
 
 void TextureMapTest::cancelledParameterizationChangesNothing() {
