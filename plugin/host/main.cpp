@@ -144,6 +144,11 @@ void benchmarkWindow(const SurfelData& data, const QSize& size, double dragSecon
               size.width(), size.height(), view->width(), view->height(), firstFull, dragSeconds,
               dragFrames, fps, median(splats), toFull * 1e3, double(longestStall) * 1e-6,
               qPrintable(loadBefore), qPrintable(loadAverage()));
+  // The same for scripts (scripts/viewer-benchmark.sh).
+  std::printf("benchmark-window fps=%.1f splats=%.0f full_ms=%.0f stall_ms=%.0f load_before=%s load_after=%s\n",
+              fps, median(splats), toFull * 1e3, double(longestStall) * 1e-6,
+              qPrintable(loadBefore.section(QLatin1Char(' '), 0, 0)),
+              qPrintable(loadAverage().section(QLatin1Char(' '), 0, 0)));
 }
 
 } // namespace

@@ -128,10 +128,7 @@ ViewerWidget::ViewerWidget(SurfelScene* scene, QWidget* parent)
   m_camera.setPreset(ViewPreset::Front);
   m_settle.setSingleShot(true);
   m_settle.setInterval(kSettleMilliseconds);
-  connect(&m_settle, &QTimer::timeout, this, [this] {
-    m_interacting = false;
-    requestFrame();
-  });
+  connect(&m_settle, &QTimer::timeout, this, &ViewerWidget::onSettled);
   m_stepTimer.setInterval(0);
   connect(&m_stepTimer, &QTimer::timeout, this, &ViewerWidget::stepFullFrame);
   m_clock.start();
@@ -298,7 +295,7 @@ bool ViewerWidget::fullFrameIsSlow() const {
   return m_scene->surfelCount() > kDirectFullFrameSurfels;
 }
 
-void ViewerWidget::renderQuickFrame() {
+void ViewerWidget::renderQuickFrame(GLuint target) {
   SplatMode mode = SplatMode::Exact;
   int level = -1;
   if (m_exactTooSlow) {
@@ -306,8 +303,8 @@ void ViewerWidget::renderQuickFrame() {
     level = m_budget.chooseLevel(m_renderer.levels());
   }
   const QSize pixels = pixelSize();
-  m_display->ensure(*m_gl, pixels);
-  m_gl->glBindFramebuffer(GL_FRAMEBUFFER, m_display->fbo);
+  const bool toDisplay = target == m_display->fbo;
+  m_gl->glBindFramebuffer(GL_FRAMEBUFFER, target);
   QElapsedTimer timer;
   timer.start();
   m_lastSplats = m_renderer.render(m_camera, pixels, mode, level, m_style);
@@ -318,6 +315,9 @@ void ViewerWidget::renderQuickFrame() {
   else m_exactTooSlow = seconds > m_budget.budget();
   m_lastMode = mode;
   m_lastMinRadius = m_renderer.minimumRadius(level, mode);
+  m_depthSource = target;
+  m_depthCamera = m_camera;
+  if (!toDisplay) return;
   m_displayKey = m_frameKey;
   m_displayCamera = m_camera;
   m_displayFull = !m_blending && mode == SplatMode::Exact;
@@ -326,7 +326,6 @@ void ViewerWidget::renderQuickFrame() {
 void ViewerWidget::renderFullFrame() {
   const QSize pixels = pixelSize();
   const SplatMode mode = m_blending ? SplatMode::Blended : SplatMode::Exact;
-  m_display->ensure(*m_gl, pixels);
   m_gl->glBindFramebuffer(GL_FRAMEBUFFER, m_display->fbo);
   QElapsedTimer timer;
   timer.start();
@@ -340,6 +339,8 @@ void ViewerWidget::renderFullFrame() {
   m_displayKey = m_frameKey;
   m_displayCamera = m_camera;
   m_displayFull = true;
+  m_depthSource = m_display->fbo;
+  m_depthCamera = m_camera;
 }
 
 void ViewerWidget::startFullFrameSteps() {
@@ -389,6 +390,17 @@ void ViewerWidget::stepFullFrame() {
   m_surface->doneCurrent();
 }
 
+void ViewerWidget::onSettled() {
+  m_interacting = false;
+  if (!m_glReady || m_geometryDirty || m_colorsDirty || !fullFrameIsSlow()) return requestFrame();
+  // The last moving frame stays on screen (the view has not changed since) while the full
+  // one is drawn in steps.
+  m_surface->makeCurrent();
+  m_display->ensure(*m_gl, pixelSize());
+  startFullFrameSteps();
+  m_surface->doneCurrent();
+}
+
 void ViewerWidget::abortFullFrame() {
   m_job.reset();
   m_stepTimer.stop();
@@ -415,21 +427,28 @@ void ViewerWidget::paintGL() {
   }
   if (m_job && m_jobKey != m_frameKey) abortFullFrame();
   const QSize pixels = pixelSize();
-  const bool current = m_displayKey == m_frameKey && m_display->size == pixels;
-  if (!current || (!m_displayFull && !m_interacting && !m_job)) {
-    if (m_interacting || fullFrameIsSlow()) {
-      if (!current) renderQuickFrame();
-      if (!m_interacting && !m_displayFull) startFullFrameSteps();
-    } else {
-      renderFullFrame();
+  m_display->ensure(*m_gl, pixels);
+  if (m_displayKey != m_frameKey && m_interacting) {
+    // The view moves: straight into the window, no copy (its depth serves the overlays).
+    renderQuickFrame(windowFbo);
+  } else {
+    if (m_displayKey != m_frameKey || (!m_displayFull && !m_job)) {
+      if (fullFrameIsSlow()) {
+        if (m_displayKey != m_frameKey) renderQuickFrame(m_display->fbo);
+        startFullFrameSteps();
+      } else {
+        renderFullFrame();
+      }
     }
+    // The frame on screen: a copy of the display target.
+    m_gl->glBindFramebuffer(GL_READ_FRAMEBUFFER, m_display->fbo);
+    m_gl->glBindFramebuffer(GL_DRAW_FRAMEBUFFER, windowFbo);
+    m_gl->glBlitFramebuffer(0, 0, m_display->size.width(), m_display->size.height(), 0, 0,
+                            pixels.width(), pixels.height(), GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    m_gl->glBindFramebuffer(GL_FRAMEBUFFER, windowFbo);
+    m_depthSource = m_display->fbo;
+    m_depthCamera = m_displayCamera;
   }
-  // The frame on screen: a copy of the display target.
-  m_gl->glBindFramebuffer(GL_READ_FRAMEBUFFER, m_display->fbo);
-  m_gl->glBindFramebuffer(GL_DRAW_FRAMEBUFFER, windowFbo);
-  m_gl->glBlitFramebuffer(0, 0, m_display->size.width(), m_display->size.height(), 0, 0,
-                          pixels.width(), pixels.height(), GL_COLOR_BUFFER_BIT, GL_NEAREST);
-  m_gl->glBindFramebuffer(GL_FRAMEBUFFER, windowFbo);
   QPainter painter(m_surface);
   paintOverlays(painter);
   painter.end();
@@ -494,7 +513,8 @@ float ViewerWidget::readDepth(const QPoint& devicePixel) {
   else m_surface->makeCurrent();
   GLint previous = 0;
   m_gl->glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &previous);
-  m_gl->glBindFramebuffer(GL_READ_FRAMEBUFFER, m_display->fbo);
+  // Outside paintGL only the display target keeps a frame (the window's is swapped).
+  m_gl->glBindFramebuffer(GL_READ_FRAMEBUFFER, m_overlayPainter ? m_depthSource : m_display->fbo);
   float depth = 1.0f;
   m_gl->glReadPixels(devicePixel.x(), devicePixel.y(), 1, 1, GL_DEPTH_COMPONENT, GL_FLOAT, &depth);
   m_gl->glBindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(previous));
@@ -506,24 +526,25 @@ float ViewerWidget::readDepth(const QPoint& devicePixel) {
 bool ViewerWidget::isSurfelVisible(int index) {
   if (!m_glReady || index < 0 || index >= m_scene->surfelCount()) return false;
   if (m_displayKey != m_frameKey && !m_overlayPainter) {
-    // The view changed since the frame on screen: draw the frame it will show now.
+    // No frame of the current view is kept: draw the one the view shows now.
     abortFullFrame();
     m_surface->makeCurrent();
     if (m_geometryDirty) {
       m_renderer.upload(m_scene->data());
       m_geometryDirty = m_colorsDirty = false;
     }
-    renderQuickFrame();
+    m_display->ensure(*m_gl, pixelSize());
+    renderQuickFrame(m_display->fbo);
     m_surface->doneCurrent();
     requestFrame();
   }
-  const Camera& camera = m_displayCamera;
+  const Camera& camera = m_overlayPainter ? m_depthCamera : m_displayCamera;
   const QVector3D p = m_scene->data().positions[std::size_t(index)];
   const auto pos = camera.project(p);
   if (!pos || pos->x() < 0 || pos->y() < 0 || pos->x() >= camera.viewportSize().width() ||
       pos->y() >= camera.viewportSize().height())
     return false;
-  const QSize pixels = m_display->size;
+  const QSize pixels = pixelSize();
   const double sx = double(pixels.width()) / camera.viewportSize().width();
   const double sy = double(pixels.height()) / camera.viewportSize().height();
   const QPoint device(std::clamp(int(pos->x() * sx), 0, pixels.width() - 1),
@@ -550,6 +571,7 @@ QImage ViewerWidget::grabFrame() {
       m_renderer.upload(m_scene->data());
       m_geometryDirty = m_colorsDirty = false;
     }
+    m_display->ensure(*m_gl, pixelSize());
     renderFullFrame();
   }
   const QSize pixels = m_display->size;
@@ -561,7 +583,8 @@ QImage ViewerWidget::grabFrame() {
   image.setDevicePixelRatio(m_surface->devicePixelRatio());
   {
     QPainter painter(&image);
-    m_overlayPainter = &painter; // depth reads below need the context current, as it is
+    m_depthSource = m_display->fbo; // depth reads in the overlays: the context is current
+    m_depthCamera = m_displayCamera;
     paintOverlays(painter);
   }
   m_surface->doneCurrent();

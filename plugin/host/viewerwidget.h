@@ -7,8 +7,9 @@
 ///
 /// The GL surface is a QOpenGLWindow in a window container: it draws straight into the
 /// window, without the per-frame composition a QOpenGLWidget costs. Every frame is drawn
-/// into an own colour + depth target and copied to the window, so the depth of the frame
-/// on screen can be read at any time (isSurfelVisible()).
+/// straight into the window while the view moves (no copy), and still frames into an own
+/// colour + depth target copied to the window, so the depth of the frame on screen can be
+/// read at any time (isSurfelVisible()).
 ///
 /// In a tool's mode (setActiveTool) the tool sees mouse and key events first (see
 /// toolplugin.h), Ctrl keeps navigating, and the surfel a click would pick is highlighted.
@@ -26,6 +27,7 @@
 
 #include <QElapsedTimer>
 #include <QImage>
+#include <QOpenGLContext>
 #include <QTimer>
 #include <QWidget>
 
@@ -142,11 +144,12 @@ private:
   void paintOverlays(QPainter& painter);
   QSize pixelSize() const;
   bool fullFrameIsSlow() const;
-  void renderQuickFrame();
+  void renderQuickFrame(GLuint target);
   void renderFullFrame();
   void startFullFrameSteps();
   void stepFullFrame();
   void abortFullFrame();
+  void onSettled();
   float readDepth(const QPoint& devicePixel);
 
   SurfelScene* m_scene;
@@ -159,6 +162,8 @@ private:
   ToolPlugin* m_activeTool = nullptr;
   std::vector<ToolPlugin*> m_overlayPainters;
   QPainter* m_overlayPainter = nullptr; ///< while overlays paint (depth reads need native painting)
+  GLuint m_depthSource = 0;           ///< while overlays paint: the frame buffer they paint over
+  Camera m_depthCamera;               ///< ... and the camera of its frame
 
   // What the next frame must show; a frame on screen is current while its key matches.
   quint64 m_frameKey = 1;

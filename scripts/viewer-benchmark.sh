@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# Measures the viewer's interactive speed in a real window and writes docs/results/viewer.md:
+# `surfeltex-viewer --sphere N --size WxH --benchmark-window` (a main window under a virtual X
+# server, mouse moves every 8 ms for the drag), RUNS times on the machine as it is, then RUNS
+# times beside one CPU-bound job (a shell busy loop) this script starts and stops. Each row
+# gives the median over the runs and the load averages seen; the runs themselves are listed.
+# Usage: scripts/viewer-benchmark.sh [VIEWER] [OUT.md]
+# Env: SURFELS (default 500000), SIZE (1280x800), RUNS (3), DRAG_SECONDS (4).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+viewer=${1:-build/bin/surfeltex-viewer}
+out=${2:-docs/results/viewer.md}
+surfels=${SURFELS:-500000}
+size=${SIZE:-1280x800}
+runs=${RUNS:-3}
+drag=${DRAG_SECONDS:-4}
+[[ -x "$viewer" ]] || { echo "viewer-benchmark: $viewer not found (build first)" >&2; exit 1; }
+work=$(mktemp -d)
+busy=""
+cleanup() {
+  [[ -n "$busy" ]] && kill "$busy" 2>/dev/null || true
+  rm -rf "$work"
+}
+trap cleanup EXIT
+
+run_set() { # NAME: RUNS runs into $work/NAME.txt
+  local name=$1
+  : >"$work/$name.txt"
+  for ((r = 1; r <= runs; r++)); do
+    xvfb-run -a -s "-screen 0 1280x1024x24" "$viewer" --sphere "$surfels" --size "$size" \
+      --benchmark-window --drag-seconds "$drag" 2>/dev/null | grep '^benchmark-window ' >>"$work/$name.txt"
+  done
+}
+
+run_set alone
+sh -c 'while :; do :; done' &
+busy=$!
+run_set beside_job
+kill "$busy"
+wait "$busy" 2>/dev/null || true
+busy=""
+
+gl=$(xvfb-run -a -s "-screen 0 1280x1024x24" "$viewer" --sphere 1000 --benchmark-frames 1 --size 64x64 2>/dev/null |
+  head -1 | sed -e 's/.*per second (//' -e 's/):$//')
+python3 - "$work" "$out" "$surfels" "$size" "$runs" "$drag" "$gl" "$(nproc)" <<'PY'
+import statistics, sys
+work, out, surfels, size, runs, drag, gl, cores = sys.argv[1:]
+def runs_of(name):
+    rows = []
+    for line in open(f"{work}/{name}.txt"):
+        rows.append(dict(kv.split("=", 1) for kv in line.split()[1:]))
+    return rows
+def med(rows, key):
+    return statistics.median(float(r[key]) for r in rows)
+lines = [
+    "# Viewer speed",
+    "",
+    f"Written by `scripts/viewer-benchmark.sh`: `surfeltex-viewer --sphere {surfels} --size {size} "
+    f"--benchmark-window --drag-seconds {drag}`, {runs} runs each, under Xvfb with {gl}, {cores} cores.",
+    "A main window of that size is shown; a drag sends a mouse move every 8 ms for "
+    f"{drag} s (fps: the median frame interval after the first half second, splats: the median "
+    "splats of those frames); after the release, the time until the full-quality (blended) frame "
+    "is on screen, and the longest the event loop went without a turn meanwhile (input waits at "
+    "most that long). The load averages (1 minute) are /proc/loadavg before and after each run: "
+    "other work on the machine counts in them.",
+    "",
+    "| condition | load average (1 min) | fps while dragging | splats drawn while dragging | full frame after the release | longest event-loop stall |",
+    "|---|---|---|---|---|---|",
+]
+for name, label in (("alone", "the viewer alone"), ("beside_job", "beside one CPU-bound job")):
+    rows = runs_of(name)
+    if not rows:
+        lines.append(f"| {label} | no runs | | | | |")
+        continue
+    loads = [float(r["load_before"]) for r in rows] + [float(r["load_after"]) for r in rows]
+    lines.append(f"| {label} | {min(loads):.2f}–{max(loads):.2f} | {med(rows, 'fps'):.1f} | "
+                 f"{med(rows, 'splats'):.0f} | {med(rows, 'full_ms'):.0f} ms | {med(rows, 'stall_ms'):.0f} ms |")
+lines += ["", "Runs:", ""]
+for name in ("alone", "beside_job"):
+    for r in runs_of(name):
+        lines.append(f"- {name}: fps {r['fps']}, splats {r['splats']}, full frame {r['full_ms']} ms, "
+                     f"stall {r['stall_ms']} ms, load {r['load_before']} -> {r['load_after']}")
+open(out, "w").write("\n".join(lines) + "\n")
+print("\n".join(lines))
+PY
