@@ -68,6 +68,8 @@ uniform float uPixelScale;   // pixels per unit length at distance 1
 uniform float uMaxPointSize;
 uniform float uMinRadius;    // > 0 when a level of detail is drawn
 uniform float uRadiusScale;
+uniform vec2 uTanHalfFov;    // tan of half the horizontal / vertical field of view
+uniform float uNearPlane;
 out Splat {
   SPLAT_MEMBERS
 #ifdef QUADS
@@ -86,7 +88,11 @@ void main() {
   vs.normal = n;
   vs.radius = radius;
 #endif
-  if (dot(n, eye.xyz) > 0.0 && -eye.z > radius) { // back face: outside the clip volume
+  // Culled: back faces, and splats whose bounding sphere lies outside the view (a quad
+  // is drawn whatever its centre; beside the view and near the eye it would be huge).
+  vec2 side = (abs(eye.xy) + eye.z * uTanHalfFov) * inversesqrt(1.0 + uTanHalfFov * uTanHalfFov);
+  bool outside = side.x > radius || side.y > radius || -eye.z + radius < uNearPlane;
+  if ((dot(n, eye.xyz) > 0.0 && -eye.z > radius) || outside) { // outside the clip volume
     gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
   } else {
 #ifdef FAST
@@ -385,6 +391,7 @@ void SplatRenderer::drawSplats(QOpenGLShaderProgram& program, const SplatFrame& 
   program.setUniformValue("uLighting", frame.style.lighting);
   program.setUniformValue("uViewport", QVector2D(viewport.width(), viewport.height()));
   program.setUniformValue("uTanHalfFov", QVector2D(tanY * aspect, tanY));
+  program.setUniformValue("uNearPlane", camera.nearPlane());
   program.setUniformValue("uEpsilon", kBlendEpsilon);
   {
     QOpenGLVertexArrayObject::Binder binder(&m_vao);

@@ -31,7 +31,7 @@ constexpr double kStepSeconds = 0.02;
 /// radii in front of it.
 constexpr float kVisibilityRadii = 4.0f;
 /// Zooming stops this many typical splat radii in front of the surface.
-constexpr float kMinimumSurfaceRadii = 4.0f;
+constexpr float kMinimumSurfaceRadii = 6.0f;
 
 float medianRadius(const SurfelData& data) {
   if (data.radii.empty()) return 0.0f;
@@ -291,6 +291,9 @@ void ViewerWidget::resizeGL(int, int) {
 }
 
 bool ViewerWidget::fullFrameIsSlow() const {
+  // A moving frame that took half the allowance says the full one of this view is slow
+  // (close up, the splats' fill costs more than their number).
+  if (m_quickSeconds > 0.5 * kDirectFullFrameSeconds) return true;
   if (m_fullSeconds >= 0.0) return m_fullSeconds > kDirectFullFrameSeconds;
   return m_scene->surfelCount() > kDirectFullFrameSurfels;
 }
@@ -311,6 +314,7 @@ void ViewerWidget::renderQuickFrame(GLuint target) {
   // Frame times steer the level of detail; glFinish makes them the real cost.
   m_gl->glFinish();
   const double seconds = double(timer.nsecsElapsed()) * 1e-9;
+  m_quickSeconds = seconds;
   if (mode == SplatMode::Fast) m_budget.record(m_lastSplats, seconds);
   else m_exactTooSlow = seconds > m_budget.budget();
   m_lastMode = mode;
@@ -332,6 +336,7 @@ void ViewerWidget::renderFullFrame() {
   m_lastSplats = m_renderer.render(m_camera, pixels, mode, -1, m_style);
   m_gl->glFinish();
   m_fullSeconds = double(timer.nsecsElapsed()) * 1e-9;
+  m_quickSeconds = 0.0;
   // A blended frame is about two exact ones (two splat passes and a cheap one).
   m_exactTooSlow = (mode == SplatMode::Blended ? m_fullSeconds / 2.0 : m_fullSeconds) > m_budget.budget();
   m_lastMode = mode;
@@ -381,6 +386,7 @@ void ViewerWidget::stepFullFrame() {
     m_displayCamera = m_job->camera;
     m_displayFull = true;
     m_fullSeconds = m_jobSeconds;
+    m_quickSeconds = 0.0;
     m_exactTooSlow =
         (m_job->mode == SplatMode::Blended ? m_jobSeconds / 2.0 : m_jobSeconds) > m_budget.budget();
     m_job.reset();

@@ -198,6 +198,7 @@ private:
   bool m_showFrameRate = false;
   bool m_exactTooSlow = false;       ///< a full exact frame does not fit the frame budget
   double m_fullSeconds = -1.0;       ///< what the last full frame took (< 0: unknown)
+  double m_quickSeconds = 0.0;       ///< what the last moving frame took (0: a full one came since)
   FrameBudget m_budget{kFrameBudget};
   SplatMode m_lastMode = SplatMode::Exact;
   int m_lastSplats = 0;
