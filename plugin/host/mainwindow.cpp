@@ -48,9 +48,10 @@ QIcon navigateIcon() {
   pixmap.fill(Qt::transparent);
   QPainter painter(&pixmap);
   painter.setRenderHint(QPainter::Antialiasing);
-  painter.setPen(QPen(QColor(230, 230, 230), 2.5));
+  const QColor ink(45, 105, 190); // reads on light and dark tool bars alike
+  painter.setPen(QPen(ink, 2.5));
   painter.drawArc(QRectF(5, 9, 22, 14), 30 * 16, 300 * 16);
-  painter.setBrush(QColor(230, 230, 230));
+  painter.setBrush(ink);
   painter.drawEllipse(QPointF(16, 16), 3.5, 3.5);
   painter.drawPolygon(QPolygonF({QPointF(25, 9), QPointF(29, 15), QPointF(22, 15)}));
   return QIcon(pixmap);
