@@ -3,7 +3,8 @@
 # `surfeltex-viewer --sphere N --size WxH --benchmark-window` (a main window under a virtual X
 # server, mouse moves every 8 ms for the drag), RUNS times on the machine as it is, then RUNS
 # times beside one CPU-bound job (a shell busy loop) this script starts and stops. Each row
-# gives the median over the runs and the load averages seen; the runs themselves are listed.
+# gives the median over the runs and the load averages seen; the runs themselves are listed,
+# and the off-screen figures of --benchmark-frames (per splat mode and level) follow.
 # Usage: scripts/viewer-benchmark.sh [VIEWER] [OUT.md]
 # Env: SURFELS (default 500000), SIZE (1280x800), RUNS (3), DRAG_SECONDS (4).
 set -euo pipefail
@@ -40,8 +41,9 @@ kill "$busy"
 wait "$busy" 2>/dev/null || true
 busy=""
 
-gl=$(xvfb-run -a -s "-screen 0 1280x1024x24" "$viewer" --sphere 1000 --benchmark-frames 1 --size 64x64 2>/dev/null |
-  head -1 | sed -e 's/.*per second (//' -e 's/):$//')
+xvfb-run -a -s "-screen 0 1280x1024x24" "$viewer" --sphere "$surfels" --benchmark-frames 10 --size "$size" \
+  2>/dev/null >"$work/offscreen.txt"
+gl=$(head -1 "$work/offscreen.txt" | sed -e 's/.*per second (//' -e 's/):$//')
 python3 - "$work" "$out" "$surfels" "$size" "$runs" "$drag" "$gl" "$(nproc)" <<'PY'
 import statistics, sys
 work, out, surfels, size, runs, drag, gl, cores = sys.argv[1:]
@@ -67,7 +69,7 @@ lines = [
     "| condition | load average (1 min) | fps while dragging | splats drawn while dragging | full frame after the release | longest event-loop stall |",
     "|---|---|---|---|---|---|",
 ]
-for name, label in (("alone", "the viewer alone"), ("beside_job", "beside one CPU-bound job")):
+for name, label in (("alone", "no job started"), ("beside_job", "beside one CPU-bound job")):
     rows = runs_of(name)
     if not rows:
         lines.append(f"| {label} | no runs | | | | |")
@@ -80,6 +82,10 @@ for name in ("alone", "beside_job"):
     for r in runs_of(name):
         lines.append(f"- {name}: fps {r['fps']}, splats {r['splats']}, full frame {r['full_ms']} ms, "
                      f"stall {r['stall_ms']} ms, load {r['load_before']} -> {r['load_after']}")
+lines += ["", "Off screen (`--benchmark-frames 10`, no job started; median frames per second of "
+          "10 frames, `glFinish` after each):", "", "```"]
+lines += [line.rstrip() for line in open(f"{work}/offscreen.txt")]
+lines += ["```"]
 open(out, "w").write("\n".join(lines) + "\n")
 print("\n".join(lines))
 PY
