@@ -716,7 +716,6 @@ void ViewerWidget::keyPressEvent(QKeyEvent* event) {
 }
 
 void ViewerWidget::leaveEvent(QEvent*) {
-  m_hoverPos.reset();
   if (m_hovered >= 0) {
     m_hovered = -1;
     requestFrame();
@@ -730,7 +729,6 @@ void ViewerWidget::resizeEvent(QResizeEvent* event) {
 }
 
 void ViewerWidget::updateHover(const QPointF& pos) {
-  m_hoverPos = pos;
   const int hovered = m_activeTool ? pickAt(pos) : -1;
   if (hovered == m_hovered) return;
   m_hovered = hovered;

@@ -188,7 +188,6 @@ private:
   bool m_moved = false;
   int m_picked = -1;
   int m_hovered = -1;
-  std::optional<QPointF> m_hoverPos;
   bool m_interacting = false;
   QTimer m_settle;
 

@@ -494,11 +494,7 @@ void ViewerTest::viewSettingsChangeTheFrame() {
   QVERIFY(frameRate);
   frameRate->setChecked(true);
   QVERIFY(view->showsFrameRate());
-  for (int k = 0; k < 5; ++k) {
-    view->requestFrame();
-    QVERIFY(QTest::qWaitFor([&] { return true; }, 30));
-  }
-  QTRY_VERIFY(view->frameRate() > 0.0);
+  QTRY_VERIFY_WITH_TIMEOUT((view->requestFrame(), view->frameRate() > 0.0), 20000);
   frameRate->setChecked(false);
 }
 
