@@ -19,6 +19,7 @@
 #include <QMessageBox>
 #include <QProcess>
 #include <QPushButton>
+#include <QRegularExpression>
 #include <QStandardPaths>
 #include <QStatusBar>
 #include <QTemporaryDir>
@@ -131,6 +132,7 @@ private slots:
   void statusFollowsTheLastOpen();
   void commandLineScreenshotIsUpright();
   void commandLineScreenshotAndListPlugins();
+  void commandLineBenchmarkWindowPrintsItsFigures();
   void commandLineErrors();
 };
 
@@ -622,6 +624,26 @@ void ViewerTest::commandLineScreenshotAndListPlugins() {
 #ifdef SURFELTEX_HAVE_TEXTUREMAP
   QVERIFY2(out.contains(QStringLiteral("loaded  Texture Mapping")), qPrintable(out));
 #endif
+}
+
+void ViewerTest::commandLineBenchmarkWindowPrintsItsFigures() {
+  // What scripts/viewer-benchmark.sh reads: one key=value line (figures not judged here).
+  QProcess process;
+  process.start(QStringLiteral(SURFELTEX_VIEWER_EXE),
+                {QStringLiteral("--sphere"), QStringLiteral("10000"), QStringLiteral("--size"),
+                 QStringLiteral("480x360"), QStringLiteral("--benchmark-window"), QStringLiteral("--drag-seconds"),
+                 QStringLiteral("1")});
+  QVERIFY(process.waitForFinished(120000));
+  QCOMPARE(process.exitCode(), 0);
+  const QString out = QString::fromUtf8(process.readAllStandardOutput());
+  const QRegularExpressionMatch line =
+      QRegularExpression(QStringLiteral("^benchmark-window fps=([0-9.]+) splats=([0-9]+) full_ms=([0-9]+) "
+                                        "stall_ms=([0-9]+) load_before=\\S* load_after=\\S*$"),
+                         QRegularExpression::MultilineOption)
+          .match(out);
+  QVERIFY2(line.hasMatch(), qPrintable(out));
+  QVERIFY(line.captured(1).toDouble() > 0.0);
+  QCOMPARE(line.captured(2).toInt(), 10000); // one level of detail: drawn whole while dragging
 }
 
 void ViewerTest::commandLineErrors() {
