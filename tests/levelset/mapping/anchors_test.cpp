@@ -1,6 +1,7 @@
 // Anchor JSON parsing, round trip and resolution to surfels.
 #include "levelset/mapping/anchors.h"
 
+#include <unistd.h>
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -45,7 +46,7 @@ TEST(Anchors, RoundTripsThroughJson) {
   EXPECT_EQ(back.anchors[0].uv, s.anchors[0].uv);
   EXPECT_EQ(*back.anchors[1].position, *s.anchors[1].position);
   EXPECT_EQ(back.anchors[1].uv, s.anchors[1].uv); // exact: JSON keeps 17 digits
-  const auto path = std::filesystem::temp_directory_path() / "surfeltex_anchors_test.json";
+  const auto path = std::filesystem::temp_directory_path() / ("surfeltex_anchors_test_" + std::to_string(::getpid()) + ".json");
   write_anchors(s, path.string());
   EXPECT_EQ(read_anchors(path.string()).anchors.size(), 2u);
   std::filesystem::remove(path);

@@ -3,6 +3,7 @@
 #include "levelset/mapping/surfel_model.h"
 #include "test_models.h"
 
+#include <unistd.h>
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
@@ -19,7 +20,7 @@ std::vector<Vec3> unit(const std::vector<Vec3>& p) {
   return d;
 }
 std::string write_file(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / name;
+  const auto path = std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_" + name);
   std::ofstream(path) << text;
   return path.string();
 }

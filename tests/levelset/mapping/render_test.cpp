@@ -2,6 +2,7 @@
 #include "levelset/mapping/render.h"
 #include "test_models.h"
 
+#include <unistd.h>
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
@@ -88,7 +89,7 @@ TEST(Render, WritesAReadablePng) {
   o.width = 50;
   o.height = 30;
   const RgbImage img = render_surfels({&s.positions, &s.normals, &s.radii, nullptr}, o);
-  const std::string path = (std::filesystem::temp_directory_path() / "surfeltex_render_test.png").string();
+  const std::string path = (std::filesystem::temp_directory_path() / ("surfeltex_render_test_" + std::to_string(::getpid()) + ".png")).string();
   write_image(img, path);
   auto in = OIIO::ImageInput::open(path);
   ASSERT_TRUE(in != nullptr);

@@ -2,6 +2,7 @@
 #include "levelset/mapping/surfel_model.h"
 #include "test_models.h"
 
+#include <unistd.h>
 #include <sfl/io.h>
 
 #include <glm/geometric.hpp>
@@ -106,7 +107,7 @@ TEST(SurfelModel, MappingIsStoredAndOtherValuesKept) {
 
 TEST(SurfelModel, ReadXyznValidates) {
   const auto dir = std::filesystem::temp_directory_path();
-  const auto bad = (dir / "surfeltex_bad.xyzn").string();
+  const auto bad = (dir / ("surfeltex_bad_" + std::to_string(::getpid()) + ".xyzn")).string();
   std::FILE* f = std::fopen(bad.c_str(), "w");
   std::fputs("0 0 0 0 0 1 0.1\n1 2 3\n", f);
   std::fclose(f);

@@ -3,6 +3,7 @@
 
 #include "support/xyzn_test_io.h"
 
+#include <unistd.h>
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
@@ -70,7 +71,7 @@ TEST(EvolvedState, MemoryRoundTripIsExact) {
 
 TEST(EvolvedState, FileRoundTripThroughTemporary) {
   const EvolveResult& r = small_result();
-  const auto dir = std::filesystem::temp_directory_path() / "surfeltex_evolved_state_test";
+  const auto dir = std::filesystem::temp_directory_path() / ("surfeltex_evolved_state_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto path = dir / "state.bin";
   { std::ofstream(path) << "old contents"; } // overwritten by the rename

@@ -2,6 +2,7 @@
 // attributes, moved onto the evolved surface), STATS.json, state reuse, error handling.
 #include "levelset/numerics/evolved_state.h"
 
+#include <unistd.h>
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -31,7 +32,8 @@ class EvolveCli : public ::testing::Test {
 protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("surfeltex_evolve_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("surfeltex_evolve_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+            std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
