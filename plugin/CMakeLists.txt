@@ -2,7 +2,7 @@
 #  surfeltex::viewer      shared library: surfel scene, camera, splat renderer, view widget,
 #                         main window, plugin manager (the host side every plugin links)
 #  surfeltex-viewer       the program (host/main.cpp)
-#  surfeltex_texturemap   MODULE plugin: texture mapping through levelset::mapping
+#  surfeltex_texturemap   MODULE plugin: texture mapping through levelset::texturemap
 # Plugins are loaded at start-up from <exe dir>/plugins and from --plugin-dir.
 find_package(Qt5 5.15 REQUIRED COMPONENTS Core Gui Widgets OpenGL)
 set(CMAKE_AUTOMOC ON)
@@ -11,6 +11,12 @@ set(CMAKE_AUTORCC ON)
 # Where plugins are written in the build tree (and looked for next to the executable).
 set(SURFELTEX_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/bin/plugins)
 
+# The static levelset and sfl libraries end up in shared objects here.
+foreach(target levelset_base levelset_surfels levelset_numerics levelset_surfelgraph levelset_spheremap
+               levelset_texturemap sfl)
+  set_property(TARGET ${target} PROPERTY POSITION_INDEPENDENT_CODE ON)
+endforeach()
+
 file(GLOB viewer_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/*.cpp)
 list(REMOVE_ITEM viewer_sources ${CMAKE_CURRENT_SOURCE_DIR}/host/main.cpp)
 add_library(surfeltex_viewer SHARED ${viewer_sources} ${CMAKE_CURRENT_SOURCE_DIR}/toolplugin.h)
@@ -18,21 +24,8 @@ add_library(surfeltex::viewer ALIAS surfeltex_viewer)
 target_compile_features(surfeltex_viewer PUBLIC cxx_std_20)
 target_include_directories(surfeltex_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                    ${CMAKE_CURRENT_SOURCE_DIR}/host)
-target_link_libraries(surfeltex_viewer PUBLIC Qt5::Widgets Qt5::Gui Qt5::OpenGL sfl::sfl
+target_link_libraries(surfeltex_viewer PUBLIC Qt5::Widgets Qt5::Gui Qt5::OpenGL sfl::sfl levelset::surfels
                                        PRIVATE surfeltex_warnings)
-# SFL support needs libsfl's reader/writer (sfl::read_file); while libsfl is still
-# being written the viewer builds without it (xyzn only).
-set(SURFELTEX_VIEWER_SFL OFF)
-file(GLOB sfl_sources ${PROJECT_SOURCE_DIR}/libsfl/src/*.cpp)
-foreach(source ${sfl_sources})
-  file(STRINGS ${source} defines_read_file REGEX "^Scene read_file\\(")
-  if(defines_read_file)
-    set(SURFELTEX_VIEWER_SFL ON)
-  endif()
-endforeach()
-if(SURFELTEX_VIEWER_SFL)
-  target_compile_definitions(surfeltex_viewer PRIVATE SURFELTEX_VIEWER_SFL=1)
-endif()
 set_target_properties(surfeltex_viewer PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
@@ -44,6 +37,4 @@ set_target_properties(surfeltex-viewer PROPERTIES
   BUILD_RPATH "$ORIGIN")
 install(TARGETS surfeltex-viewer RUNTIME DESTINATION bin)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/texturemap/CMakeLists.txt)
-  add_subdirectory(texturemap)
-endif()
+add_subdirectory(texturemap)

@@ -17,7 +17,7 @@ extra=("$@")
 out=${OUT:-$(mktemp -d)}
 mkdir -p "$out"
 models=${MODELS:-$(for f in "$dir"/*.xyzn; do basename "$f" .xyzn; done)}
-echo "| model | surfels | mapped | coincident | flipped triangles | local fold-overs | folded before -> after repair (moved) | fallbacks: folded | projection kept | evolve steps (star-shaped) | sdf s | evolve s | projection s | repair s | quality s | total s | angle dist. mean / p95 (deg) | area dist. mean / p95 |"
+echo "| model | surfels | mapped | coincident | flipped triangles | folded surfels | folded before -> after repair (moved) | fallbacks: folded | projection kept | evolve steps (star-shaped) | sdf s | evolve s | projection s | repair s | quality s | total s | angle dist. mean / p95 (deg) | area dist. mean / p95 |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 for m in $models; do
   stats="$out/$m.json"
@@ -41,7 +41,7 @@ notes = [f"{mesh[k]} {k}" for k in ("collapsed", "degenerate") if mesh.get(k)]
 degenerate = f" ({', '.join(notes)})" if notes else ""
 star = "yes" if p.get("stop_reached", p.get("star_fraction_after", 0) >= 1.0) else "no"
 print(f"| {sys.argv[2]} | {q.get('surfels')} | {q.get('mapped')} | {q.get('coincident')} | {mesh.get('flipped')} / {mesh.get('triangles')}{degenerate} | "
-      f"{q.get('local_foldovers')} | {rep.get('folded_before', '-')} -> {rep.get('folded_after', '-')} ({rep.get('moved', 0)}) | "
+      f"{q.get('folded')} | {rep.get('folded_before', '-')} -> {rep.get('folded_after', '-')} ({rep.get('moved', 0)}) | "
       f"{fallbacks} | {p.get('projection')} | "
       f"{p.get('steps', 0)} ({star}) | {p.get('seconds_sdf', 0):.2f} | {p.get('seconds_evolve', 0):.2f} | "
       f"{p.get('seconds_projection', 0):.2f} | {rep.get('seconds', 0):.2f} | {sec.get('quality', 0):.2f} | {total:.2f} | "

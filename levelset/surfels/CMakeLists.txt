@@ -1,2 +1,10 @@
-levelset_add_module(surfels src/neighbor_query.cpp)
-target_link_libraries(levelset_surfels PUBLIC levelset::base PRIVATE nanoflann::nanoflann)
+find_package(assimp REQUIRED)
+levelset_add_module(surfels
+  src/cloud.cpp
+  src/import.cpp
+  src/mesh.cpp
+  src/model.cpp
+  src/neighbor_query.cpp
+  src/sfl_bridge.cpp
+  src/xyzn.cpp)
+target_link_libraries(levelset_surfels PUBLIC levelset::base sfl::sfl PRIVATE nanoflann::nanoflann assimp::assimp)

@@ -86,7 +86,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
       m_pickLabel->setText(tr("no surfel"));
       return;
     }
-    const QVector3D p = m_scene.data().positions[std::size_t(index)];
+    const QVector3D p = m_scene.data().position(std::size_t(index));
     m_pickLabel->setText(tr("surfel %1 at (%2, %3, %4)")
                              .arg(index)
                              .arg(double(p.x()), 0, 'g', 5)

@@ -14,9 +14,9 @@ constexpr int kBlockSize = 64;
 
 /// Distance along the ray to surfel i's disc, or infinity when the ray misses it.
 float discHit(const SurfelData& data, std::size_t i, const Ray& ray) {
-  const QVector3D& c = data.positions[i];
-  const QVector3D& normal = data.normals[i];
-  const float r = data.radii[i];
+  const QVector3D c = data.position(i);
+  const QVector3D normal = data.normal(i);
+  const float r = data.radius(i);
   const float denom = QVector3D::dotProduct(ray.direction, normal);
   // Edge-on: hit if the ray passes within the radius of the centre.
   const float t = std::fabs(denom) > 1e-6f ? QVector3D::dotProduct(c - ray.origin, normal) / denom
@@ -39,8 +39,8 @@ PickHit choose(const SurfelData& data, const std::vector<Candidate>& hits, const
   result.distance = nearest;
   float bestDistance = kInf;
   for (const Candidate& h : hits) {
-    if (h.t > nearest + 2.0f * data.radii[h.index]) continue;
-    const QVector3D& c = data.positions[h.index];
+    if (h.t > nearest + 2.0f * data.radius(h.index)) continue;
+    const QVector3D c = data.position(h.index);
     const float along = QVector3D::dotProduct(c - ray.origin, ray.direction);
     const float distance = (ray.origin + along * ray.direction - c).lengthSquared();
     if (distance < bestDistance || (distance == bestDistance && int(h.index) < result.surfel)) {
@@ -86,16 +86,18 @@ void SurfelPicker::build(const SurfelData& data) {
   m_data = &data;
   const std::size_t n = data.size();
   if (n == 0) return;
-  QVector3D lo = data.positions[0], hi = lo;
-  for (const QVector3D& p : data.positions)
+  QVector3D lo = data.position(0), hi = lo;
+  for (std::size_t i = 0; i < n; ++i) {
+    const QVector3D p = data.position(i);
     for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+  }
   const QVector3D extent = hi - lo;
   std::vector<std::uint32_t> keys(n);
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t cell[3];
     for (int k = 0; k < 3; ++k)
       cell[k] = extent[k] > 0.0f
-                    ? std::uint32_t(std::clamp((data.positions[i][k] - lo[k]) / extent[k] * 1023.0f, 0.0f, 1023.0f))
+                    ? std::uint32_t(std::clamp((data.position(i)[k] - lo[k]) / extent[k] * 1023.0f, 0.0f, 1023.0f))
                     : 0u;
     keys[i] = morton(cell[0], cell[1], cell[2]);
   }
@@ -105,17 +107,17 @@ void SurfelPicker::build(const SurfelData& data) {
                    [&keys](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
   for (std::size_t begin = 0; begin < n; begin += kBlockSize) {
     const std::size_t end = std::min(n, begin + kBlockSize);
-    QVector3D bLo = data.positions[m_order[begin]], bHi = bLo;
+    QVector3D bLo = data.position(m_order[begin]), bHi = bLo;
     for (std::size_t k = begin; k < end; ++k)
       for (int a = 0; a < 3; ++a) {
-        bLo[a] = std::min(bLo[a], data.positions[m_order[k]][a]);
-        bHi[a] = std::max(bHi[a], data.positions[m_order[k]][a]);
+        bLo[a] = std::min(bLo[a], data.position(m_order[k])[a]);
+        bHi[a] = std::max(bHi[a], data.position(m_order[k])[a]);
       }
     const QVector3D centre = 0.5f * (bLo + bHi);
     float radius = 0.0f;
     for (std::size_t k = begin; k < end; ++k) {
       const std::uint32_t i = m_order[k];
-      radius = std::max(radius, (data.positions[i] - centre).length() + data.radii[i]);
+      radius = std::max(radius, (data.position(i) - centre).length() + data.radius(i));
     }
     // A little slack for the rounding of the per-disc tests.
     m_blocks.push_back({centre, radius * 1.0001f + 1e-7f, int(begin), int(end)});

@@ -22,7 +22,7 @@ std::uint64_t cellKey(const QVector3D& p, const QVector3D& origin, float spacing
 std::size_t occupiedCells(const SurfelData& data, const QVector3D& origin, float spacing) {
   std::unordered_set<std::uint64_t> cells;
   cells.reserve(data.size() / 4);
-  for (const QVector3D& p : data.positions) cells.insert(cellKey(p, origin, spacing));
+  for (std::size_t i = 0; i < data.size(); ++i) cells.insert(cellKey(data.position(i), origin, spacing));
   return cells.size();
 }
 
@@ -42,13 +42,13 @@ SplatLevels buildSplatLevels(const SurfelData& data, int coarsest) {
   std::vector<std::uint32_t> shuffled = levels.order;
   std::shuffle(shuffled.begin(), shuffled.end(), std::mt19937(12345u));
 
-  QVector3D lo = data.positions[0], hi = lo;
+  QVector3D lo = data.position(0), hi = lo;
   double discArea = 0.0;
   for (std::size_t i = 0; i < data.size(); ++i) {
-    const QVector3D& p = data.positions[i];
+    const QVector3D p = data.position(i);
     lo = QVector3D(std::min(lo.x(), p.x()), std::min(lo.y(), p.y()), std::min(lo.z(), p.z()));
     hi = QVector3D(std::max(hi.x(), p.x()), std::max(hi.y(), p.y()), std::max(hi.z(), p.z()));
-    discArea += 3.14159265 * double(data.radii[i]) * double(data.radii[i]);
+    discArea += 3.14159265 * data.cloud.radii[i] * data.cloud.radii[i];
   }
   const float extent = std::max({hi.x() - lo.x(), hi.y() - lo.y(), hi.z() - lo.z(), 1e-12f});
   // The spacing whose grid has about `coarsest` occupied cells: on a surface the count
@@ -68,9 +68,9 @@ SplatLevels buildSplatLevels(const SurfelData& data, int coarsest) {
   for (double target = coarsest; target <= 0.5 * n; target *= 2.0, spacing /= std::sqrt(2.0f)) {
     std::unordered_set<std::uint64_t> cells;
     cells.reserve(std::size_t(2 * target));
-    for (std::uint32_t i : order) cells.insert(cellKey(data.positions[i], lo, spacing));
+    for (std::uint32_t i : order) cells.insert(cellKey(data.position(i), lo, spacing));
     for (std::uint32_t i : shuffled)
-      if (!taken[i] && cells.insert(cellKey(data.positions[i], lo, spacing)).second) {
+      if (!taken[i] && cells.insert(cellKey(data.position(i), lo, spacing)).second) {
         taken[i] = 1;
         order.push_back(i);
       }

@@ -293,10 +293,10 @@ void SplatRenderer::upload(const SurfelData& data) {
   m_maxRadius = 0.0f;
   for (std::size_t k = 0; k < surfels.size(); ++k) {
     const std::size_t i = m_levels.order[k];
-    const QVector3D& p = data.positions[i];
-    const QVector3D& n = data.normals[i];
-    surfels[k] = {{p.x(), p.y(), p.z()}, data.radii[i], {n.x(), n.y(), n.z()}};
-    m_maxRadius = std::max(m_maxRadius, data.radii[i]);
+    const QVector3D p = data.position(i);
+    const QVector3D n = data.normal(i);
+    surfels[k] = {{p.x(), p.y(), p.z()}, data.radius(i), {n.x(), n.y(), n.z()}};
+    m_maxRadius = std::max(m_maxRadius, data.radius(i));
     for (int a = 0; a < 3; ++a) {
       lo[a] = k == 0 ? p[a] : std::min(lo[a], p[a]);
       hi[a] = k == 0 ? p[a] : std::max(hi[a], p[a]);

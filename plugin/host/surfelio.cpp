@@ -1,24 +1,40 @@
 #include "surfelio.h"
 
-#include "sflbridge.h"
+#include "levelset/base/error.h"
+#include "levelset/surfels/sfl_bridge.h"
+#include "levelset/surfels/xyzn.h"
 
-#include <QFile>
+#include <sfl/io.h>
+
 #include <QFileInfo>
-#include <QSaveFile>
-#include <QTextStream>
+
+#include <glm/geometric.hpp>
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
-#include <stdexcept>
-#include <string>
 
 namespace surfeltex {
 
+namespace su = levelset::surfels;
+
 namespace {
 
-[[noreturn]] void fail(const QString& path, const QString& what) {
-  throw std::runtime_error((path + ": " + what).toStdString());
+constexpr Rgb kDefaultGrey{200, 200, 200};
+
+Rgb toRgb(const levelset::Vec3& colour) {
+  auto byte = [](double c) { return std::uint8_t(std::lround(std::clamp(c, 0.0, 1.0) * 255.0)); };
+  return {byte(colour.x), byte(colour.y), byte(colour.z)};
+}
+
+levelset::Vec3 toColour(const Rgb& c) { return {c[0] / 255.0, c[1] / 255.0, c[2] / 255.0}; }
+
+/// The cloud to write: the displayed colours when the data has some.
+su::SurfelCloud cloudToWrite(const SurfelData& data) {
+  su::SurfelCloud cloud = data.cloud;
+  cloud.colours.clear();
+  if (data.hasColors)
+    for (const Rgb& c : data.colors) cloud.colours.push_back(toColour(c));
+  return cloud;
 }
 
 } // namespace
@@ -28,104 +44,59 @@ bool isXyznFile(const QString& path) {
   return suffix == QLatin1String("xyzn") || suffix == QLatin1String("txt");
 }
 
-SurfelData readXyzn(const QString& path) {
-  QFile file(path);
-  if (!file.open(QIODevice::ReadOnly | QIODevice::Text)) fail(path, file.errorString());
+SurfelData surfelDataFromCloud(su::SurfelCloud cloud, const QString& title) {
   SurfelData data;
-  data.title = QFileInfo(path).completeBaseName();
-  int lineNumber = 0;
-  int columns = 0;
-  while (!file.atEnd()) {
-    const QByteArray raw = file.readLine();
-    ++lineNumber;
-    const QByteArray line = raw.trimmed();
-    if (line.isEmpty() || line.startsWith('#')) continue;
-    std::istringstream in(line.toStdString());
-    double v[10];
-    int count = 0;
-    while (count < 10 && (in >> v[count])) ++count;
-    std::string rest;
-    if (!in.eof() && (in.clear(), in >> rest)) count = -1;
-    if (count != 7 && count != 10)
-      fail(path, QStringLiteral("line %1: expected 7 or 10 numbers").arg(lineNumber));
-    if (columns == 0) columns = count;
-    if (count != columns)
-      fail(path, QStringLiteral("line %1: expected %2 numbers like the first line")
-                     .arg(lineNumber)
-                     .arg(columns));
-    for (int k = 0; k < count; ++k)
-      if (!std::isfinite(v[k])) fail(path, QStringLiteral("line %1: not finite").arg(lineNumber));
-    if (!(v[6] > 0)) fail(path, QStringLiteral("line %1: radius must be > 0").arg(lineNumber));
-    auto f = [&v](int k) { return static_cast<float>(v[k]); };
-    data.positions.emplace_back(f(0), f(1), f(2));
-    data.normals.push_back(QVector3D(f(3), f(4), f(5)).normalized());
-    data.radii.push_back(f(6));
-    Rgb c{200, 200, 200};
-    if (count == 10) {
-      for (int k = 0; k < 3; ++k) {
-        if (v[7 + k] < 0 || v[7 + k] > 255)
-          fail(path, QStringLiteral("line %1: colour outside 0..255").arg(lineNumber));
-        c[k] = static_cast<std::uint8_t>(std::lround(v[7 + k]));
-      }
-    }
-    data.colors.push_back(c);
-  }
-  data.hasColors = columns == 10;
-  if (data.positions.empty()) fail(path, QStringLiteral("no surfels"));
+  data.title = title;
+  data.hasColors = !cloud.colours.empty();
+  data.colors.assign(cloud.size(), kDefaultGrey);
+  for (std::size_t i = 0; i < cloud.colours.size(); ++i) data.colors[i] = toRgb(cloud.colours[i]);
+  data.cloud = std::move(cloud);
   return data;
 }
 
-void writeXyzn(const QString& path, const SurfelData& data) {
-  data.validate();
-  QSaveFile file(path);
-  if (!file.open(QIODevice::WriteOnly | QIODevice::Text)) fail(path, file.errorString());
-  QTextStream out(&file);
-  out.setRealNumberNotation(QTextStream::SmartNotation);
-  out.setRealNumberPrecision(9);
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    const QVector3D& p = data.positions[i];
-    const QVector3D& n = data.normals[i];
-    out << p.x() << ' ' << p.y() << ' ' << p.z() << ' ' << n.x() << ' ' << n.y() << ' ' << n.z()
-        << ' ' << data.radii[i];
-    if (data.hasColors)
-      out << ' ' << data.colors[i][0] << ' ' << data.colors[i][1] << ' ' << data.colors[i][2];
-    out << '\n';
-  }
-  out.flush();
-  if (!file.commit()) fail(path, file.errorString());
-}
-
 SurfelData readSurfelFile(const QString& path) {
-  if (!QFileInfo::exists(path)) fail(path, QStringLiteral("no such file"));
-  if (isXyznFile(path)) return readXyzn(path);
-  return readSfl(path);
+  const std::string name = path.toStdString();
+  if (!QFileInfo::exists(path)) throw levelset::bad_input("no such file", {.file = name});
+  if (isXyznFile(path)) return surfelDataFromCloud(su::read_xyzn(name), QFileInfo(path).completeBaseName());
+  auto scene = std::make_shared<sfl::Scene>(sfl::read_file(name));
+  SurfelData data = surfelDataFromCloud(su::cloud_from_scene(*scene), scene->header.title
+                                                                          ? QString::fromStdString(*scene->header.title)
+                                                                          : QFileInfo(path).completeBaseName());
+  for (const levelset::Vec2& uv : su::stored_texture_uvs(*scene)) data.uvs.emplace_back(float(uv.x), float(uv.y));
+  data.source = std::move(scene);
+  return data;
 }
 
 void writeSurfelFile(const QString& path, const SurfelData& data) {
-  if (isXyznFile(path)) return writeXyzn(path, data);
-  writeSfl(path, data);
+  data.validate();
+  const su::SurfelCloud cloud = cloudToWrite(data);
+  if (isXyznFile(path)) return su::write_xyzn(cloud, path.toStdString());
+  const bool keepSource = data.source && su::surfel_count(*data.source) == data.size();
+  sfl::Scene scene = keepSource ? *data.source
+                                : su::scene_from_cloud(cloud, data.title.isEmpty() ? "surfels" : data.title.toStdString());
+  if (keepSource && data.hasColors) su::store_colours(scene, cloud.colours);
+  if (!data.uvs.empty()) {
+    std::vector<levelset::Vec2> uvs;
+    for (const QVector2D& uv : data.uvs) uvs.emplace_back(uv.x(), uv.y());
+    su::store_texture_uvs(scene, uvs);
+  }
+  sfl::write_file(path.toStdString(), scene);
 }
 
-bool sflSupported() { return sflBridgeAvailable(); }
-
 SurfelData makeSphere(int count) {
-  SurfelData data;
+  su::SurfelCloud cloud;
   const std::size_t n = std::size_t(std::max(count, 1));
-  data.positions.resize(n);
-  data.normals.resize(n);
-  data.radii.assign(n, float(1.25 * std::sqrt(4.0 * 3.14159265358979 / double(n))));
-  data.colors.assign(n, Rgb{200, 200, 200});
+  cloud.radii.assign(n, 1.25 * std::sqrt(4.0 * 3.14159265358979 / double(n)));
   const double golden = 3.14159265358979 * (3.0 - std::sqrt(5.0));
   for (std::size_t i = 0; i < n; ++i) {
     const double z = 1.0 - 2.0 * (double(i) + 0.5) / double(n);
     const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
     const double a = golden * double(i);
-    const QVector3D p(float(r * std::cos(a)), float(r * std::sin(a)), float(z));
-    data.positions[i] = p;
-    data.normals[i] = p.normalized();
+    const levelset::Vec3 p(r * std::cos(a), r * std::sin(a), z);
+    cloud.positions.push_back(p);
+    cloud.normals.push_back(glm::normalize(p));
   }
-  data.title = QStringLiteral("sphere");
-  return data;
+  return surfelDataFromCloud(std::move(cloud), QStringLiteral("sphere"));
 }
 
 } // namespace surfeltex

@@ -1,16 +1,17 @@
 #include "surfelscene.h"
 
+#include "levelset/base/error.h"
+
 #include <limits>
 #include <stdexcept>
 
 namespace surfeltex {
 
 void SurfelData::validate() const {
-  const std::size_t n = positions.size();
-  if (normals.size() != n || radii.size() != n || colors.size() != n)
-    throw std::invalid_argument("surfel arrays differ in length");
-  if (!uvs.empty() && uvs.size() != n)
-    throw std::invalid_argument("texture coordinates differ in length from the surfels");
+  cloud.validate();
+  if (colors.size() != size()) throw levelset::bad_input("colours differ in length from the surfels");
+  if (!uvs.empty() && uvs.size() != size())
+    throw levelset::bad_input("texture coordinates differ in length from the surfels");
 }
 
 SurfelScene::SurfelScene(QObject* parent) : QObject(parent) {}
@@ -60,13 +61,14 @@ void SurfelScene::setModified(bool modified) {
 void SurfelScene::clear() { setData(SurfelData{}, QString()); }
 
 void SurfelScene::updateBounds() {
-  if (m_data.positions.empty()) {
+  if (m_data.size() == 0) {
     m_min = m_max = QVector3D();
     return;
   }
   constexpr float inf = std::numeric_limits<float>::infinity();
   QVector3D lo(inf, inf, inf), hi(-inf, -inf, -inf);
-  for (const QVector3D& p : m_data.positions) {
+  for (std::size_t i = 0; i < m_data.size(); ++i) {
+    const QVector3D p = m_data.position(i);
     for (int k = 0; k < 3; ++k) {
       lo[k] = std::min(lo[k], p[k]);
       hi[k] = std::max(hi[k], p[k]);

@@ -1,8 +1,10 @@
 #pragma once
 /// @file surfelscene.h
-/// @brief The surfel scene the viewer shows and plug-ins edit: one flat list of surfels
-/// (position, normal, radius, colour, optional texture coordinates), plus the file it
-/// came from. Structure-of-arrays so the renderer uploads each attribute as one buffer.
+/// @brief The surfel scene the viewer shows and plug-ins edit: the library's surfel cloud
+/// (every stage's one type), the displayed colours and optional texture coordinates, plus
+/// the file it came from.
+
+#include "levelset/surfels/cloud.h"
 
 #include <QObject>
 #include <QString>
@@ -22,21 +24,24 @@ namespace surfeltex {
 
 using Rgb = std::array<std::uint8_t, 3>;
 
-/// Plain surfel arrays (all of equal length; texture coordinates empty or of that length).
+inline QVector3D toQVector(const levelset::Vec3& v) { return QVector3D(float(v.x), float(v.y), float(v.z)); }
+
+/// The surfels shown (texture coordinates empty or one per surfel).
 struct SurfelData {
-  std::vector<QVector3D> positions;
-  std::vector<QVector3D> normals;  ///< unit, outward
-  std::vector<float> radii;
-  std::vector<Rgb> colors;         ///< diffuse colour
+  levelset::surfels::SurfelCloud cloud; ///< positions, normals, radii (and the file's colours) in world coordinates
+  std::vector<Rgb> colors;         ///< displayed diffuse colour per surfel
   std::vector<QVector2D> uvs;      ///< texture coordinates, empty if none
-  bool hasColors = false;          ///< colours came from the file (else a default grey)
+  bool hasColors = false;          ///< colours came from the file or a plug-in (else a default grey)
   QString title;                   ///< scene / set name
   /// The SFL scene the surfels came from (the default resolutions of all its sets, in
   /// order), kept so that saving keeps every other field; null for xyzn or new data.
   std::shared_ptr<const sfl::Scene> source;
 
-  std::size_t size() const { return positions.size(); }
-  /// Throws std::invalid_argument if the arrays disagree in length.
+  std::size_t size() const { return cloud.size(); }
+  QVector3D position(std::size_t i) const { return toQVector(cloud.positions[i]); }
+  QVector3D normal(std::size_t i) const { return toQVector(cloud.normals[i]); }
+  float radius(std::size_t i) const { return float(cloud.radii[i]); }
+  /// Throws levelset::Error if the arrays disagree in length.
   void validate() const;
 };
 

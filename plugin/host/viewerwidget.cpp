@@ -34,10 +34,10 @@ constexpr float kVisibilityRadii = 4.0f;
 constexpr float kMinimumSurfaceRadii = 6.0f;
 
 float medianRadius(const SurfelData& data) {
-  if (data.radii.empty()) return 0.0f;
-  std::vector<float> radii = data.radii;
+  if (data.size() == 0) return 0.0f;
+  std::vector<double> radii = data.cloud.radii;
   std::nth_element(radii.begin(), radii.begin() + std::ptrdiff_t(radii.size() / 2), radii.end());
-  return radii[radii.size() / 2];
+  return float(radii[radii.size() / 2]);
 }
 
 } // namespace
@@ -480,13 +480,13 @@ void ViewerWidget::paintOverlays(QPainter& painter) {
   for (ToolPlugin* tool : m_overlayPainters) tool->paintOverlay(painter);
   if (m_activeTool && m_hovered >= 0) {
     // The surfel a click would pick: a ring of its projected size.
-    const QVector3D p = m_scene->data().positions[std::size_t(m_hovered)];
+    const QVector3D p = m_scene->data().position(std::size_t(m_hovered));
     if (const auto centre = m_camera.project(p)) {
       const float depth = QVector3D::dotProduct(p - m_camera.eye(), m_camera.forward());
       const float pixelsPerUnit = float(height()) * 0.5f /
                                   std::tan(qDegreesToRadians(m_camera.fieldOfViewY()) * 0.5f);
       const double radius = std::clamp(
-          double(m_scene->data().radii[std::size_t(m_hovered)] * m_style.radiusScale * pixelsPerUnit /
+          double(m_scene->data().radius(std::size_t(m_hovered)) * m_style.radiusScale * pixelsPerUnit /
                  std::max(depth, 1e-6f)),
           5.0, 60.0);
       painter.setBrush(Qt::NoBrush);
@@ -545,7 +545,7 @@ bool ViewerWidget::isSurfelVisible(int index) {
     requestFrame();
   }
   const Camera& camera = m_overlayPainter ? m_depthCamera : m_displayCamera;
-  const QVector3D p = m_scene->data().positions[std::size_t(index)];
+  const QVector3D p = m_scene->data().position(std::size_t(index));
   const auto pos = camera.project(p);
   if (!pos || pos->x() < 0 || pos->y() < 0 || pos->x() >= camera.viewportSize().width() ||
       pos->y() >= camera.viewportSize().height())
@@ -562,7 +562,7 @@ bool ViewerWidget::isSurfelVisible(int index) {
   const float ndc = 2.0f * stored - 1.0f;
   const float surface = 2.0f * n * f / (f + n - ndc * (f - n));
   const float depth = QVector3D::dotProduct(p - camera.eye(), camera.forward());
-  const float radius = std::max(m_scene->data().radii[std::size_t(index)] * m_style.radiusScale, m_lastMinRadius);
+  const float radius = std::max(m_scene->data().radius(std::size_t(index)) * m_style.radiusScale, m_lastMinRadius);
   // Neighbouring discs stick out in front of a surfel by up to a few radii at sharp
   // features (a spike's tip), so the surface drawn there may be that much nearer.
   return depth <= surface + kVisibilityRadii * radius + 1e-5f * camera.sceneRadius();

@@ -1,25 +1,14 @@
-# The texture-mapping plug-in. Needs levelset::mapping (the library `surfeltex map` uses).
+# The texture-mapping plug-in: levelset::texturemap, the library `surfeltex` uses.
 #  surfeltex_texturemap_core  shared library: model, undo commands, widgets (tests link it)
 #  surfeltex_texturemap       MODULE: the plug-in object, written to bin/plugins
-if(NOT TARGET levelset::mapping)
-  message(STATUS "plugin/texturemap: levelset::mapping not available, plug-in not built")
-  return()
-endif()
 find_package(Qt5 5.15 REQUIRED COMPONENTS Concurrent)
 
-# The static levelset libraries end up in shared objects here.
-foreach(target levelset_base levelset_surfels levelset_numerics levelset_mapping sfl)
-  if(TARGET ${target})
-    set_property(TARGET ${target} PROPERTY POSITION_INDEPENDENT_CODE ON)
-  endif()
-endforeach()
-
 add_library(surfeltex_texturemap_core SHARED
-  mappingbridge.cpp texturemapmodel.cpp anchorcommands.cpp anchortablemodel.cpp
+  texturemapmodel.cpp anchorcommands.cpp anchortablemodel.cpp
   textureview.cpp texturemapdock.cpp texturepreview.cpp)
 target_include_directories(surfeltex_texturemap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(surfeltex_texturemap_core
-  PUBLIC surfeltex::viewer levelset::mapping sfl::sfl Qt5::Widgets Qt5::Concurrent
+  PUBLIC surfeltex::viewer levelset::texturemap sfl::sfl Qt5::Widgets Qt5::Concurrent
   PRIVATE surfeltex_warnings)
 set_target_properties(surfeltex_texturemap_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

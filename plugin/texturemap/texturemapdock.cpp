@@ -27,7 +27,6 @@
 
 namespace surfeltex::texturemap {
 
-namespace lm = levelset::mapping;
 
 namespace {
 
@@ -166,10 +165,10 @@ TextureMapDock::TextureMapDock(TextureMapModel* model, QWidget* parent)
   auto* form = new QFormLayout;
   m_layout = new QComboBox(this);
   m_layout->setObjectName(QStringLiteral("layoutCombo"));
-  m_layout->addItem(tr("u = theta/pi, v = phi/2pi"), int(lm::UvLayout::ThetaPhi));
-  m_layout->addItem(tr("u = phi/2pi, v = theta/pi (equirectangular)"), int(lm::UvLayout::PhiTheta));
+  for (const auto& entry : levelset::spheremap::uv_layout_names())
+    m_layout->addItem(QString::fromUtf8(entry.description.data(), int(entry.description.size())), int(entry.value));
   connect(m_layout, qOverload<int>(&QComboBox::currentIndexChanged), this, [this](int index) {
-    m_model->parameterizationOptions().layout = lm::UvLayout(m_layout->itemData(index).toInt());
+    m_model->setUvLayout(levelset::spheremap::UvLayout(m_layout->itemData(index).toInt()));
   });
   form->addRow(tr("Default uv"), m_layout);
   layout->addLayout(form);

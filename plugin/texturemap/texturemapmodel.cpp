@@ -3,6 +3,9 @@
 #include "anchorcommands.h"
 #include "texturepreview.h"
 
+#include "levelset/surfels/sfl_bridge.h"
+#include "levelset/texturemap/map.h"
+
 #include <sfl/io.h>
 
 #include <QFileInfo>
@@ -16,7 +19,9 @@
 
 namespace surfeltex::texturemap {
 
-namespace lm = levelset::mapping;
+namespace su = levelset::surfels;
+namespace sm = levelset::spheremap;
+namespace tx = levelset::texturemap;
 
 /// Interrupter shared between the GUI (cancel, progress display) and the worker thread.
 class ProgressInterrupter : public levelset::Interrupter {
@@ -46,7 +51,7 @@ private:
 };
 
 struct TextureMapModel::WorkerResult {
-  std::optional<lm::Parameterization> param;
+  std::optional<sm::Parameterization> param;
   bool reused = false;
   bool cancelled = false;
   QString error;
@@ -71,25 +76,14 @@ void TextureMapModel::setSurfels(const SurfelData& data) {
   m_param.reset();
   m_reused = false;
   m_applied = false;
-  m_positions = data.positions;
+  m_cloud = data.cloud;
   if (data.size() == 0) {
     m_scene.reset();
   } else if (data.source) {
     m_scene = std::make_shared<sfl::Scene>(*data.source);
   } else {
-    lm::SurfelModel model;
-    for (std::size_t i = 0; i < data.size(); ++i) {
-      const QVector3D& p = data.positions[i];
-      const QVector3D& n = data.normals[i];
-      model.positions.emplace_back(p.x(), p.y(), p.z());
-      model.normals.emplace_back(n.x(), n.y(), n.z());
-      model.radii.push_back(data.radii[i]);
-      if (data.hasColors)
-        model.colours.emplace_back(data.colors[i][0] / 255.0, data.colors[i][1] / 255.0,
-                                   data.colors[i][2] / 255.0);
-    }
     m_scene = std::make_shared<sfl::Scene>(
-        lm::scene_from_surfels(model, data.title.isEmpty() ? "surfeltex" : data.title.toStdString()));
+        su::scene_from_cloud(m_cloud, data.title.isEmpty() ? "surfeltex" : data.title.toStdString()));
   }
   emit anchorsReset();
   emit currentAnchorChanged(-1);
@@ -98,7 +92,8 @@ void TextureMapModel::setSurfels(const SurfelData& data) {
 
 QVector3D TextureMapModel::surfelPosition(int index) const {
   if (index < 0 || index >= surfelCount()) return {};
-  return m_positions[std::size_t(index)];
+  const levelset::Vec3& p = m_cloud.positions[std::size_t(index)];
+  return QVector3D(float(p.x), float(p.y), float(p.z));
 }
 
 // --- anchors -----------------------------------------------------------------------
@@ -111,7 +106,7 @@ int TextureMapModel::addAnchor(int surfel, int texture, std::optional<QPointF> u
   if (uv) {
     item.uv = *uv;
   } else if (m_param) {
-    const lm::Vec2 d = m_param->default_uv(std::size_t(surfel));
+    const levelset::Vec2 d = m_param->default_uv(std::size_t(surfel));
     item.uv = QPointF(d.x, d.y);
   }
   const int row = anchorCount();
@@ -197,10 +192,10 @@ void TextureMapModel::setAnchorsRaw(std::vector<AnchorItem> anchors) {
   emit currentAnchorChanged(m_currentAnchor);
 }
 
-lm::AnchorSet TextureMapModel::anchorSet() const {
-  lm::AnchorSet set;
+tx::AnchorSet TextureMapModel::anchorSet() const {
+  tx::AnchorSet set;
   for (const AnchorItem& item : m_anchors) {
-    lm::Anchor anchor;
+    tx::Anchor anchor;
     anchor.surfel = std::size_t(item.surfel);
     anchor.texture = item.texture;
     anchor.uv = {item.uv.x(), item.uv.y()};
@@ -211,7 +206,7 @@ lm::AnchorSet TextureMapModel::anchorSet() const {
 
 bool TextureMapModel::saveAnchors(const QString& path, QString* error) {
   try {
-    lm::write_anchors(anchorSet(), path.toStdString());
+    tx::write_anchors(anchorSet(), path.toStdString());
     return true;
   } catch (const std::exception& e) {
     if (error) *error = QString::fromUtf8(e.what());
@@ -221,12 +216,14 @@ bool TextureMapModel::saveAnchors(const QString& path, QString* error) {
 
 bool TextureMapModel::loadAnchors(const QString& path, QString* error) {
   try {
-    const lm::AnchorSet set = lm::read_anchors(path.toStdString());
-    if (!m_scene) throw std::invalid_argument("no model");
-    const std::vector<lm::ResolvedAnchor> resolved =
-        lm::resolve_anchors(set, lm::surfels_from_scene(*m_scene).positions);
+    if (!m_scene) {
+      if (error) *error = tr("no model");
+      return false;
+    }
+    const std::vector<tx::ResolvedAnchor> resolved =
+        tx::resolve_anchors(tx::read_anchors(path.toStdString()), m_cloud.positions);
     std::vector<AnchorItem> items;
-    for (const lm::ResolvedAnchor& a : resolved)
+    for (const tx::ResolvedAnchor& a : resolved)
       items.push_back({int(a.surfel), a.texture, QPointF(a.uv.x, a.uv.y)});
     replaceAnchors(std::move(items), tr("Load anchors from %1").arg(QFileInfo(path).fileName()));
     return true;
@@ -262,19 +259,29 @@ QImage TextureMapModel::textureImage(int id) const {
 
 // --- parameterization -------------------------------------------------------------
 
+void TextureMapModel::setUvLayout(sm::UvLayout layout) {
+  m_options.sphere.layout = layout;
+  if (m_param) m_param->layout = layout;
+}
+
 bool TextureMapModel::startParameterization() {
   if (!m_scene || m_watcher) return false;
   m_interrupter = std::make_shared<ProgressInterrupter>();
   auto interrupter = m_interrupter;
   std::shared_ptr<const sfl::Scene> scene = m_scene;
-  const lm::ParameterizationOptions options = m_options;
+  auto cloud = std::make_shared<const su::SurfelCloud>(m_cloud);
+  const sm::PipelineOptions options = m_options;
   m_watcher = new QFutureWatcher<std::shared_ptr<WorkerResult>>(this);
   connect(m_watcher, &QFutureWatcherBase::finished, this, &TextureMapModel::onWorkerFinished);
-  m_watcher->setFuture(QtConcurrent::run([scene, options, interrupter] {
+  m_watcher->setFuture(QtConcurrent::run([scene, cloud, options, interrupter] {
     auto result = std::make_shared<WorkerResult>();
     try {
-      result->param =
-          computeParameterization(*scene, options, true, &result->reused, interrupter.get());
+      // The stored parameterization if the model has one, else the pipeline of `surfeltex parameterize`.
+      result->reused = su::has_directions(*scene);
+      result->param = result->reused ? sm::parameterization_from_directions(su::stored_directions(*scene),
+                                                                            cloud->positions, options.sphere)
+                                     : sm::parameterize_model(*cloud, options, interrupter.get()).param;
+      result->param->layout = options.sphere.layout;
     } catch (const levelset::Cancelled&) {
       result->cancelled = true;
     } catch (const std::exception& e) {
@@ -322,10 +329,7 @@ void TextureMapModel::onWorkerFinished() {
   }
   m_param = std::move(result->param);
   m_reused = result->reused;
-  if (!m_reused) {
-    lm::round_to_stored(*m_param); // the map the saved file will give back
-    lm::store_parameterization(*m_scene, *m_param);
-  }
+  if (!m_reused) su::store_directions(*m_scene, m_param->directions);
   emit progressChanged(100, tr("done"));
   emit parameterizationFinished(true, m_reused ? tr("reused the stored parameterization")
                                                : tr("parameterized %1 surfels").arg(surfelCount()));
@@ -337,7 +341,7 @@ std::vector<std::array<int, 3>> TextureMapModel::triangulation(int id) const {
   if (!m_param) return result;
   std::vector<int> rows;
   std::vector<levelset::Vec3> directions;
-  std::vector<lm::Vec2> uvs;
+  std::vector<levelset::Vec2> uvs;
   for (int row = 0; row < anchorCount(); ++row) {
     const AnchorItem& a = m_anchors[std::size_t(row)];
     if (a.texture != id || a.surfel < 0 || std::size_t(a.surfel) >= m_param->size()) continue;
@@ -347,7 +351,7 @@ std::vector<std::array<int, 3>> TextureMapModel::triangulation(int id) const {
   }
   if (rows.size() < 3) return result;
   try {
-    const lm::AnchorTriangulation triangulation(directions, uvs);
+    const tx::AnchorTriangulation triangulation(directions, uvs);
     for (const auto& t : triangulation.triangles())
       result.push_back({rows[t[0]], rows[t[1]], rows[t[2]]});
   } catch (const std::exception&) {
@@ -363,12 +367,14 @@ bool TextureMapModel::apply(QString* error) {
     if (error) *error = tr("parameterize the model first");
     return false;
   }
-  TexturePaths paths;
-  for (int id = 0; id < kTextureSlots; ++id)
-    paths[std::size_t(id)] = m_texturePaths[std::size_t(id)].toStdString();
   try {
+    tx::TextureSet textures(m_textureOptions);
+    for (int id = 0; id < kTextureSlots; ++id)
+      if (!m_texturePaths[std::size_t(id)].isEmpty())
+        textures.load(id, m_texturePaths[std::size_t(id)].toStdString());
+    const tx::MapResult result = tx::map_textures(m_cloud, *m_param, anchorSet(), textures);
     sfl::Scene scene = *m_scene;
-    applyMapping(scene, *m_param, anchorSet(), paths);
+    tx::store_result(scene, result);
     *m_scene = std::move(scene);
   } catch (const std::exception& e) {
     if (error) *error = QString::fromUtf8(e.what());

@@ -2,11 +2,19 @@
 /// @file texturemapmodel.h
 /// @brief The texture-mapping tool's document: the working SFL scene, eight texture
 /// slots, the anchors (every edit a QUndoCommand on undoStack(); uv drags merge into one
-/// step), the parameterization (computed in a worker thread, cancellable) and the mapping.
+/// step), the parameterization (computed in a worker thread, cancellable) and the mapping,
+/// each one call of the library that `surfeltex` calls, with the same options.
 /// Widgets only translate events into calls of this class; tests drive it directly.
 
-#include "mappingbridge.h"
 #include "surfelscene.h"
+
+#include "levelset/spheremap/parameterization.h"
+#include "levelset/spheremap/pipeline.h"
+#include "levelset/surfels/cloud.h"
+#include "levelset/texturemap/anchors.h"
+#include "levelset/texturemap/textures.h"
+
+#include <sfl/scene.h>
 
 #include <QFutureWatcher>
 #include <QImage>
@@ -24,7 +32,7 @@
 
 namespace surfeltex::texturemap {
 
-constexpr int kTextureSlots = levelset::mapping::kMaxTextures;
+constexpr int kTextureSlots = levelset::texturemap::kMaxTextures;
 /// Texture images are shown at most this many pixels on their longer side.
 constexpr int kTexturePreviewSide = 1024;
 
@@ -48,7 +56,7 @@ public:
   /// are reset). Uses data.source when it is an SFL scene, else builds one.
   void setSurfels(const SurfelData& data);
   bool hasModel() const { return m_scene != nullptr; }
-  int surfelCount() const { return int(m_positions.size()); }
+  int surfelCount() const { return int(m_cloud.size()); }
   QVector3D surfelPosition(int index) const;
   /// The working scene (the input until apply(), then with the mapping stored).
   std::shared_ptr<const sfl::Scene> scene() const { return m_scene; }
@@ -82,7 +90,7 @@ public:
   void setAnchorsRaw(std::vector<AnchorItem> anchors);
 
   /// The anchors as the library's AnchorSet (by surfel index).
-  levelset::mapping::AnchorSet anchorSet() const;
+  levelset::texturemap::AnchorSet anchorSet() const;
   /// Writes the anchors as the JSON that `surfeltex map --anchors` reads.
   bool saveAnchors(const QString& path, QString* error);
   /// Reads anchor JSON (resolved against the model) and replaces the anchors (undoable).
@@ -96,9 +104,15 @@ public:
   QImage textureImage(int id) const;
 
   // --- parameterization -------------------------------------------------------------
-  levelset::mapping::ParameterizationOptions& parameterizationOptions() { return m_options; }
+  /// The options of the next parameterization: first evolution, projection, frame, fallbacks,
+  /// repair (the options of `surfeltex parameterize`).
+  levelset::spheremap::PipelineOptions& pipelineOptions() { return m_options; }
+  /// Wrap and filter of the texture lookups of apply().
+  levelset::texturemap::TextureOptions& textureOptions() { return m_textureOptions; }
+  /// Sets the layout of the default coordinates, also of the parameterization computed already.
+  void setUvLayout(levelset::spheremap::UvLayout layout);
   bool hasParameterization() const { return m_param.has_value(); }
-  const std::optional<levelset::mapping::Parameterization>& parameterization() const { return m_param; }
+  const std::optional<levelset::spheremap::Parameterization>& parameterization() const { return m_param; }
   /// True if the last parameterization was the one stored in the model.
   bool parameterizationReused() const { return m_reused; }
   /// Starts the parameterization in a worker thread (reusing a stored one if the model
@@ -147,15 +161,16 @@ private:
   void pollProgress();
 
   std::shared_ptr<sfl::Scene> m_scene;
-  std::vector<QVector3D> m_positions;
+  levelset::surfels::SurfelCloud m_cloud; ///< the scene's surfels (surfels::cloud_from_scene)
   std::vector<AnchorItem> m_anchors;
   QUndoStack m_undo;
   int m_currentAnchor = -1;
   int m_currentTexture = 0;
   std::array<QString, kTextureSlots> m_texturePaths;
   std::array<QImage, kTextureSlots> m_textureImages;
-  levelset::mapping::ParameterizationOptions m_options;
-  std::optional<levelset::mapping::Parameterization> m_param;
+  levelset::spheremap::PipelineOptions m_options;
+  levelset::texturemap::TextureOptions m_textureOptions;
+  std::optional<levelset::spheremap::Parameterization> m_param;
   bool m_reused = false;
   bool m_applied = false;
   std::shared_ptr<ProgressInterrupter> m_interrupter;

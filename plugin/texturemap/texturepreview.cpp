@@ -1,6 +1,6 @@
 #include "texturepreview.h"
 
-#include <levelset/mapping/textures.h>
+#include "levelset/texturemap/textures.h"
 
 #include <QtConcurrent/QtConcurrentMap>
 
@@ -12,11 +12,11 @@
 
 namespace surfeltex::texturemap {
 
-namespace lm = levelset::mapping;
+namespace tx = levelset::texturemap;
 
 QImage loadTexturePreview(const QString& path, int maxSide, QString* error) {
   try {
-    lm::TextureSet textures;
+    tx::TextureSet textures;
     textures.load(0, path.toStdString());
     const glm::ivec2 full = textures.size(0);
     const double scale = std::min(1.0, double(maxSide) / double(std::max(full.x, full.y)));

@@ -1,7 +1,7 @@
 #pragma once
 /// @file texturepreview.h
 /// @brief A texture image for the GUI, loaded through the mapping library's texture
-/// loader (levelset::mapping::TextureSet, OpenImageIO: any format the CLI maps) and drawn
+/// loader (levelset::texturemap::TextureSet, OpenImageIO: any format the CLI maps) and drawn
 /// with its lookups, so the picture shows what the mapping will sample (sRGB, linear
 /// float images converted) and a file the mapping would refuse is refused here too.
 

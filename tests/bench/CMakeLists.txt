@@ -1,7 +1,7 @@
 # Google Benchmark programs, one per file, named after the library they measure:
 #   sfl_*_bench.cpp       -> links sfl::sfl
 #   levelset_*_bench.cpp  -> links levelset::numerics (and OpenVDB when found, HAVE_OPENVDB=1)
-#   mapping_*_bench.cpp   -> links levelset::mapping
+#   mapping_*_bench.cpp   -> links levelset::texturemap
 # Run them by hand (they are not tests): build/tests/bench/<name> [--benchmark_...].
 find_package(benchmark REQUIRED)
 
@@ -37,9 +37,9 @@ if(TARGET levelset::numerics)
   endforeach()
 endif()
 
-if(TARGET levelset::mapping)
+if(TARGET levelset::texturemap)
   file(GLOB mapping_benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mapping_*_bench.cpp)
   foreach(source ${mapping_benches})
-    surfeltex_add_bench(${source} levelset::mapping surfeltex_test_support)
+    surfeltex_add_bench(${source} levelset::texturemap surfeltex_test_support)
   endforeach()
 endif()

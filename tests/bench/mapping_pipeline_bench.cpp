@@ -5,12 +5,12 @@
 // SURFELTEX_BENCH_MODEL=igea (default: bunny_coarse) picks the model of the whole-pipeline case.
 // Models not in tests/data/models (bunny, igea) are read from the folder SURFELTEX_EXTRA_MODELS
 // names; without it, their cases are skipped with a message.
-#include "levelset/mapping/pipeline.h"
-#include "levelset/mapping/quality.h"
-#include "levelset/mapping/render.h"
-#include "levelset/mapping/surfel_model.h"
-#include "levelset/mapping/texture_mapper.h"
-#include "levelset/mapping/textures.h"
+#include "levelset/spheremap/pipeline.h"
+#include "levelset/spheremap/quality.h"
+#include "levelset/surfels/mesh.h"
+#include "levelset/surfels/xyzn.h"
+#include "levelset/texturemap/map.h"
+#include "levelset/texturemap/render.h"
 
 #include <benchmark/benchmark.h>
 
@@ -21,7 +21,9 @@
 #include <stdexcept>
 #include <string>
 
-namespace lm = levelset::mapping;
+namespace su = levelset::surfels;
+namespace sm = levelset::spheremap;
+namespace tx = levelset::texturemap;
 
 namespace {
 
@@ -38,8 +40,8 @@ std::string model_file(const std::string& name, const std::string& ext) {
 }
 
 /// The model NAME, or nullptr (and the benchmark skipped with a message) when it is absent.
-const lm::SurfelModel* model(benchmark::State& state, const std::string& name) {
-  static std::map<std::string, lm::SurfelModel> cache;
+const su::SurfelCloud* model(benchmark::State& state, const std::string& name) {
+  static std::map<std::string, su::SurfelCloud> cache;
   auto it = cache.find(name);
   if (it == cache.end()) {
     const std::string path = model_file(name, ".xyzn");
@@ -47,7 +49,7 @@ const lm::SurfelModel* model(benchmark::State& state, const std::string& name) {
       state.SkipWithError((name + ".xyzn is not bundled: set SURFELTEX_EXTRA_MODELS to a folder holding it").c_str());
       return nullptr;
     }
-    it = cache.emplace(name, lm::read_xyzn(path)).first;
+    it = cache.emplace(name, su::read_xyzn(path)).first;
   }
   return &it->second;
 }
@@ -57,14 +59,14 @@ void check(bool ok, const char* what) {
 }
 
 /// Sphere projection only (identity first evolution), per model and projection.
-void BM_SphereProjection(benchmark::State& state, const std::string& name, lm::SphereProjection projection) {
-  const lm::SurfelModel* found = model(state, name);
+void BM_SphereProjection(benchmark::State& state, const std::string& name, sm::SphereProjection projection) {
+  const su::SurfelCloud* found = model(state, name);
   if (found == nullptr) return;
-  const lm::SurfelModel& m = *found;
-  lm::ParameterizationOptions o;
+  const su::SurfelCloud& m = *found;
+  sm::ParameterizationOptions o;
   o.projection = projection;
   for (auto _ : state) {
-    const lm::Parameterization p = lm::parameterize({m.positions, m.normals}, o);
+    const sm::Parameterization p = sm::parameterize({m.positions, m.normals}, o);
     check(p.size() == m.size(), "not all surfels mapped");
     benchmark::DoNotOptimize(p.directions.data());
   }
@@ -72,45 +74,43 @@ void BM_SphereProjection(benchmark::State& state, const std::string& name, lm::S
 }
 
 void BM_Quality(benchmark::State& state, const std::string& name) {
-  const lm::SurfelModel* found = model(state, name);
+  const su::SurfelCloud* found = model(state, name);
   if (found == nullptr) return;
-  const lm::SurfelModel& m = *found;
+  const su::SurfelCloud& m = *found;
   const std::string off = model_file(name, ".off");
   if (off.empty()) {
     state.SkipWithError((name + ".off is missing beside " + name + ".xyzn").c_str());
     return;
   }
-  const lm::Parameterization p = lm::parameterize({m.positions, m.normals});
-  const lm::TriangleMesh mesh = lm::read_off(off);
+  const sm::Parameterization p = sm::parameterize({m.positions, m.normals});
+  const su::TriangleMesh mesh = su::read_off(off);
   for (auto _ : state) {
-    const lm::QualityReport q = lm::measure_quality(m.positions, m.normals, p.directions, &mesh);
+    const sm::QualityReport q = sm::measure_quality(m.positions, m.normals, p.directions, &mesh);
     check(q.mapped == m.size(), "not all surfels mapped");
-    benchmark::DoNotOptimize(q.local_foldovers);
+    benchmark::DoNotOptimize(q.folded);
   }
 }
 
 void BM_MapAndLookup(benchmark::State& state, const std::string& name) {
-  const lm::SurfelModel* found = model(state, name);
+  const su::SurfelCloud* found = model(state, name);
   if (found == nullptr) return;
-  const lm::SurfelModel& m = *found;
-  const lm::Parameterization p = lm::parameterize({m.positions, m.normals});
-  lm::TextureSet textures;
+  const su::SurfelCloud& m = *found;
+  const sm::Parameterization p = sm::parameterize({m.positions, m.normals});
+  tx::TextureSet textures;
   textures.load(0, std::string(SURFELTEX_TEST_DATA_DIR) + "/textures/earth.jpg");
   for (auto _ : state) {
-    const lm::SurfelMapping mapping = lm::map_coordinates(p, {});
-    const auto footprints = lm::texture_footprints(m.positions, m.radii, mapping);
-    const auto colours = lm::lookup_colours(mapping, textures, footprints);
-    check(colours.size() == m.size(), "colour count");
+    const tx::MapResult result = tx::map_textures(m, p, {}, textures);
+    check(result.colours.size() == m.size(), "colour count");
   }
 }
 
 void BM_Render(benchmark::State& state, const std::string& name) {
-  const lm::SurfelModel* found = model(state, name);
+  const su::SurfelCloud* found = model(state, name);
   if (found == nullptr) return;
-  const lm::SurfelModel& m = *found;
-  lm::RenderOptions o;
+  const su::SurfelCloud& m = *found;
+  tx::RenderOptions o;
   for (auto _ : state) {
-    const lm::RgbImage img = lm::render_surfels({&m.positions, &m.normals, &m.radii, nullptr}, o);
+    const tx::RgbImage img = tx::render_surfels({&m.positions, &m.normals, &m.radii, nullptr}, o);
     check(img.covered() > 1000, "nothing rendered");
   }
 }
@@ -119,18 +119,18 @@ void BM_Render(benchmark::State& state, const std::string& name) {
 void BM_Pipeline(benchmark::State& state) {
   const char* env = std::getenv("SURFELTEX_BENCH_MODEL");
   const std::string name = env != nullptr ? env : "bunny_coarse";
-  const lm::SurfelModel* found = model(state, name);
+  const su::SurfelCloud* found = model(state, name);
   if (found == nullptr) return;
-  const lm::SurfelModel& m = *found;
-  lm::PipelineOptions o;
+  const su::SurfelCloud& m = *found;
+  sm::PipelineOptions o;
   o.resolution = int(state.range(0));
   o.max_steps = 2000; // as surfeltex's default
   using Clock = std::chrono::steady_clock;
   double evolve = 0, project = 0, repair = 0, mapping_s = 0;
   for (auto _ : state) {
-    const lm::ModelParameterization r = lm::parameterize_model(m, o);
+    const sm::ModelParameterization r = sm::parameterize_model(m, o);
     const auto t1 = Clock::now();
-    const lm::SurfelMapping mapping = lm::map_coordinates(r.param, {});
+    const tx::SurfelMapping mapping = tx::map_coordinates(r.param, {});
     const auto t2 = Clock::now();
     check(r.param.size() == m.size(), "not all surfels mapped");
     evolve += r.evolution.seconds_sdf + r.evolution.seconds_evolve;
@@ -151,15 +151,15 @@ void BM_Pipeline(benchmark::State& state) {
 
 } // namespace
 
-BENCHMARK_CAPTURE(BM_SphereProjection, sphere, std::string("sphere"), lm::SphereProjection::Radial);
-BENCHMARK_CAPTURE(BM_SphereProjection, igea, std::string("igea"), lm::SphereProjection::Radial);
-BENCHMARK_CAPTURE(BM_SphereProjection, tutte_bunny, std::string("bunny"), lm::SphereProjection::Tutte)
+BENCHMARK_CAPTURE(BM_SphereProjection, sphere, std::string("sphere"), sm::SphereProjection::Radial);
+BENCHMARK_CAPTURE(BM_SphereProjection, igea, std::string("igea"), sm::SphereProjection::Radial);
+BENCHMARK_CAPTURE(BM_SphereProjection, tutte_bunny, std::string("bunny"), sm::SphereProjection::Tutte)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SphereProjection, tutte_igea, std::string("igea"), lm::SphereProjection::Tutte)
+BENCHMARK_CAPTURE(BM_SphereProjection, tutte_igea, std::string("igea"), sm::SphereProjection::Tutte)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SphereProjection, tutte_camel, std::string("camel"), lm::SphereProjection::Tutte)
+BENCHMARK_CAPTURE(BM_SphereProjection, tutte_camel, std::string("camel"), sm::SphereProjection::Tutte)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SphereProjection, hierarchical_camel, std::string("camel"), lm::SphereProjection::Hierarchical)
+BENCHMARK_CAPTURE(BM_SphereProjection, hierarchical_camel, std::string("camel"), sm::SphereProjection::Hierarchical)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Quality, bunny_coarse, std::string("bunny_coarse"));
 BENCHMARK_CAPTURE(BM_Quality, igea, std::string("igea"))->Unit(benchmark::kMillisecond);

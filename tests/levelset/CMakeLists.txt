@@ -11,16 +11,8 @@ function(levelset_module_tests module)
   endforeach()
 endfunction()
 
-levelset_module_tests(surfels)
-levelset_module_tests(numerics)
-
-file(GLOB mapping_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mapping/*_test.cpp)
-foreach(test_source ${mapping_tests})
-  get_filename_component(name ${test_source} NAME_WE)
-  add_executable(mapping_${name} ${test_source})
-  target_link_libraries(mapping_${name} PRIVATE levelset::mapping surfeltex_test_support GTest::gtest_main
-                                                surfeltex_warnings)
-  gtest_discover_tests(mapping_${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS mapping)
+foreach(module surfels numerics surfelgraph spheremap texturemap)
+  levelset_module_tests(${module})
 endforeach()
-# Tests of the mapping code's private parts (its progressive mesh).
-target_include_directories(mapping_hierarchical_embedding_test PRIVATE ${PROJECT_SOURCE_DIR}/levelset/src/mapping)
+# Tests of the hierarchical embedding's private progressive mesh.
+target_include_directories(spheremap_hierarchical_embedding_test PRIVATE ${PROJECT_SOURCE_DIR}/levelset/spheremap/src)

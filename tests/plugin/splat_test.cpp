@@ -132,8 +132,8 @@ void SplatTest::levelsAreSpatiallyEvenPrefixes() {
     for (int i = 0; i < n; i += 7) {
       float nearest = 1e30f;
       for (int k = 0; k < levels.ends[l]; ++k)
-        nearest = std::min(nearest, (data.positions[std::size_t(i)] -
-                                     data.positions[levels.order[std::size_t(k)]]).lengthSquared());
+        nearest = std::min(nearest, (data.position(std::size_t(i)) -
+                                     data.position(levels.order[std::size_t(k)])).lengthSquared());
       worst = std::max(worst, std::sqrt(nearest));
     }
     QVERIFY2(worst <= reach, qPrintable(QStringLiteral("level %1: %2 > %3").arg(l).arg(worst).arg(reach)));
@@ -213,9 +213,9 @@ void SplatTest::blendingHidesOccludedSurfaces() {
   const SurfelData inner = makeSphere(8000);
   std::fill(outer.colors.begin(), outer.colors.end(), Rgb{230, 20, 20});
   for (std::size_t i = 0; i < inner.size(); ++i) {
-    outer.positions.push_back(0.6f * inner.positions[i]);
-    outer.normals.push_back(inner.normals[i]);
-    outer.radii.push_back(0.6f * inner.radii[i]);
+    outer.cloud.positions.push_back(0.6 * inner.cloud.position(i));
+    outer.cloud.normals.push_back(inner.cloud.normals[i]);
+    outer.cloud.radii.push_back(0.6 * inner.cloud.radii[i]);
     outer.colors.push_back({20, 230, 20});
   }
   const QSize size(320, 240);
@@ -264,7 +264,7 @@ void SplatTest::imagesAreUpright() {
   // Red above the equator (y > 0, up in the front view), blue below.
   SurfelData data = makeSphere(20000);
   for (std::size_t i = 0; i < data.size(); ++i)
-    data.colors[i] = data.positions[i].y() > 0.0f ? Rgb{230, 20, 20} : Rgb{20, 20, 230};
+    data.colors[i] = data.position(i).y() > 0.0f ? Rgb{230, 20, 20} : Rgb{20, 20, 230};
   const QSize size(320, 240);
   const Camera camera = show(data, size, ViewPreset::Front);
   const QPointF top = *camera.project(QVector3D(0.0f, 0.6f, 0.8f));
@@ -283,9 +283,9 @@ void SplatTest::largeSplatsKeepTheirSize() {
   // One disc facing the camera, projected about 310 pixels wide: beyond llvmpipe's
   // point-size limit of 255, which used to clamp it into a smaller square.
   SurfelData data;
-  data.positions = {QVector3D(0, 0, 0)};
-  data.normals = {QVector3D(0, 0, 1)};
-  data.radii = {1.0f};
+  data.cloud.positions = {levelset::Vec3(0, 0, 0)};
+  data.cloud.normals = {levelset::Vec3(0, 0, 1)};
+  data.cloud.radii = {1.0};
   data.colors = {Rgb{200, 200, 200}};
   m_renderer.setScene(data);
   const QSize size(800, 600);

@@ -15,15 +15,12 @@
 #include "textureview.h"
 #include "viewerwidget.h"
 
-#include <levelset/mapping/anchors.h>
-#include <levelset/mapping/parameterization.h>
-#if __has_include(<levelset/mapping/pipeline.h>)
-#include <levelset/mapping/pipeline.h>
-#define HAVE_PIPELINE 1
-#endif
-#include <levelset/mapping/surfel_model.h>
-#include <levelset/mapping/texture_mapper.h>
-#include <levelset/mapping/textures.h>
+#include "levelset/spheremap/pipeline.h"
+#include "levelset/surfels/sfl_bridge.h"
+#include "levelset/texturemap/anchors.h"
+#include "levelset/texturemap/map.h"
+#include "levelset/texturemap/textures.h"
+
 #include <sfl/io.h>
 
 #include <OpenImageIO/imageio.h>
@@ -43,7 +40,9 @@
 
 using namespace surfeltex;
 using namespace surfeltex::texturemap;
-namespace lm = levelset::mapping;
+namespace su = levelset::surfels;
+namespace sm = levelset::spheremap;
+namespace tx = levelset::texturemap;
 
 namespace {
 
@@ -177,8 +176,8 @@ std::vector<std::pair<int, QPointF>> TextureMapTest::visibleSurfels() const {
   const SurfelData& data = m_window->scene()->data();
   std::vector<std::pair<int, QPointF>> visible;
   for (int i = 0; i < int(data.size()); i += 7) {
-    if (data.normals[std::size_t(i)].z() < 0.5f) continue;
-    const auto p = view->camera().project(data.positions[std::size_t(i)]);
+    if (data.normal(std::size_t(i)).z() < 0.5f) continue;
+    const auto p = view->camera().project(data.position(std::size_t(i)));
     if (p && view->pickAt(QPointF(p->toPoint())) == i) visible.emplace_back(i, QPointF(p->toPoint()));
   }
   return visible;
@@ -258,13 +257,13 @@ void TextureMapTest::clicksOnTheModelAddAnchors() {
                by([](auto& a, auto& b) { return a.second.y() > b.second.y(); })};
   for (int k = 0; k < 3; ++k) {
     QPointF p;
-    QVERIFY(m_window->projectToView(data.positions[std::size_t(m_targets[k])], &p));
+    QVERIFY(m_window->projectToView(data.position(std::size_t(m_targets[k])), &p));
     QTest::mouseClick(view, Qt::LeftButton, Qt::NoModifier, p.toPoint());
     QCOMPARE(m_model->anchorCount(), k + 1);
     QCOMPARE(m_model->anchors()[std::size_t(k)].surfel, m_targets[k]);
     QCOMPARE(m_model->currentAnchor(), k);
     // Its first (u, v) comes from the parameterization, not the image centre.
-    const levelset::mapping::Vec2 uv = m_model->parameterization()->default_uv(std::size_t(m_targets[k]));
+    const levelset::Vec2 uv = m_model->parameterization()->default_uv(std::size_t(m_targets[k]));
     QCOMPARE(m_model->anchors()[std::size_t(k)].uv, QPointF(uv.x, uv.y));
   }
   QCOMPARE(m_dock->anchorTable()->model()->rowCount(), 3);
@@ -273,7 +272,7 @@ void TextureMapTest::clicksOnTheModelAddAnchors() {
   QCOMPARE(m_model->anchorCount(), 3);
   // A click on an existing anchor selects it instead of adding one.
   QPointF first;
-  QVERIFY(m_window->projectToView(data.positions[std::size_t(m_targets[0])], &first));
+  QVERIFY(m_window->projectToView(data.position(std::size_t(m_targets[0])), &first));
   QTest::mouseClick(view, Qt::LeftButton, Qt::NoModifier, first.toPoint());
   QCOMPARE(m_model->anchorCount(), 3);
   QCOMPARE(m_model->currentAnchor(), 0);
@@ -285,7 +284,7 @@ void TextureMapTest::draggingAMarkerOnTheModelMovesItsSurfel() {
   const SurfelData& data = m_window->scene()->data();
   const int steps = m_model->undoStack()->count();
   QPointF from;
-  QVERIFY(m_window->projectToView(data.positions[std::size_t(m_targets[1])], &from));
+  QVERIFY(m_window->projectToView(data.position(std::size_t(m_targets[1))], &from));
   // Drag anchor 1's marker 30 pixels left, onto another visible surfel.
   const QPoint to = from.toPoint() + QPoint(-30, 0);
   const int target = view->pickAt(to);
@@ -311,14 +310,14 @@ void TextureMapTest::hiddenMarkersAreNeitherDrawnNorPicked() {
   const int front = std::min_element(visible.begin(), visible.end(), [&](const auto& a, const auto& b) {
                       return QLineF(a.second, centre).length() < QLineF(b.second, centre).length();
                     })->first;
-  click(view, view->camera().project(data.positions[std::size_t(front)])->toPoint());
+  click(view, view->camera().project(data.position(std::size_t(front)))->toPoint());
   QCOMPARE(m_model->anchorCount(), 4);
   QCOMPARE(m_model->anchors()[3].surfel, front);
   QVERIFY(m_window->isSurfelVisible(front));
   view->setViewPreset(ViewPreset::Back);
   QVERIFY(!m_window->isSurfelVisible(front));
   QPointF p;
-  QVERIFY(m_window->projectToView(data.positions[std::size_t(front)], &p));
+  QVERIFY(m_window->projectToView(data.position(std::size_t(front)), &p));
   const QImage frame = view->grabFrame();
   const QPoint pixel = (p * frame.devicePixelRatio()).toPoint();
   for (const QPoint& d : {QPoint(0, 0), QPoint(2, 0), QPoint(-2, 0), QPoint(0, 2), QPoint(0, -2)}) {
@@ -525,7 +524,7 @@ void TextureMapTest::anchorsJsonRoundTrip() {
   QVERIFY2(m_model->saveAnchors(path, &error), qPrintable(error));
   const std::vector<AnchorItem> before = m_model->anchors();
   // The library reads the same file.
-  const lm::AnchorSet set = lm::read_anchors(path.toStdString());
+  const tx::AnchorSet set = tx::read_anchors(path.toStdString());
   QCOMPARE(int(set.anchors.size()), 3);
   QCOMPARE(int(*set.anchors[1].surfel), before[1].surfel);
   QCOMPARE(set.anchors[1].uv.x, before[1].uv.x());
@@ -638,27 +637,17 @@ void TextureMapTest::parameterizeApplyAndSaveMatchTheLibrary() {
   QVERIFY2(cli.exitCode() == 0, cli.readAllStandardError().constData());
   QVERIFY(sceneColours(saved) == sceneColours(sfl::read_file(cliOut.toStdString())));
 #endif
-  // The library calls `surfeltex map` makes (tools/surfeltex/support_model.cpp, run_map).
+  // The library calls `surfeltex map` makes on the same input.
   sfl::Scene reference = sfl::read_file(kStarSfl.toStdString());
-  const lm::SurfelModel model = lm::surfels_from_scene(reference);
-#ifdef HAVE_PIPELINE
-  lm::Parameterization param = lm::parameterize_model(model).param;
-#else
-  lm::Parameterization param = lm::parameterize(lm::TrackedSurface{model.positions, model.normals});
-#endif
-  lm::round_to_stored(param); // as the plugin and the CLI keep it: the map the saved file gives back
-  lm::store_parameterization(reference, param);
-  const auto resolved = lm::resolve_anchors(lm::read_anchors(anchorsPath.toStdString()), model.positions);
-  const lm::SurfelMapping mapping = lm::map_coordinates(param, resolved, &model.positions);
-  lm::TextureSet textures;
+  const su::SurfelCloud cloud = su::cloud_from_scene(reference);
+  const sm::Parameterization param = sm::parameterize_model(cloud).param;
+  su::store_directions(reference, param.directions);
+  tx::TextureSet textures;
   textures.load(0, kTexture.toStdString());
-  const auto colours = lm::lookup_colours(mapping, textures,
-                                          lm::texture_footprints(model.positions, model.radii, mapping),
-                                          model.colours);
-  lm::store_mapping(reference, mapping, colours);
+  tx::store_result(reference, tx::map_textures(cloud, param, tx::read_anchors(anchorsPath.toStdString()), textures));
   QVERIFY(sceneColours(saved) == sceneColours(reference));
   QVERIFY(saved.sets[0].default_resolution().texture_uvs().size() == 12290);
-  QVERIFY(lm::has_parameterization(saved));
+  QVERIFY(su::has_directions(saved));
 
   // Host "Save" writes the same colours; a re-parameterization reuses the stored one.
   const QString hostOut = m_dir.filePath(QStringLiteral("host_saved.sfl"));

@@ -11,6 +11,8 @@
 #include "surfelio.h"
 #include "viewerwidget.h"
 
+#include "levelset/base/error.h"
+
 #include <QAction>
 #include <QApplication>
 #include <QDir>
@@ -52,8 +54,8 @@ double coverage(const QImage& image) {
 QVector<int> visibleSurfels(const SurfelData& data, const Camera& camera, int want) {
   QVector<int> result;
   for (int i = 0; i < int(data.size()) && result.size() < want; i += 37) {
-    if (data.normals[std::size_t(i)].z() < 0.6f) continue;
-    const auto p = camera.project(data.positions[std::size_t(i)]);
+    if (data.normal(std::size_t(i)).z() < 0.6f) continue;
+    const auto p = camera.project(data.position(std::size_t(i)));
     if (p && pickSurfel(data, camera.rayThrough(*p)) == i) result << i;
   }
   return result;
@@ -63,7 +65,7 @@ QVector<int> visibleSurfels(const SurfelData& data, const Camera& camera, int wa
 SurfelData redTopSphere(int count) {
   SurfelData data = makeSphere(count);
   for (std::size_t i = 0; i < data.size(); ++i)
-    data.colors[i] = data.positions[i].y() > 0.0f ? Rgb{230, 20, 20} : Rgb{20, 20, 230};
+    data.colors[i] = data.position(i).y() > 0.0f ? Rgb{230, 20, 20} : Rgb{20, 20, 230};
   data.hasColors = true;
   return data;
 }
@@ -144,9 +146,9 @@ void ViewerTest::readsSflAndXyznAlike() {
   QVERIFY(sfl.source != nullptr);
   QVERIFY(xyzn.source == nullptr);
   for (std::size_t i = 0; i < sfl.size(); i += 101) {
-    QVERIFY((sfl.positions[i] - xyzn.positions[i]).length() < 1e-5f);
-    QVERIFY(QVector3D::dotProduct(sfl.normals[i], xyzn.normals[i]) > 0.999f);
-    QVERIFY(std::abs(sfl.radii[i] - xyzn.radii[i]) < 1e-5f);
+    QVERIFY((sfl.position(i) - xyzn.position(i)).length() < 1e-5f);
+    QVERIFY(QVector3D::dotProduct(sfl.normal(i), xyzn.normal(i)) > 0.999f);
+    QVERIFY(std::abs(sfl.radius(i) - xyzn.radius(i)) < 1e-5f);
   }
   SurfelScene scene;
   scene.setData(sfl, kStarSfl);
@@ -162,11 +164,10 @@ void ViewerTest::rejectsMalformedXyzn() {
   try {
     (void)readSurfelFile(path);
     QFAIL("malformed xyzn was accepted");
-  } catch (const std::runtime_error& e) {
-    QVERIFY(QString::fromUtf8(e.what()).contains(QStringLiteral("line 2")));
+  } catch (const levelset::Error& e) {
+    QVERIFY(QString::fromUtf8(e.what()).contains(QStringLiteral("bad.xyzn: line 2: ")));
   }
-  QVERIFY_EXCEPTION_THROWN((void)readSurfelFile(dir.filePath(QStringLiteral("missing.sfl"))),
-                           std::runtime_error);
+  QVERIFY_EXCEPTION_THROWN((void)readSurfelFile(dir.filePath(QStringLiteral("missing.sfl"))), levelset::Error);
 }
 
 void ViewerTest::sflRoundTripKeepsColours() {
@@ -181,7 +182,7 @@ void ViewerTest::sflRoundTripKeepsColours() {
   QCOMPARE(back.size(), data.size());
   QVERIFY(back.hasColors);
   QVERIFY(back.colors == data.colors);
-  QVERIFY(back.positions == data.positions);
+  for (std::size_t i = 0; i < data.size(); ++i) QCOMPARE(back.position(i), data.position(i));
 }
 
 void ViewerTest::cameraProjectsAndUnprojects() {
@@ -259,7 +260,7 @@ void ViewerTest::pickerMatchesTheBruteForcePick() {
     for (int k = 0; k < 400; ++k) {
       const QVector3D origin = centre + 3.0f * radius * QVector3D(unit(random), unit(random), unit(random)).normalized();
       // Half the rays aim at a surfel, half anywhere in the bounding sphere.
-      const QVector3D aim = k % 2 ? data.positions[std::size_t(surfel(random))]
+      const QVector3D aim = k % 2 ? data.position(std::size_t(surfel(random)))
                                   : centre + radius * QVector3D(unit(random), unit(random), unit(random));
       const Ray ray{origin, (aim - origin).normalized()};
       const PickHit expected = pickSurfelHit(data, ray);
@@ -283,8 +284,8 @@ void ViewerTest::pickFindsTheSurfelUnderItsCentre() {
   // The tip of the front spike (largest z) faces the camera and is visible.
   std::size_t tip = 0;
   for (std::size_t i = 0; i < data.size(); ++i)
-    if (data.positions[i].z() > data.positions[tip].z()) tip = i;
-  QCOMPARE(pickSurfel(data, camera.rayThrough(*camera.project(data.positions[tip]))), int(tip));
+    if (data.position(i).z() > data.position(tip).z()) tip = i;
+  QCOMPARE(pickSurfel(data, camera.rayThrough(*camera.project(data.position(tip)))), int(tip));
   QVERIFY(visibleSurfels(data, camera, 10).size() >= 10);
 }
 
@@ -377,7 +378,7 @@ void ViewerTest::mainWindowOpensAndPicksWithAClick() {
   QSignalSpy picked(view, &ViewerWidget::surfelPicked);
   for (int target : targets) {
     QPointF p;
-    QVERIFY(window.projectToView(window.scene()->data().positions[std::size_t(target)], &p));
+    QVERIFY(window.projectToView(window.scene()->data().position(std::size_t(target)), &p));
     QTest::mouseClick(view, Qt::LeftButton, Qt::NoModifier, p.toPoint());
     QCOMPARE(view->pickedSurfel(), window.pickSurfel(QPointF(p.toPoint())));
   }

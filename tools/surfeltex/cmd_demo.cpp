@@ -2,10 +2,9 @@
 // with earth.jpg (equirectangular default coordinates) plus an anchored uv-grid patch on the
 // front spike, written as SFL and rendered to PNG, in seconds.
 #include "command.h"
-#include "support_batch.h"
-#include "support_model.h"
+#include "steps.h"
 
-#include "levelset/mapping/anchors.h"
+#include "levelset/texturemap/anchors.h"
 
 #include <glm/geometric.hpp>
 
@@ -15,11 +14,12 @@
 
 namespace surfeltex::cli {
 namespace {
-namespace lm = levelset::mapping;
 namespace fs = std::filesystem;
+namespace sm = levelset::spheremap;
+namespace tx = levelset::texturemap;
 
 /// Index of the surfel whose sphere direction is closest to `d`.
-std::size_t surfel_towards(const lm::Parameterization& p, const levelset::Vec3& d) {
+std::size_t surfel_towards(const sm::Parameterization& p, const levelset::Vec3& d) {
   std::size_t best = 0;
   for (std::size_t i = 1; i < p.size(); ++i)
     if (glm::dot(p.directions[i], d) > glm::dot(p.directions[best], d)) best = i;
@@ -39,12 +39,7 @@ Runner setup(CLI::App& app) {
   app.add_option("--size", o->size, "Render size WxH")->capture_default_str();
   app.add_flag("-q,--quiet", o->quiet, "No progress bars");
   return usage_guard([o]() {
-    lm::RenderOptions ro;
-    try {
-      std::tie(ro.width, ro.height) = lm::parse_size(o->size);
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what());
-    }
+    const tx::RenderOptions ro = render_options("front", o->size);
     BatchOptions batch;
     batch.inputs = {(fs::path(o->data_dir) / "models" / "star.sfl").string()};
     batch.quiet = o->quiet;
@@ -54,16 +49,16 @@ Runner setup(CLI::App& app) {
       const fs::path out(o->out_dir);
       const fs::path textures = fs::path(o->data_dir) / "textures";
       // 1. parameterize: pole +Y (up on screen), phi = 0 towards -Z, so the front view shows longitude 0
-      LoadedModel model = read_model(input, bar);
+      auto model = read_model(input, bar);
       ParameterizeCli pc;
       pc.pole = {0, 1, 0};
       pc.zero = {0, 0, -1};
-      lm::Parameterization param = run_parameterize(model, pc, bar, stats);
-      param.layout = lm::UvLayout::PhiTheta; // equirectangular earth
-      const auto q = run_quality(model, param, "", bar, stats);
+      sm::Parameterization param = parameterize(model, pc, bar, stats);
+      param.layout = sm::UvLayout::PhiTheta; // equirectangular earth
+      const auto q = measure(model, param, "", bar, stats);
       write_model(model, (out / "star.param.sfl").string(), bar);
       // 2. anchors: a square uv-grid patch (texture 1) around the front (+Z) spike
-      lm::AnchorSet anchors;
+      tx::AnchorSet anchors;
       const double a = 0.5;
       const std::pair<levelset::Vec3, glm::dvec2> corners[] = {{{-a, a, 1}, {0, 0}},
                                                                 {{a, a, 1}, {1, 0}},
@@ -72,22 +67,21 @@ Runner setup(CLI::App& app) {
       for (const auto& [d, uv] : corners)
         anchors.anchors.push_back({surfel_towards(param, glm::normalize(d)), std::nullopt, 1, uv});
       const std::string anchor_file = (out / "anchors.json").string();
-      lm::write_anchors(anchors, anchor_file);
+      tx::write_anchors(anchors, anchor_file);
       // 3. map: earth everywhere (default coordinates), the grid on the patch
       MapCli mc;
       mc.textures = {"0=" + (textures / "earth.jpg").string(), "1=" + (textures / "uv_grid_numbered.png").string()};
       mc.anchors = anchor_file;
-      run_map(model, param, mc, bar, stats);
+      map(model, param, mc, bar, stats);
       const std::string sfl_out = (out / "star_textured.sfl").string();
       write_model(model, sfl_out, bar);
       // 4. render
-      lm::RenderOptions front = ro;
-      run_render(model, front, (out / "star_front.png").string(), bar);
-      lm::RenderOptions side = ro;
-      side.view = lm::parse_view("35,20");
-      run_render(model, side, (out / "star_35_20.png").string(), bar);
+      render(model, ro, (out / "star_front.png").string(), bar);
+      tx::RenderOptions side = ro;
+      side.view = tx::parse_view("35,20");
+      render(model, side, (out / "star_35_20.png").string(), bar);
       stats["output"] = sfl_out;
-      say(o->quiet, "demo: " + quality_summary(q));
+      say(o->quiet, "demo: " + q.summary());
       say(false, "demo: wrote " + (out / "star.param.sfl").string() + ", " + anchor_file + ", " + sfl_out + ", " +
                      (out / "star_front.png").string() + ", " + (out / "star_35_20.png").string() + " and " +
                      (out / "stats.json").string());

@@ -1,26 +1,25 @@
 // surfeltex evolve IN.sfl -o OUT.sfl: the first evolution alone. Every surfel is moved to
 // its tracked position on the evolved surface (normal updated); nothing else changes.
 #include "command.h"
-#include "support_progress.h"
+#include "progress.h"
 
+#include "levelset/base/atomic_file.h"
+#include "levelset/base/error.h"
+#include "levelset/base/parallel.h"
 #include "levelset/numerics/evolve_pipeline.h"
 #include "levelset/numerics/evolved_state.h"
-#include "levelset/surfels/neighbor_query.h"
-#include "levelset/base/parallel.h"
+#include "levelset/surfels/sfl_bridge.h"
+#include "levelset/texturemap/stats_json.h"
 
-#include <glm/geometric.hpp>
-#include <glm/mat4x4.hpp>
-#include <glm/matrix.hpp>
 #include <nlohmann/json.hpp>
-#include <sfl/sfl.h>
+#include <sfl/io.h>
 
-#include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -28,11 +27,6 @@ namespace surfeltex::cli {
 namespace {
 
 using levelset::Vec3;
-
-/// Thrown for option combinations CLI11 cannot express; exit code 2.
-struct UsageProblem : std::invalid_argument {
-  using std::invalid_argument::invalid_argument;
-};
 
 struct EvolveCli {
   std::string input, output;
@@ -58,93 +52,11 @@ struct EvolveCli {
   std::optional<int> slice_index;
 };
 
-/// object -> world matrix of a set (row-major in SFL) as a glm column-major matrix.
-glm::dmat4 world_matrix(const sfl::SurfelSet& set) {
-  const sfl::Mat4f m = set.transform_or_identity();
-  glm::dmat4 out(1.0);
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) out[c][r] = double(m[std::size_t(r * 4 + c)]);
-  return out;
-}
-
-struct Surfels {
-  std::vector<Vec3> positions, normals;
-  std::vector<double> radii;
-};
-
-/// All surfels of every set's default resolution, in set order, in world coordinates.
-Surfels surfels_of(const sfl::Scene& scene, const std::string& file) {
-  Surfels s;
-  bool all_radii = true;
-  for (const sfl::SurfelSet& set : scene.sets) {
-    if (set.resolutions().empty()) continue;
-    const sfl::Resolution& r = set.default_resolution();
-    if (r.empty()) continue;
-    if (!r.has(sfl::Property::Position) || !r.has(sfl::Property::Normal))
-      throw std::runtime_error(file + ": a surfel set has no positions or normals");
-    const glm::dmat4 m = world_matrix(set);
-    const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(m)));
-    const auto p = r.positions();
-    const auto n = r.normals();
-    const auto radii = r.radii();
-    all_radii = all_radii && radii.size() == p.size();
-    const double scale = std::cbrt(std::abs(glm::determinant(glm::dmat3(m))));
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      s.positions.push_back(Vec3(m * glm::dvec4(p[i].x, p[i].y, p[i].z, 1.0)));
-      s.normals.push_back(normal_matrix * Vec3(n[i].x, n[i].y, n[i].z));
-      if (radii.size() == p.size()) s.radii.push_back(double(radii[i]) * scale);
-    }
-  }
-  if (s.positions.empty()) throw std::runtime_error(file + ": no surfels");
-  if (!all_radii) { // 0.8 x the distance to the 8th nearest other surfel
-    const levelset::NeighborQuery query(s.positions);
-    s.radii.resize(s.positions.size());
-    for (std::size_t i = 0; i < s.positions.size(); ++i) {
-      const auto found = query.knn(s.positions[i], 9);
-      s.radii[i] = 0.8 * std::sqrt(found.back().distance_squared);
-      if (!(s.radii[i] > 0.0)) s.radii[i] = 1e-6;
-    }
-  }
-  return s;
-}
-
-/// Writes tracked world positions / normals back into the scene's object coordinates.
-void store_surfels(sfl::Scene& scene, const std::vector<Vec3>& positions, const std::vector<Vec3>& normals) {
-  std::size_t next = 0;
-  for (sfl::SurfelSet& set : scene.sets) {
-    if (set.resolutions().empty()) continue;
-    sfl::Resolution& r = set.mutable_default_resolution();
-    if (r.empty()) continue;
-    const glm::dmat4 m = world_matrix(set);
-    const glm::dmat4 inverse = glm::inverse(m);
-    const glm::dmat3 to_object_normal = glm::transpose(glm::dmat3(m)); // inverse of the inverse transpose
-    auto p = r.mutable_positions();
-    auto n = r.mutable_normals();
-    for (std::size_t i = 0; i < p.size(); ++i, ++next) {
-      const Vec3 q = Vec3(inverse * glm::dvec4(positions[next], 1.0));
-      Vec3 nn = to_object_normal * normals[next];
-      const double len = glm::length(nn);
-      if (len > 0.0) nn /= len;
-      p[i] = sfl::Vec3f{float(q.x), float(q.y), float(q.z)};
-      n[i] = sfl::Vec3f{float(nn.x), float(nn.y), float(nn.z)};
-    }
-  }
-}
-
+/// Writes what `fill` prints through an AtomicFile.
 void write_text_file(const std::string& path, const std::function<void(std::ostream&)>& fill) {
-  const std::filesystem::path target(path);
-  std::filesystem::path tmp = target;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error(path + ": cannot create");
-    fill(out);
-    out.close();
-    if (!out) throw std::runtime_error(path + ": write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, target, ec);
-  if (ec) throw std::runtime_error(path + ": cannot rename the temporary file: " + ec.message());
+  std::ostringstream text;
+  fill(text);
+  levelset::write_file_atomically(path, text.str());
 }
 
 levelset::EvolveOptions options_from(const EvolveCli& c) {
@@ -158,15 +70,14 @@ levelset::EvolveOptions options_from(const EvolveCli& c) {
     m.normal_speed = c.speed.value_or(1.0);
     m.curvature_coefficient = c.b.value_or(0.0);
   } else { // convection with a constant velocity (plus optional normal / curvature terms)
-    if (c.velocity.size() != 3) throw UsageProblem("--motion convection needs --velocity VX VY VZ");
+    if (c.velocity.size() != 3) throw levelset::usage_error("--motion convection needs --velocity VX VY VZ");
     const Vec3 v(c.velocity[0], c.velocity[1], c.velocity[2]);
     m.velocity = [v](const Vec3&, double) { return v; };
     m.normal_speed = c.speed.value_or(0.0);
     m.curvature_coefficient = c.b.value_or(0.0);
   }
-  if (m.curvature_coefficient < 0.0) throw UsageProblem("--b must be >= 0");
-  const std::string acc = c.accuracy == "veryhigh" ? "very-high" : c.accuracy;
-  o.evolution.accuracy = levelset::accuracy_from_string(acc);
+  if (m.curvature_coefficient < 0.0) throw levelset::usage_error("--b must be >= 0");
+  o.evolution.accuracy = levelset::accuracy_from_string(c.accuracy);
   o.evolution.cfl = c.cfl;
   if (c.reinit_every) o.evolution.reinit_every = *c.reinit_every;
   o.evolution.curvature_speed = levelset::curvature_speed_from_string(c.curvature_speed);
@@ -176,7 +87,7 @@ levelset::EvolveOptions options_from(const EvolveCli& c) {
     o.evolution.curvature_speed =
         curvature_only && c.no_topology ? levelset::CurvatureSpeed::Extension : levelset::CurvatureSpeed::Node;
   if (o.evolution.curvature_speed == levelset::CurvatureSpeed::Extension) {
-    if (!curvature_only) throw UsageProblem("--curvature-speed extension needs --motion curvature with no --speed");
+    if (!curvature_only) throw levelset::usage_error("--curvature-speed extension needs --motion curvature with no --speed");
     // its curvature nodes need a band half-width >= 4; 5 lets the front move ~1.8 voxels
     // between reinitialisations (docs/numerics.md)
     o.band_half_width = 5.0;
@@ -185,7 +96,7 @@ levelset::EvolveOptions options_from(const EvolveCli& c) {
     const double least =
         o.evolution.curvature_speed == levelset::CurvatureSpeed::Extension ? levelset::kExtensionMinHalfWidth : 3.0;
     if (*c.band < least)
-      throw UsageProblem("--band must be >= " + std::to_string(int(least)) + " voxels with --curvature-speed " +
+      throw levelset::usage_error("--band must be >= " + std::to_string(int(least)) + " voxels with --curvature-speed " +
                          levelset::to_string(o.evolution.curvature_speed));
     o.band_half_width = *c.band;
   }
@@ -205,43 +116,16 @@ levelset::EvolveOptions options_from(const EvolveCli& c) {
   } else if (c.motion == "curvature") {
     o.stop = levelset::StopCriterion::NonnegativeCurvature;
   } else {
-    throw UsageProblem("--motion " + c.motion + " needs --time, --steps or --until");
+    throw levelset::usage_error("--motion " + c.motion + " needs --time, --steps or --until");
   }
   return o;
 }
 
 nlohmann::json stats_json(const levelset::EvolveStats& s, const EvolveCli& c, levelset::CurvatureSpeed curvature_speed,
                           bool resumed) {
-  nlohmann::json j;
+  nlohmann::json j = levelset::texturemap::to_json(s);
   j["input"] = c.input;
   j["output"] = c.output;
-  j["steps"] = s.steps;
-  j["time"] = s.time;
-  j["dt_last"] = s.dt_last;
-  j["grid"] = {{"origin", {s.grid.origin.x, s.grid.origin.y, s.grid.origin.z}},
-               {"spacing", s.grid.spacing},
-               {"dims", {s.grid.dims.x, s.grid.dims.y, s.grid.dims.z}},
-               {"spacing_source", s.spacing_source}};
-  j["active_voxels_mean"] = s.active_voxels_mean;
-  j["seconds_sdf"] = s.seconds_sdf;
-  j["seconds_evolve"] = s.seconds_evolve;
-  j["ns_per_voxel_step"] = s.ns_per_voxel_step;
-  j["surfels_in"] = s.surfels_in;
-  j["surfels_out"] = s.surfels_out;
-  j["peak_rss_mb"] = s.peak_rss_mb;
-  j["stop_reached"] = s.stop_reached;
-  j["stop_reason"] = s.stop_reason;
-  j["negative_surfels"] = s.negative_surfels;
-  j["min_curvature"] = s.min_curvature;
-  j["star_fraction"] = s.star_fraction;
-  j["max_residual_voxels"] = s.max_residual;
-  j["unconverged"] = s.unconverged;
-  j["coincident_pairs"] = s.coincident_pairs;
-  j["separated_pairs"] = s.separated_pairs;
-  j["reseated_surfels"] = s.reseated_surfels;
-  j["repaired_normals"] = s.repaired_normals;
-  j["topology_rejections"] = s.topology_rejections;
-  j["reinitializations"] = s.reinitializations;
   j["curvature_speed"] = levelset::to_string(curvature_speed);
   j["resumed_from_state"] = resumed;
   j["threads"] = levelset::thread_count();
@@ -252,7 +136,8 @@ int run(const EvolveCli& c) {
   levelset::EvolveOptions options;
   try {
     options = options_from(c);
-  } catch (const UsageProblem& e) {
+  } catch (const levelset::Error& e) {
+    if (e.kind() != levelset::ErrorKind::Usage) throw;
     std::cerr << "surfeltex evolve: " << e.what() << "\nRun with --help for more information.\n";
     return 2;
   }
@@ -260,13 +145,8 @@ int run(const EvolveCli& c) {
   ProgressBar bar(std::filesystem::path(c.input).filename().string(), c.quiet);
   options.interrupter = &bar;
 
-  sfl::Scene scene;
-  try {
-    scene = sfl::read_file(c.input);
-  } catch (const sfl::Error& e) {
-    throw std::runtime_error(e.what());
-  }
-  const Surfels surfels = surfels_of(scene, c.input);
+  sfl::Scene scene = sfl::read_file(c.input);
+  const levelset::surfels::SurfelCloud surfels = levelset::surfels::cloud_from_scene(scene);
   const std::uint64_t fingerprint = levelset::input_fingerprint(surfels.positions);
 
   levelset::EvolveResult result;
@@ -308,12 +188,8 @@ int run(const EvolveCli& c) {
                 << " steps\n";
   }
 
-  store_surfels(scene, result.positions, result.normals);
-  try {
-    sfl::write_file(c.output, scene);
-  } catch (const sfl::Error& e) {
-    throw std::runtime_error(e.what());
-  }
+  levelset::surfels::store_surfels(scene, result.positions, result.normals);
+  sfl::write_file(c.output, scene);
   if (!c.state.empty()) levelset::save_state(c.state, levelset::state_from_result(result, fingerprint));
   if (!c.tracked_text.empty())
     write_text_file(c.tracked_text, [&](std::ostream& out) {
@@ -356,8 +232,15 @@ Runner setup(CLI::App& app) {
                 ->check(CLI::IsMember({"nonnegative-curvature", "star-shaped"}));
   t->excludes(s)->excludes(u);
   s->excludes(u);
-  app.add_option("--accuracy", c->accuracy, "low | medium | high | veryhigh [high]")
-      ->check(CLI::IsMember({"low", "medium", "high", "veryhigh", "very-high"}));
+  std::vector<std::string> accuracies;
+  std::string accuracy_help = "Accuracy of the hyperbolic terms:";
+  for (const levelset::Accuracy a : {levelset::Accuracy::Low, levelset::Accuracy::Medium, levelset::Accuracy::High,
+                                     levelset::Accuracy::VeryHigh}) {
+    accuracies.emplace_back(levelset::to_string(a));
+    accuracy_help += " " + accuracies.back() + " (" + levelset::display_name(a) + ");";
+  }
+  accuracy_help.back() = '.';
+  app.add_option("--accuracy", c->accuracy, accuracy_help)->check(CLI::IsMember(accuracies))->capture_default_str();
   auto* vs = app.add_option("--voxel-size", c->voxel_size, "Grid spacing h")->check(CLI::PositiveNumber);
   auto* res = app.add_option("--resolution", c->resolution, "Cells along the longest bounding-box axis")
                   ->check(CLI::PositiveNumber);

@@ -3,9 +3,10 @@
 // overlay of all curves (as in the method's 2D star figures).
 #include "command.h"
 
+#include "levelset/base/atomic_file.h"
 #include "levelset/numerics/evolution2d.h"
+#include "levelset/texturemap/render.h"
 
-#include <OpenImageIO/imageio.h>
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
@@ -88,32 +89,18 @@ std::vector<Vec2> read_curve(const std::string& path) {
   return pts;
 }
 
-void replace_file(const std::filesystem::path& temp, const std::filesystem::path& target) {
-  std::error_code ec;
-  std::filesystem::rename(temp, target, ec);
-  if (ec) throw std::runtime_error(target.string() + ": cannot rename the temporary file: " + ec.message());
-}
-
 void write_text(const std::filesystem::path& target, const std::string& text) {
-  const std::filesystem::path temp = target.string() + ".tmp";
-  {
-    std::ofstream out(temp);
-    out << text;
-    if (!out) throw std::runtime_error(target.string() + ": write failed");
-  }
-  replace_file(temp, target);
+  levelset::write_file_atomically(target, text);
 }
 
 using Rgb = std::array<float, 3>;
 
 void write_png(const std::filesystem::path& target, int w, int h, const std::vector<float>& pixels) {
-  const std::filesystem::path temp = target.parent_path() / (target.stem().string() + ".tmp.png");
-  auto out = OIIO::ImageOutput::create(target.string());
-  if (!out) throw std::runtime_error(target.string() + ": cannot write PNG: " + OIIO::geterror());
-  const OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::UINT8);
-  if (!out->open(temp.string(), spec) || !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) || !out->close())
-    throw std::runtime_error(target.string() + ": write failed: " + out->geterror());
-  replace_file(temp, target);
+  levelset::texturemap::RgbImage image;
+  image.width = w;
+  image.height = h;
+  image.pixels = pixels;
+  levelset::texturemap::write_image(image, target.string());
 }
 
 /// Pixel size and the world point of pixel (x, y) (y up).

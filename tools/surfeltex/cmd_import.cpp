@@ -1,7 +1,8 @@
 // surfeltex import MODEL.ply|.obj|.off|.xyzn... -o MODEL.sfl: meshes / point files to SFL surfels.
 #include "command.h"
-#include "support_batch.h"
-#include "support_model.h"
+#include "steps.h"
+
+#include "levelset/base/error.h"
 
 #include <memory>
 
@@ -14,12 +15,12 @@ Runner setup(CLI::App& app) {
   return usage_guard([batch]() {
     return run_batch("import", *batch, [batch](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       const std::string out = batch->output_for(input, ".sfl");
-      if (out == input) throw std::runtime_error("the output would overwrite the input; give -o");
-      const LoadedModel model = read_model(input, bar);
+      if (out == input) throw levelset::usage_error("the output would overwrite the input; give -o");
+      const auto model = read_model(input, bar);
       write_model(model, out, bar);
       stats["output"] = out;
-      stats["surfels"] = model.surfels.size();
-      say(batch->quiet, input + " -> " + out + ": " + std::to_string(model.surfels.size()) + " surfels");
+      stats["surfels"] = model.cloud.size();
+      say(batch->quiet, input + " -> " + out + ": " + std::to_string(model.cloud.size()) + " surfels");
     });
   });
 }

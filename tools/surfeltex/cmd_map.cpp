@@ -1,7 +1,7 @@
 // surfeltex map IN.sfl... --texture 0=IMG [--texture 1=IMG] [--anchors A.json] -o OUT.sfl:
 // texture coordinates and colours from the stored parameterization and the anchors.
 #include "command.h"
-#include "support_options.h"
+#include "steps.h"
 
 #include <memory>
 
@@ -15,10 +15,10 @@ Runner setup(CLI::App& app) {
     o->require_textures("map");
     return run_batch("map", o->batch, [o](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       const std::string out = o->batch.output_for(input, ".textured.sfl");
-      LoadedModel model = read_model(input, bar);
+      auto model = read_model(input, bar);
       const auto param = stored_or_new_parameterization(
-          model, o->param, levelset::mapping::uv_layout_from_string(o->map.layout), o->batch.quiet, bar, stats);
-      run_map(model, param, o->map, bar, stats);
+          model, o->param, levelset::spheremap::uv_layout_from_string(o->map.layout), o->batch.quiet, bar, stats);
+      map(model, param, o->map, bar, stats);
       write_model(model, out, bar);
       stats["output"] = out;
       say(o->batch.quiet, input + " -> " + out);

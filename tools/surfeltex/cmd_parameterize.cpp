@@ -1,7 +1,7 @@
 // surfeltex parameterize IN.sfl... [-o OUT.sfl | --out-dir DIR]: first + second evolution, stores
 // each surfel's sphere direction (NORMAL_INFO_THETA_PHI) in the output SFL.
 #include "command.h"
-#include "support_options.h"
+#include "steps.h"
 
 #include <memory>
 
@@ -14,12 +14,12 @@ Runner setup(CLI::App& app) {
   return usage_guard([o]() {
     return run_batch("parameterize", o->batch, [o](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       const std::string out = o->batch.output_for(input, ".param.sfl");
-      LoadedModel model = read_model(input, bar);
-      const auto param = run_parameterize(model, o->param, bar, stats);
-      const auto q = run_quality(model, param, o->param.mesh, bar, stats);
+      auto model = read_model(input, bar);
+      const auto param = parameterize(model, o->param, bar, stats);
+      const auto q = measure(model, param, o->param.mesh, bar, stats);
       write_model(model, out, bar);
       stats["output"] = out;
-      say(o->batch.quiet, input + " -> " + out + ": " + quality_summary(q));
+      say(o->batch.quiet, input + " -> " + out + ": " + q.summary());
     });
   });
 }

@@ -1,9 +1,11 @@
 // surfeltex quality OUT.sfl... [--mesh M.off] [--json]: quality of the stored parameterization.
 #include "command.h"
-#include "support_batch.h"
-#include "support_model.h"
+#include "steps.h"
 
-#include <iostream>
+#include "levelset/base/error.h"
+#include "levelset/spheremap/parameterization.h"
+#include "levelset/surfels/sfl_bridge.h"
+
 #include <memory>
 
 namespace surfeltex::cli {
@@ -26,22 +28,21 @@ Runner setup(CLI::App& app) {
   app.add_flag("--json", o->json, "Print the figures as JSON on stdout");
   app.add_flag("--strict", o->strict,
                "Fail (exit 1) unless the map is one-to-one: every surfel mapped to a direction of its own, "
-               "no triangle flipped or collapsed");
+               "none folded, no triangle flipped or collapsed");
   return usage_guard([o]() {
     return run_batch("quality", o->batch, [o](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
-      LoadedModel model = read_model(input, bar);
-      const auto param = levelset::mapping::load_parameterization(model.scene, model.surfels);
-      const auto q = run_quality(model, param, o->mesh, bar, stats);
+      const auto model = read_model(input, bar);
+      const auto param = levelset::spheremap::parameterization_from_directions(
+          levelset::surfels::stored_directions(model.scene), model.cloud.positions);
+      const auto q = measure(model, param, o->mesh, bar, stats);
       if (o->json) {
         nlohmann::json j = stats["quality"];
         j["input"] = input;
         say(false, j.dump());
       } else {
-        say(false, input + ": " + quality_summary(q));
+        say(false, input + ": " + q.summary());
       }
-      if (o->strict && (q.mapped != q.surfels || q.coincident > 0 ||
-                        (q.mesh && (q.mesh->flipped > 0 || q.mesh->collapsed > 0))))
-        throw std::runtime_error("quality check failed: " + quality_summary(q));
+      if (o->strict && !q.one_to_one()) throw levelset::bad_input("quality check failed: " + q.summary());
     });
   });
 }
@@ -49,5 +50,5 @@ Runner setup(CLI::App& app) {
 } // namespace
 } // namespace surfeltex::cli
 
-SURFELTEX_COMMAND(quality, "Report the quality of stored parameterizations (fold-overs, flips, distortion)",
+SURFELTEX_COMMAND(quality, "Report the quality of stored parameterizations (folds, flips, distortion)",
                   surfeltex::cli::setup);

@@ -1,7 +1,6 @@
 // surfeltex render IN.sfl... -o VIEW.png [--view V] [--size WxH]: headless surfel splatting.
 #include "command.h"
-#include "support_batch.h"
-#include "support_model.h"
+#include "steps.h"
 
 #include <memory>
 
@@ -24,18 +23,12 @@ Runner setup(CLI::App& app) {
       ->delimiter(',')
       ->expected(3);
   return usage_guard([o]() {
-    levelset::mapping::RenderOptions ro;
-    try {
-      ro.view = levelset::mapping::parse_view(o->view);
-      std::tie(ro.width, ro.height) = levelset::mapping::parse_size(o->size);
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what());
-    }
+    auto ro = render_options(o->view, o->size);
     if (!o->background.empty()) ro.background = to_vec3(o->background, "--background");
     return run_batch("render", o->batch, [o, ro](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       const std::string out = o->batch.output_for(input, ".png");
-      const LoadedModel model = read_model(input, bar);
-      run_render(model, ro, out, bar);
+      const auto model = read_model(input, bar);
+      render(model, ro, out, bar);
       stats["output"] = out;
       say(o->batch.quiet, input + " -> " + out);
     });

@@ -1,6 +1,6 @@
 // surfeltex run IN... --texture 0=IMG [...] : parameterize + map (+ optional render) in one go.
 #include "command.h"
-#include "support_options.h"
+#include "steps.h"
 
 #include <filesystem>
 #include <memory>
@@ -21,28 +21,22 @@ Runner setup(CLI::App& app) {
   app.add_option("--size", o->size, "Image size of --render, WxH")->capture_default_str();
   return usage_guard([o]() {
     o->require_textures("run");
-    levelset::mapping::RenderOptions ro;
-    try {
-      ro.view = levelset::mapping::parse_view(o->view);
-      std::tie(ro.width, ro.height) = levelset::mapping::parse_size(o->size);
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what());
-    }
+    const auto ro = render_options(o->view, o->size);
     return run_batch("run", o->batch, [o, ro](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       const std::string out = o->batch.output_for(input, ".textured.sfl");
-      LoadedModel model = read_model(input, bar);
-      auto param = run_parameterize(model, o->param, bar, stats);
-      param.layout = levelset::mapping::uv_layout_from_string(o->map.layout);
-      const auto q = run_quality(model, param, o->param.mesh, bar, stats);
-      run_map(model, param, o->map, bar, stats);
+      auto model = read_model(input, bar);
+      auto param = parameterize(model, o->param, bar, stats);
+      param.layout = levelset::spheremap::uv_layout_from_string(o->map.layout);
+      const auto q = measure(model, param, o->param.mesh, bar, stats);
+      map(model, param, o->map, bar, stats);
       write_model(model, out, bar);
       stats["output"] = out;
       if (o->render) {
         const std::string png = std::filesystem::path(out).replace_extension(".png").string();
-        run_render(model, ro, png, bar);
+        render(model, ro, png, bar);
         stats["image"] = png;
       }
-      say(o->batch.quiet, input + " -> " + out + ": " + quality_summary(q));
+      say(o->batch.quiet, input + " -> " + out + ": " + q.summary());
     });
   });
 }

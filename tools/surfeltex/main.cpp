@@ -2,6 +2,8 @@
 // registered in cmd_*.cpp (see command.h).
 #include "command.h"
 
+#include "levelset/base/error.h"
+
 #include <algorithm>
 #include <cstdlib>
 #include <exception>
@@ -42,6 +44,9 @@ int main(int argc, char** argv) {
 
   try {
     for (CLI::App* sub : app.get_subcommands()) return runners.at(sub)();
+  } catch (const levelset::Error& e) {
+    std::cerr << "surfeltex: error: " << e.what() << "\n";
+    return e.kind() == levelset::ErrorKind::Usage ? 2 : 1;
   } catch (const std::exception& e) {
     std::cerr << "surfeltex: error: " << e.what() << "\n";
     return 1;

@@ -54,8 +54,8 @@ void SurfelSdf::estimate_curvature() {
   const std::size_t k = std::size_t(options_.neighbors) + 1;
   parallel_for(0, std::int64_t(positions_.size()), 512, [&](std::int64_t ii) {
     const auto i = std::size_t(ii);
-    Neighbor buffer[65];
-    const std::size_t count = query_.knn(positions_[i], std::span<Neighbor>(buffer, k));
+    surfels::Neighbor buffer[65];
+    const std::size_t count = query_.knn(positions_[i], std::span<surfels::Neighbor>(buffer, k));
     double sum = 0.0, weights = 0.0;
     for (std::size_t m = 0; m < count; ++m) {
       const std::size_t j = buffer[m].index;
@@ -85,8 +85,8 @@ void SurfelSdf::repair_orientation() {
     std::atomic<std::int64_t> changed{0};
     parallel_for(0, std::int64_t(positions_.size()), 512, [&](std::int64_t ii) {
       const auto i = std::size_t(ii);
-      Neighbor buffer[65];
-      const std::size_t count = query_.knn(positions_[i], std::span<Neighbor>(buffer, k));
+      surfels::Neighbor buffer[65];
+      const std::size_t count = query_.knn(positions_[i], std::span<surfels::Neighbor>(buffer, k));
       double agreement = 0.0;
       for (std::size_t m = 0; m < count; ++m) {
         const std::size_t j = buffer[m].index;
@@ -110,8 +110,8 @@ void SurfelSdf::repair_orientation() {
 
 double SurfelSdf::evaluate(const Vec3& p, bool with_sign) const {
   constexpr std::size_t kMaxNeighbors = 64;
-  Neighbor buffer[kMaxNeighbors];
-  const std::size_t count = query_.knn(p, std::span<Neighbor>(buffer, std::size_t(options_.neighbors)));
+  surfels::Neighbor buffer[kMaxNeighbors];
+  const std::size_t count = query_.knn(p, std::span<surfels::Neighbor>(buffer, std::size_t(options_.neighbors)));
   double best = std::numeric_limits<double>::infinity();
   double vote = 0.0;      // all neighbours: cosine to p, weighted by 1 / distance^2
   double over_vote = 0.0; // neighbours whose splat p lies over: curvature-corrected height

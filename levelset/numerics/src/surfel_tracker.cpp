@@ -106,7 +106,7 @@ void SurfelTracker::reseat_lost(const FieldSampler& field) {
   if (anchor_index.empty()) return;
   std::vector<Vec3> anchors;
   for (const std::size_t i : anchor_index) anchors.push_back(surfels_[i].position);
-  const NeighborQuery query(anchors);
+  const surfels::NeighborQuery query(anchors);
   std::vector<std::size_t> anchor_of(lost.size());
   for (std::size_t l = 0; l < lost.size(); ++l) {
     // Beside the nearest surfel on the surface, offset within its tangent plane the way the
@@ -248,13 +248,13 @@ std::vector<double> SurfelTracker::residuals(const FieldSampler& field) const {
 std::vector<CoincidentPair> find_coincident(std::span<const Vec3> points, double tolerance) {
   std::vector<CoincidentPair> pairs;
   if (points.size() < 2) return pairs;
-  const NeighborQuery query(points);
+  const surfels::NeighborQuery query(points);
   // Exactly equal points have distance 0, so the radius must be > 0 even for tolerance 0.
   const double radius = std::max(tolerance, 1e-150);
-  std::vector<Neighbor> found;
+  std::vector<surfels::Neighbor> found;
   for (std::size_t i = 0; i < points.size(); ++i) {
     query.radius(points[i], radius, found);
-    for (const Neighbor& nb : found)
+    for (const surfels::Neighbor& nb : found)
       if (nb.index > i) pairs.push_back({i, nb.index, std::sqrt(nb.distance_squared)});
   }
   std::sort(pairs.begin(), pairs.end(), [](const CoincidentPair& a, const CoincidentPair& b) {

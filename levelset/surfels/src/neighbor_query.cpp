@@ -1,4 +1,5 @@
 #include "levelset/surfels/neighbor_query.h"
+#include "levelset/base/error.h"
 
 #include <nanoflann.hpp>
 
@@ -6,7 +7,7 @@
 #include <stdexcept>
 #include <utility>
 
-namespace levelset {
+namespace levelset::surfels {
 
 namespace {
 
@@ -34,7 +35,7 @@ struct NeighborQuery::Impl {
 
 NeighborQuery::NeighborQuery(std::span<const Vec3> points, std::size_t leaf_size)
     : points_(points) {
-  if (leaf_size == 0) throw std::invalid_argument("NeighborQuery: leaf_size must be positive");
+  if (leaf_size == 0) throw usage_error("NeighborQuery: leaf_size must be positive");
   if (!points.empty()) impl_ = std::make_unique<Impl>(points, leaf_size);
 }
 
@@ -119,7 +120,7 @@ std::vector<Neighbor> NeighborQuery::radius(const Vec3& query, double r) const {
 }
 
 std::size_t NeighborQuery::nearest(const Vec3& query) const {
-  if (!impl_) throw std::logic_error("NeighborQuery::nearest: the point set is empty");
+  if (!impl_) throw internal_error("NeighborQuery::nearest: the point set is empty");
   std::size_t index = 0;
   double dist = 0.0;
   nanoflann::KNNResultSet<double, std::size_t> result(1);
@@ -129,4 +130,4 @@ std::size_t NeighborQuery::nearest(const Vec3& query) const {
   return index;
 }
 
-} // namespace levelset
+} // namespace levelset::surfels

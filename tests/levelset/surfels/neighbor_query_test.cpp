@@ -1,12 +1,14 @@
 // NeighborQuery against a brute-force oracle on random points.
 #include "levelset/surfels/neighbor_query.h"
 
+#include "levelset/base/error.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <random>
 
-namespace levelset {
+namespace levelset::surfels {
 namespace {
 
 std::vector<Vec3> random_points(std::size_t n, unsigned seed) {
@@ -94,7 +96,7 @@ TEST(NeighborQuery, EmptySet) {
   EXPECT_EQ(query.size(), 0u);
   EXPECT_TRUE(query.knn(Vec3(0.0), 4).empty());
   EXPECT_TRUE(query.radius(Vec3(0.0), 1.0).empty());
-  EXPECT_THROW((void)query.nearest(Vec3(0.0)), std::logic_error);
+  EXPECT_THROW((void)query.nearest(Vec3(0.0)), levelset::Error);
 }
 
 TEST(NeighborQuery, MovedQueryStillWorks) {
@@ -105,4 +107,4 @@ TEST(NeighborQuery, MovedQueryStillWorks) {
 }
 
 } // namespace
-} // namespace levelset
+} // namespace levelset::surfels

@@ -8,7 +8,8 @@
 /// progress dialog with a Cancel button. Implementations must be thread-safe:
 /// algorithms may call it from worker threads.
 
-#include <stdexcept>
+#include "levelset/base/error.h"
+
 #include <string>
 
 namespace levelset {
@@ -25,10 +26,21 @@ public:
   virtual bool was_interrupted(double /*percent*/ = -1.0) { return false; }
 };
 
-/// Thrown by an algorithm that was cancelled through its Interrupter.
-class Cancelled : public std::runtime_error {
+/// Marks a named stage on an interrupter (may be null) for its lifetime: start() on
+/// construction, end() on destruction, also when an exception leaves the stage.
+class StageScope {
 public:
-  Cancelled() : std::runtime_error("cancelled") {}
+  StageScope(Interrupter* interrupter, const std::string& stage) : interrupter_(interrupter) {
+    if (interrupter_ != nullptr) interrupter_->start(stage);
+  }
+  ~StageScope() {
+    if (interrupter_ != nullptr) interrupter_->end();
+  }
+  StageScope(const StageScope&) = delete;
+  StageScope& operator=(const StageScope&) = delete;
+
+private:
+  Interrupter* interrupter_;
 };
 
 /// Helper for algorithms: throws Cancelled if `interrupter` asks to stop.

@@ -46,7 +46,7 @@ public:
   [[nodiscard]] const std::vector<Vec3>& positions() const { return positions_; }
   [[nodiscard]] const std::vector<Vec3>& normals() const { return normals_; }
   [[nodiscard]] const std::vector<double>& radii() const { return radii_; }
-  [[nodiscard]] const NeighborQuery& neighbors() const { return query_; }
+  [[nodiscard]] const surfels::NeighborQuery& neighbors() const { return query_; }
   /// Number of input normals flipped by the orientation repair.
   [[nodiscard]] std::size_t repaired_normals() const { return repaired_; }
 
@@ -60,7 +60,7 @@ private:
   std::vector<double> radii_;
   std::vector<double> curvature_; ///< per-surfel mean normal curvature estimate (sign test)
   SurfelSdfOptions options_;
-  NeighborQuery query_;
+  surfels::NeighborQuery query_;
   std::size_t repaired_ = 0;
 };
 

@@ -14,7 +14,7 @@
 #include <span>
 #include <vector>
 
-namespace levelset {
+namespace levelset::surfels {
 
 /// One query result: index into the borrowed point array and squared Euclidean distance.
 struct Neighbor {
@@ -54,7 +54,7 @@ public:
   /// Convenience overload returning a new vector.
   [[nodiscard]] std::vector<Neighbor> radius(const Vec3& query, double radius) const;
 
-  /// Index of the nearest point. @throw std::logic_error if the set is empty.
+  /// Index of the nearest point. @throw Error (Internal) if the set is empty.
   [[nodiscard]] std::size_t nearest(const Vec3& query) const;
 
 private:
@@ -63,4 +63,4 @@ private:
   std::unique_ptr<Impl> impl_;
 };
 
-} // namespace levelset
+} // namespace levelset::surfels

@@ -1,0 +1,179 @@
+#include "levelset/surfels/import.h"
+
+#include "levelset/base/error.h"
+#include "levelset/surfels/mesh.h"
+#include "levelset/surfels/neighbor_query.h"
+#include "levelset/surfels/xyzn.h"
+
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <map>
+#include <queue>
+#include <string>
+#include <tuple>
+
+namespace levelset::surfels {
+namespace {
+
+using Triangles = std::vector<std::array<std::size_t, 3>>;
+
+/// Area-weighted vertex normals (sum of un-normalised face cross products).
+std::vector<Vec3> area_weighted_normals(const std::vector<Vec3>& v, const Triangles& triangles) {
+  std::vector<Vec3> n(v.size(), Vec3(0.0));
+  for (const auto& t : triangles) {
+    const Vec3 c = glm::cross(v[t[1]] - v[t[0]], v[t[2]] - v[t[0]]);
+    for (std::size_t k : t) n[k] += c;
+  }
+  return n;
+}
+
+/// Unit normal of the plane through the neighbours (smallest eigenvector of their covariance,
+/// by power iteration on trace I - covariance), of either sign.
+Vec3 plane_normal(std::span<const Vec3> points, const std::vector<Neighbor>& neighbours, const Vec3& start) {
+  Vec3 mean(0.0);
+  for (const Neighbor& nb : neighbours) mean += points[nb.index];
+  mean /= double(std::max<std::size_t>(neighbours.size(), 1));
+  double cov[3][3] = {};
+  for (const Neighbor& nb : neighbours) {
+    const Vec3 d = points[nb.index] - mean;
+    for (int r = 0; r < 3; ++r)
+      for (int s = 0; s < 3; ++s) cov[r][s] += d[r] * d[s];
+  }
+  const double trace = cov[0][0] + cov[1][1] + cov[2][2];
+  Vec3 x = glm::normalize(start + Vec3(1e-9, 2e-9, 3e-9));
+  for (int iteration = 0; iteration < 60; ++iteration) {
+    Vec3 y;
+    for (int r = 0; r < 3; ++r) y[r] = trace * x[r] - (cov[r][0] * x[0] + cov[r][1] * x[1] + cov[r][2] * x[2]);
+    const double length = glm::length(y);
+    if (!(length > 0.0)) break;
+    x = y / length;
+  }
+  return x;
+}
+
+SurfelCloud finish(std::vector<Vec3> vertices, std::vector<Vec3> normals, const Triangles& triangles,
+                   const std::string& name) {
+  if (vertices.empty()) throw bad_input("no vertices", {.file = name});
+  if (normals.size() != vertices.size())
+    normals = triangles.empty() ? estimate_normals(vertices) : area_weighted_normals(vertices, triangles);
+  SurfelCloud cloud;
+  cloud.positions = std::move(vertices);
+  cloud.normals.reserve(normals.size());
+  for (const Vec3& n : normals) {
+    const double length = glm::length(n);
+    cloud.normals.push_back(length > 0.0 ? n / length : Vec3(0, 0, 1));
+  }
+  complete_radii(cloud);
+  return cloud;
+}
+
+std::string lower_extension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
+  return ext;
+}
+
+} // namespace
+
+std::vector<Vec3> estimate_normals(std::span<const Vec3> points, int k) {
+  const std::size_t n = points.size();
+  std::vector<Vec3> normals(n, Vec3(0, 0, 1));
+  if (n < 3) return normals;
+  const NeighborQuery tree(points);
+  const std::size_t kk = std::min<std::size_t>(std::size_t(std::max(k, 3)), n);
+  std::vector<std::vector<Neighbor>> neighbours(n);
+  Vec3 centroid(0.0);
+  for (const Vec3& p : points) centroid += p;
+  centroid /= double(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    tree.knn(points[i], kk, neighbours[i]);
+    normals[i] = plane_normal(points, neighbours[i], points[i] - centroid);
+  }
+  // Prim's algorithm over the symmetric neighbour graph, cost 1 - |n_i . n_j|: the sign travels
+  // along the neighbours whose planes agree best, so it crosses a thin part's edge last.
+  std::vector<std::vector<std::size_t>> graph(n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (const Neighbor& nb : neighbours[i])
+      if (nb.index != i) {
+        graph[i].push_back(nb.index);
+        graph[nb.index].push_back(i);
+      }
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  // Seeds: farthest from the centroid first (ties by index), one per connected part.
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const double da = glm::length(points[a] - centroid), db = glm::length(points[b] - centroid);
+    return da != db ? da > db : a < b;
+  });
+  std::vector<std::uint8_t> oriented(n, 0);
+  using Item = std::tuple<double, std::size_t, std::size_t>; // cost, surfel, the oriented neighbour it follows
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  for (const std::size_t seed : order) {
+    if (oriented[seed] != 0) continue;
+    if (glm::dot(normals[seed], points[seed] - centroid) < 0.0) normals[seed] = -normals[seed];
+    oriented[seed] = 1;
+    for (std::size_t j : graph[seed]) queue.emplace(1.0 - std::abs(glm::dot(normals[seed], normals[j])), j, seed);
+    while (!queue.empty()) {
+      const auto [cost, i, from] = queue.top();
+      queue.pop();
+      if (oriented[i] != 0) continue;
+      if (glm::dot(normals[i], normals[from]) < 0.0) normals[i] = -normals[i];
+      oriented[i] = 1;
+      for (std::size_t j : graph[i])
+        if (oriented[j] == 0) queue.emplace(1.0 - std::abs(glm::dot(normals[i], normals[j])), j, i);
+    }
+  }
+  return normals;
+}
+
+SurfelCloud import_cloud(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  const std::string ext = lower_extension(path);
+  if (ext == ".xyzn") return read_xyzn(path);
+  if (ext == ".off") { // read_off keeps the file's vertex order exactly
+    const TriangleMesh mesh = read_off(path);
+    return finish(mesh.vertices, {}, mesh.triangles, name);
+  }
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(name, aiProcess_Triangulate);
+  if (scene == nullptr || scene->mNumMeshes == 0)
+    throw bad_input("cannot import: " + std::string(importer.GetErrorString()), {.file = name});
+  // Assimp may duplicate vertices per face corner: merge exact duplicates, keeping the order
+  // of first occurrence (which is the file's vertex order for indexed formats).
+  std::vector<Vec3> vertices, normals;
+  bool have_normals = true;
+  Triangles triangles;
+  std::map<std::array<double, 3>, std::size_t> index_of;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* mesh = scene->mMeshes[m];
+    have_normals = have_normals && mesh->HasNormals();
+    std::vector<std::size_t> remap(mesh->mNumVertices);
+    for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
+      const aiVector3D& p = mesh->mVertices[i];
+      const std::array<double, 3> key = {p.x, p.y, p.z};
+      const auto [it, inserted] = index_of.emplace(key, vertices.size());
+      if (inserted) {
+        vertices.emplace_back(p.x, p.y, p.z);
+        normals.push_back(mesh->HasNormals() ? Vec3(mesh->mNormals[i].x, mesh->mNormals[i].y, mesh->mNormals[i].z)
+                                             : Vec3(0.0));
+      }
+      remap[i] = it->second;
+    }
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices == 3)
+        triangles.push_back({remap[face.mIndices[0]], remap[face.mIndices[1]], remap[face.mIndices[2]]});
+    }
+  }
+  if (!have_normals) normals.clear();
+  return finish(std::move(vertices), std::move(normals), triangles, name);
+}
+
+} // namespace levelset::surfels

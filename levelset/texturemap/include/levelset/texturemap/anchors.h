@@ -1,0 +1,73 @@
+#pragma once
+/// @file anchors.h
+/// @brief User anchors: surfel <-> texture coordinate correspondences, read from / written
+/// to JSON. Qt-free; the viewer plugin edits the same `AnchorSet`.
+///
+/// JSON format (version 1):
+/// @code
+/// { "version": 1,
+///   "anchors": [
+///     { "surfel": 17,               "texture": 1, "uv": [0.25, 0.5] },
+///     { "position": [0.1, 0.2, 0.3], "texture": 1, "uv": [0.75, 0.5] } ] }
+/// @endcode
+/// Each anchor names its surfel either by index ("surfel") or by a 3D position
+/// ("position", snapped to the nearest surfel; then the anchor must lie within
+/// `AnchorResolveOptions::max_snap_distance` of it). "texture" is an ID in 0..7
+/// (default 0), "uv" the coordinate in that texture (v = 0 is the top image row).
+/// A top-level array of anchors is accepted as well.
+
+#include "levelset/base/vec.h"
+
+#include <glm/vec2.hpp>
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace levelset::texturemap {
+
+/// Highest texture ID + 1.
+inline constexpr int kMaxTextures = 8;
+
+struct Anchor {
+  std::optional<std::size_t> surfel; ///< surfel index, or
+  std::optional<Vec3> position;      ///< a position snapped to the nearest surfel
+  int texture = 0;                   ///< texture ID, 0..7
+  glm::dvec2 uv{0.0};                ///< coordinate in that texture
+};
+
+struct AnchorSet {
+  std::vector<Anchor> anchors;
+};
+
+/// Parses anchor JSON. @param source name used in messages. @throw Error (BadInput, naming the anchor)
+[[nodiscard]] AnchorSet parse_anchors(std::string_view json, const std::string& source = "anchors");
+/// Reads an anchor JSON file. @throw Error (BadInput: unreadable file or bad content)
+[[nodiscard]] AnchorSet read_anchors(const std::string& path);
+/// Serialises anchors (by index when set, else by position). Round-trips with parse_anchors.
+[[nodiscard]] std::string anchors_to_json(const AnchorSet& anchors);
+/// Writes anchors_to_json to a file (temporary file + rename). @throw Error (Internal) if it cannot be written
+void write_anchors(const AnchorSet& anchors, const std::string& path);
+
+/// An anchor bound to a surfel.
+struct ResolvedAnchor {
+  std::size_t surfel = 0;
+  int texture = 0;
+  glm::dvec2 uv{0.0};
+};
+
+struct AnchorResolveOptions {
+  /// A position anchor farther than this from its nearest surfel is "on no surfel".
+  /// <= 0: 4x the median nearest-neighbour spacing of the model (automatic).
+  double max_snap_distance = 0.0;
+};
+
+/// Binds every anchor to a surfel of `positions`.
+/// @throw Error (BadInput) for an index out of range, a position on no surfel, a texture ID outside 0..7
+[[nodiscard]] std::vector<ResolvedAnchor> resolve_anchors(const AnchorSet& anchors,
+                                                          const std::vector<Vec3>& positions,
+                                                          const AnchorResolveOptions& options = {});
+
+} // namespace levelset::texturemap

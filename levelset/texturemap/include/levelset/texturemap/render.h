@@ -1,0 +1,69 @@
+#pragma once
+/// @file render.h
+/// @brief Headless surfel splatting: every surfel is an oriented disc (centre, normal,
+/// radius) rasterised with a z-buffer under an orthographic camera, shaded with a
+/// headlight (ambient + Lambert), written with OpenImageIO.
+///
+/// Views: the camera looks at the centre of the bounding box. "front" looks along -Z
+/// (from +Z), "back" along +Z, "left" from -X, "right" from +X, "top" from +Y, "bottom"
+/// from -Y; "AZ,EL" (degrees) rotates the front view by azimuth AZ about +Y and then
+/// elevation EL towards +Y.
+
+#include "levelset/base/vec.h"
+#include "levelset/base/interrupter.h"
+
+#include <glm/vec3.hpp>
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace levelset::texturemap {
+
+struct View {
+  double azimuth_deg = 0.0;
+  double elevation_deg = 0.0;
+};
+/// Parses front|back|left|right|top|bottom|AZ,EL. @throw Error (Usage)
+[[nodiscard]] View parse_view(std::string_view text);
+
+struct RenderOptions {
+  int width = 800;
+  int height = 800;
+  View view;
+  glm::dvec3 background{1.0, 1.0, 1.0}; ///< sRGB
+  double ambient = 0.35;                 ///< ambient share of the shading
+  double margin = 0.05;                  ///< free border, fraction of the image size
+};
+
+/// An RGB float image, row-major, row 0 at the top, values sRGB in [0, 1].
+struct RgbImage {
+  int width = 0;
+  int height = 0;
+  std::vector<float> pixels; ///< width * height * 3
+  std::vector<float> depth;  ///< width * height, +inf where no surfel
+  [[nodiscard]] glm::dvec3 at(int x, int y) const;
+  [[nodiscard]] std::size_t covered() const; ///< pixels hit by a surfel
+};
+
+/// Surfels to draw: #S positions, unit normals, radii and sRGB colours in [0,1]
+/// (empty colours: light grey).
+struct SplatInput {
+  const std::vector<Vec3>* positions = nullptr;
+  const std::vector<Vec3>* normals = nullptr;
+  const std::vector<double>* radii = nullptr;
+  const std::vector<glm::dvec3>* colours = nullptr;
+};
+
+/// Renders the surfels. @throw Error (Usage) on bad sizes or image size
+[[nodiscard]] RgbImage render_surfels(const SplatInput& input, const RenderOptions& options = {},
+                                      Interrupter* interrupter = nullptr);
+
+/// Writes an 8-bit image (format from the extension: .png, .jpg, .tif, ...) via a
+/// temporary file + rename. @throw Error (Internal) naming the file
+void write_image(const RgbImage& image, const std::string& path);
+
+/// Parses "WxH" (e.g. "800x600"). @throw Error (Usage)
+[[nodiscard]] std::pair<int, int> parse_size(std::string_view text);
+
+} // namespace levelset::texturemap

@@ -1,0 +1,26 @@
+#pragma once
+/// @file stats_json.h
+/// @brief The one JSON writer of the pipeline's figures (`--stats FILE.json` of every
+/// `surfeltex` command): each stage reports plain structs, written here.
+
+#include "levelset/numerics/evolve_pipeline.h"
+#include "levelset/spheremap/pipeline.h"
+#include "levelset/spheremap/quality.h"
+#include "levelset/texturemap/map.h"
+#include "levelset/texturemap/textures.h"
+
+#include <nlohmann/json_fwd.hpp>
+
+namespace levelset::texturemap {
+
+/// The first evolution, the projection kept, the fallbacks tried and the repair.
+[[nodiscard]] nlohmann::json to_json(const spheremap::ModelParameterization& result, std::size_t surfels,
+                                     bool repaired);
+/// mapped, folded, coincident and, with a mesh, flips and distortion.
+[[nodiscard]] nlohmann::json to_json(const spheremap::QualityReport& quality);
+/// Anchors, surfels in anchor triangles and per texture, the texture files.
+[[nodiscard]] nlohmann::json to_json(const MapResult& result, const TextureSet& textures);
+/// Figures of an evolution run (`surfeltex evolve`).
+[[nodiscard]] nlohmann::json to_json(const EvolveStats& stats);
+
+} // namespace levelset::texturemap

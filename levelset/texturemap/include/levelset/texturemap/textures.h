@@ -1,0 +1,83 @@
+#pragma once
+/// @file textures.h
+/// @brief Up to 8 texture images (IDs 0..7) read with OpenImageIO, with filtered lookups.
+///
+/// Any format OIIO reads (PNG, JPEG, BMP, TIFF, EXR, ...; 8/16-bit or float). Lookups go
+/// through OIIO's TextureSystem (MIP-mapped on the fly, "automip"), so a footprint in
+/// texture space selects the MIP level and a small surfel does not alias a large image.
+/// Colours are returned sRGB-encoded in [0, 1]: 8/16-bit images are taken as sRGB (as
+/// stored), linear float images (EXR, float TIFF: OIIO colour space "Linear") are
+/// converted to sRGB. Grey images are expanded to RGB; alpha is ignored.
+///
+/// Texture coordinates: u runs left to right, v top to bottom (v = 0 is the first image
+/// row), both in [0, 1] over the image (OIIO's s, t).
+/// Thread-safe: sample() may be called from many threads at once.
+
+#include "levelset/base/enum_names.h"
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+
+namespace levelset::texturemap {
+
+enum class TextureWrap {
+  Repeat, ///< periodic: u mod 1 (default)
+  Clamp,  ///< clamp to the edge texels
+};
+/// "repeat", "clamp".
+[[nodiscard]] std::span<const EnumName<TextureWrap>> texture_wrap_names();
+[[nodiscard]] std::string_view to_string(TextureWrap w);
+[[nodiscard]] TextureWrap texture_wrap_from_string(std::string_view); ///< @throw Error (Usage)
+[[nodiscard]] std::string_view description(TextureWrap w);
+
+enum class TextureFilter {
+  Bilinear, ///< bilinear on the finest level, no footprint
+  Mipmap,   ///< footprint-driven (OIIO trilinear/anisotropic MIP lookup; default)
+};
+/// "mipmap", "bilinear".
+[[nodiscard]] std::span<const EnumName<TextureFilter>> texture_filter_names();
+[[nodiscard]] std::string_view to_string(TextureFilter f);
+[[nodiscard]] TextureFilter texture_filter_from_string(std::string_view); ///< @throw Error (Usage)
+[[nodiscard]] std::string_view description(TextureFilter f);
+
+struct TextureOptions {
+  TextureWrap wrap = TextureWrap::Repeat;
+  TextureFilter filter = TextureFilter::Mipmap;
+};
+
+class TextureSet {
+public:
+  explicit TextureSet(TextureOptions options = {});
+  ~TextureSet();
+  TextureSet(TextureSet&&) noexcept;
+  TextureSet& operator=(TextureSet&&) noexcept;
+  TextureSet(const TextureSet&) = delete;
+  TextureSet& operator=(const TextureSet&) = delete;
+
+  /// Opens image `path` as texture `id` (replacing an earlier one).
+  /// @throw Error (BadInput) naming the file if id is outside 0..7 or the file is missing/unreadable.
+  void load(int id, const std::string& path);
+  [[nodiscard]] bool has(int id) const;
+  [[nodiscard]] const std::string& path(int id) const; ///< "" if not loaded
+  [[nodiscard]] glm::ivec2 size(int id) const;         ///< width, height in pixels (0 if not loaded)
+  [[nodiscard]] const TextureOptions& options() const;
+
+  /// Filtered colour at (u, v) of texture `id` (sRGB, [0, 1]).
+  /// @param footprint size of the surfel in texture space (du, dv) (0: point sample, bilinear)
+  /// @throw Error (BadInput) if `id` is not loaded or the lookup fails.
+  [[nodiscard]] glm::dvec3 sample(int id, const glm::dvec2& uv, const glm::dvec2& footprint = {0, 0}) const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Parses "ID=PATH" (e.g. "1=eye.png") as given to `--texture`. @throw Error (Usage)
+[[nodiscard]] std::pair<int, std::string> parse_texture_argument(std::string_view argument);
+
+} // namespace levelset::texturemap

@@ -1,0 +1,191 @@
+// Texture images through OpenImageIO's TextureSystem (MIP-mapped, footprint-filtered lookups).
+#include "levelset/texturemap/textures.h"
+
+#include "levelset/base/error.h"
+
+#include <glm/common.hpp>
+
+#include <OpenImageIO/imageio.h>
+#include <OpenImageIO/texture.h>
+#include <OpenImageIO/ustring.h>
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <vector>
+
+namespace levelset::texturemap {
+namespace {
+
+double linear_to_srgb(double c) {
+  c = std::clamp(c, 0.0, 1.0);
+  return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+}
+
+struct Slot {
+  std::string path;
+  OIIO::ustring name;
+  int channels = 0;
+  int width = 0, height = 0;
+  bool linear = false;
+};
+
+/// Decodes the whole image once, a band of rows at a time: OIIO's readers fill what a
+/// truncated or corrupt file lacks (a JPEG: grey) and only report it as an error message.
+void check_decodes(OIIO::ImageInput& in, const std::string& path) {
+  const OIIO::ImageSpec& spec = in.spec();
+  const int band = spec.tile_height > 0 ? spec.tile_height : 64;
+  std::vector<float> rows(std::size_t(spec.width) * std::size_t(band) * std::size_t(spec.nchannels) *
+                          std::size_t(std::max(spec.tile_depth, 1)));
+  for (int y = spec.y; y < spec.y + spec.height; y += band) {
+    const int end = std::min(y + band, spec.y + spec.height);
+    const bool ok =
+        spec.tile_width > 0
+            ? in.read_tiles(0, 0, spec.x, spec.x + spec.width, y, end, spec.z, spec.z + std::max(spec.depth, 1), 0,
+                            spec.nchannels, OIIO::TypeDesc::FLOAT, rows.data())
+            : in.read_scanlines(0, 0, y, end, spec.z, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, rows.data());
+    const std::string error = in.geterror();
+    if (!ok || !error.empty())
+      throw bad_input(path + ": cannot decode the image (rows " + std::to_string(y) + "-" +
+                         std::to_string(end - 1) + "): " + (error.empty() ? "read failed" : error));
+  }
+}
+
+void check_id(int id) {
+  if (id < 0 || id > 7) throw bad_input("texture ID " + std::to_string(id) + " outside 0-7");
+}
+
+} // namespace
+
+std::span<const EnumName<TextureWrap>> texture_wrap_names() {
+  static constexpr EnumName<TextureWrap> kNames[] = {
+      {TextureWrap::Repeat, "repeat", "periodic: u and v taken modulo 1"},
+      {TextureWrap::Clamp, "clamp", "clamped to the edge texels"},
+  };
+  return kNames;
+}
+
+std::string_view to_string(TextureWrap w) { return enum_name(texture_wrap_names(), w); }
+TextureWrap texture_wrap_from_string(std::string_view s) { return enum_from_name(texture_wrap_names(), s, "texture wrap"); }
+std::string_view description(TextureWrap w) { return enum_description(texture_wrap_names(), w); }
+
+std::span<const EnumName<TextureFilter>> texture_filter_names() {
+  static constexpr EnumName<TextureFilter> kNames[] = {
+      {TextureFilter::Mipmap, "mipmap", "MIP-mapped lookups over each surfel's footprint"},
+      {TextureFilter::Bilinear, "bilinear", "bilinear lookups on the full-size image"},
+  };
+  return kNames;
+}
+
+std::string_view to_string(TextureFilter f) { return enum_name(texture_filter_names(), f); }
+TextureFilter texture_filter_from_string(std::string_view s) {
+  return enum_from_name(texture_filter_names(), s, "texture filter");
+}
+std::string_view description(TextureFilter f) { return enum_description(texture_filter_names(), f); }
+
+struct TextureSet::Impl {
+  TextureOptions options;
+  OIIO::TextureSystem* ts = nullptr;
+  std::array<Slot, 8> slots;
+  Impl() {
+    // The process-wide shared texture system: OIIO 2.4's TextureSystem::destroy() of a
+    // private one deletes through the wrong type (ASan new-delete-type-mismatch), and the
+    // shared one lives until exit. Lookups are per call (TextureOpt), so sharing is safe.
+    ts = OIIO::TextureSystem::create(/*shared=*/true);
+    ts->attribute("automip", 1);      // MIP-map untiled files on the fly
+    ts->attribute("max_memory_MB", 1024.0f);
+  }
+  ~Impl() = default;
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+};
+
+TextureSet::TextureSet(TextureOptions options) : impl_(std::make_unique<Impl>()) { impl_->options = options; }
+TextureSet::~TextureSet() = default;
+TextureSet::TextureSet(TextureSet&&) noexcept = default;
+TextureSet& TextureSet::operator=(TextureSet&&) noexcept = default;
+
+void TextureSet::load(int id, const std::string& path) {
+  check_id(id);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw bad_input(path + ": texture image not found");
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw bad_input(path + ": cannot read image: " + OIIO::geterror());
+  const OIIO::ImageSpec spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) throw bad_input(path + ": empty image");
+  check_decodes(*in, path);
+  in->close();
+  Slot slot;
+  slot.path = path;
+  slot.name = OIIO::ustring(std::filesystem::absolute(path).string());
+  slot.channels = spec.nchannels;
+  slot.width = spec.width;
+  slot.height = spec.height;
+  const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
+  const bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF;
+  slot.linear = cs == "Linear" || cs == "linear" || (cs.empty() && is_float);
+  impl_->ts->invalidate(slot.name); // the file may have changed since another TextureSet read it
+  // Touch the file through the texture system now, so errors surface here and not per lookup.
+  const OIIO::ImageSpec* ts_spec = impl_->ts->imagespec(slot.name);
+  if (ts_spec == nullptr) throw bad_input(path + ": texture system cannot open image: " + impl_->ts->geterror());
+  impl_->slots[std::size_t(id)] = std::move(slot);
+}
+
+bool TextureSet::has(int id) const { return id >= 0 && id < 8 && !impl_->slots[std::size_t(id)].path.empty(); }
+
+const std::string& TextureSet::path(int id) const {
+  static const std::string empty;
+  return id >= 0 && id < 8 ? impl_->slots[std::size_t(id)].path : empty;
+}
+
+glm::ivec2 TextureSet::size(int id) const {
+  if (!has(id)) return {0, 0};
+  const Slot& s = impl_->slots[std::size_t(id)];
+  return {s.width, s.height};
+}
+
+const TextureOptions& TextureSet::options() const { return impl_->options; }
+
+glm::dvec3 TextureSet::sample(int id, const glm::dvec2& uv, const glm::dvec2& footprint) const {
+  check_id(id);
+  const Slot& slot = impl_->slots[std::size_t(id)];
+  if (slot.path.empty()) throw bad_input("texture " + std::to_string(id) + " is not loaded");
+  OIIO::TextureOpt opt;
+  const auto wrap = impl_->options.wrap == TextureWrap::Repeat ? OIIO::TextureOpt::WrapPeriodic
+                                                               : OIIO::TextureOpt::WrapClamp;
+  opt.swrap = wrap;
+  opt.twrap = wrap;
+  float ds = float(footprint.x), dt = float(footprint.y);
+  if (impl_->options.filter == TextureFilter::Bilinear) {
+    opt.mipmode = OIIO::TextureOpt::MipModeNoMIP;
+    opt.interpmode = OIIO::TextureOpt::InterpBilinear;
+    ds = dt = 0.0f;
+  } else {
+    opt.mipmode = OIIO::TextureOpt::MipModeTrilinear;
+    opt.interpmode = OIIO::TextureOpt::InterpBilinear;
+  }
+  const int channels = std::min(slot.channels, 3);
+  float result[3] = {0, 0, 0};
+  if (!impl_->ts->texture(slot.name, opt, float(uv.x), float(uv.y), ds, 0.0f, 0.0f, dt, channels, result))
+    throw bad_input(slot.path + ": texture lookup failed: " + impl_->ts->geterror());
+  glm::dvec3 c = channels >= 3 ? glm::dvec3(result[0], result[1], result[2]) : glm::dvec3(result[0]);
+  if (slot.linear) c = {linear_to_srgb(c.x), linear_to_srgb(c.y), linear_to_srgb(c.z)};
+  return glm::clamp(c, glm::dvec3(0.0), glm::dvec3(1.0));
+}
+
+std::pair<int, std::string> parse_texture_argument(std::string_view argument) {
+  const auto eq = argument.find('=');
+  if (eq == std::string_view::npos || eq == 0 || eq + 1 >= argument.size())
+    throw usage_error("texture '" + std::string(argument) + "': expected ID=IMAGE, e.g. 0=brick.png");
+  int id = -1;
+  const auto key = argument.substr(0, eq);
+  const auto [ptr, ec] = std::from_chars(key.data(), key.data() + key.size(), id);
+  if (ec != std::errc() || ptr != key.data() + key.size())
+    throw usage_error("texture '" + std::string(argument) + "': ID must be an integer 0-7");
+  if (id < 0 || id > 7) throw usage_error("texture ID " + std::to_string(id) + " outside 0-7");
+  return {id, std::string(argument.substr(eq + 1))};
+}
+
+} // namespace levelset::texturemap

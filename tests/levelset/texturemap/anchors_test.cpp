@@ -1,0 +1,100 @@
+// Anchor JSON parsing, round trip and resolution to surfels.
+#include "levelset/texturemap/anchors.h"
+#include "levelset/base/error.h"
+
+#include <unistd.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+
+using namespace levelset;
+using namespace levelset::texturemap;
+
+namespace {
+void expect_error(const std::string& json, const std::string& fragment) {
+  try {
+    (void)parse_anchors(json, "a.json");
+    FAIL() << "expected an error for " << json;
+  } catch (const levelset::Error& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+} // namespace
+
+TEST(Anchors, ParsesIndexAndPositionAnchors) {
+  const AnchorSet s = parse_anchors(R"({"version": 1, "anchors": [
+      {"surfel": 17, "texture": 1, "uv": [0.25, 0.5]},
+      {"position": [0.1, 0.2, 0.3], "uv": [0.75, 1]}]})");
+  ASSERT_EQ(s.anchors.size(), 2u);
+  EXPECT_EQ(s.anchors[0].surfel, 17u);
+  EXPECT_EQ(s.anchors[0].texture, 1);
+  EXPECT_EQ(s.anchors[0].uv, glm::dvec2(0.25, 0.5));
+  EXPECT_FALSE(s.anchors[1].surfel.has_value());
+  EXPECT_EQ(*s.anchors[1].position, Vec3(0.1, 0.2, 0.3));
+  EXPECT_EQ(s.anchors[1].texture, 0); // default
+  EXPECT_EQ(parse_anchors(R"([{"surfel": 0, "uv": [0, 0]}])").anchors.size(), 1u); // bare array
+}
+
+TEST(Anchors, RoundTripsThroughJson) {
+  AnchorSet s;
+  s.anchors.push_back({5, std::nullopt, 7, {0.125, 0.875}});
+  s.anchors.push_back({std::nullopt, Vec3(-1.5, 2.25, 1e-3), 3, {1.0 / 3.0, 2.0 / 3.0}});
+  const AnchorSet back = parse_anchors(anchors_to_json(s));
+  ASSERT_EQ(back.anchors.size(), 2u);
+  EXPECT_EQ(back.anchors[0].surfel, 5u);
+  EXPECT_EQ(back.anchors[0].texture, 7);
+  EXPECT_EQ(back.anchors[0].uv, s.anchors[0].uv);
+  EXPECT_EQ(*back.anchors[1].position, *s.anchors[1].position);
+  EXPECT_EQ(back.anchors[1].uv, s.anchors[1].uv); // exact: JSON keeps 17 digits
+  const auto path = std::filesystem::temp_directory_path() / ("surfeltex_anchors_test_" + std::to_string(::getpid()) + ".json");
+  write_anchors(s, path.string());
+  EXPECT_EQ(read_anchors(path.string()).anchors.size(), 2u);
+  std::filesystem::remove(path);
+}
+
+TEST(Anchors, MalformedFilesGiveClearErrors) {
+  expect_error("{", "invalid JSON");
+  expect_error(R"({"anchors": 3})", "must be an array");
+  expect_error(R"({"version": 2, "anchors": []})", "version");
+  expect_error(R"([{"surfel": 1, "texture": 8, "uv": [0, 0]}])", "texture ID 8 outside 0-7");
+  expect_error(R"([{"surfel": 1, "texture": -1, "uv": [0, 0]}])", "outside 0-7");
+  expect_error(R"([{"surfel": 1}])", "missing \"uv\"");
+  expect_error(R"([{"uv": [0, 0]}])", "exactly one of");
+  expect_error(R"([{"surfel": 1, "position": [0, 0, 0], "uv": [0, 0]}])", "exactly one of");
+  expect_error(R"([{"surfel": -3, "uv": [0, 0]}])", "non-negative");
+  expect_error(R"([{"position": [0, 0], "uv": [0, 0]}])", "[x, y, z]");
+  expect_error(R"([{"surfel": 0, "uv": ["a", 0]}])", "expected a number");
+  expect_error(R"([{"surfel": 0, "uv": [0, 0]}, {"surfel": 0, "uv": [0]}])", "anchor 1");
+  EXPECT_THROW((void)read_anchors("/nonexistent/anchors.json"), levelset::Error);
+}
+
+TEST(Anchors, ResolveSnapsPositionsToTheNearestSurfel) {
+  const std::vector<Vec3> pos = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+  AnchorSet s;
+  s.anchors.push_back({std::nullopt, Vec3(0.9, 1.05, 0.01), 2, {0.5, 0.5}});
+  s.anchors.push_back({2, std::nullopt, 0, {0, 1}});
+  const auto r = resolve_anchors(s, pos);
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_EQ(r[0].surfel, 3u);
+  EXPECT_EQ(r[0].texture, 2);
+  EXPECT_EQ(r[1].surfel, 2u);
+}
+
+TEST(Anchors, ResolveRejectsAnchorsOnNoSurfel) {
+  const std::vector<Vec3> pos = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+  AnchorSet far;
+  far.anchors.push_back({std::nullopt, Vec3(50, 50, 50), 0, {0, 0}});
+  EXPECT_THROW((void)resolve_anchors(far, pos), levelset::Error);
+  AnchorSet out_of_range;
+  out_of_range.anchors.push_back({4, std::nullopt, 0, {0, 0}});
+  try {
+    (void)resolve_anchors(out_of_range, pos);
+    FAIL();
+  } catch (const levelset::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("surfel 4 out of range"), std::string::npos) << e.what();
+  }
+  AnchorSet bad_id;
+  bad_id.anchors.push_back({0, std::nullopt, 9, {0, 0}});
+  EXPECT_THROW((void)resolve_anchors(bad_id, pos), levelset::Error);
+}

@@ -1,0 +1,110 @@
+// The options of the pipeline subcommands (see options.h).
+#include "options.h"
+
+#include "levelset/base/error.h"
+#include "levelset/texturemap/anchors.h"
+
+#include <algorithm>
+
+namespace surfeltex::cli {
+
+namespace sm = levelset::spheremap;
+namespace tx = levelset::texturemap;
+
+levelset::Vec3 to_vec3(const std::vector<double>& v, const std::string& what) {
+  if (v.size() != 3) throw levelset::usage_error(what + ": expected 3 numbers x,y,z");
+  return {v[0], v[1], v[2]};
+}
+
+void ParameterizeCli::add_to(CLI::App& app) {
+  add_enum_option(app, "--first-evolution", first, sm::first_evolution_names(), "First evolution");
+  add_enum_option(app, "--projection", projection, sm::projection_names(), "Second evolution to the sphere");
+  app.add_option("--harmonic-resolution", harmonic_resolution,
+                 "Harmonic projection: grid cells across the outer sphere's diameter")
+      ->check(CLI::Range(8, sm::HarmonicOptions::kMaxResolution))
+      ->capture_default_str();
+  app.add_option("--pole", pole, "Pole axis (theta = 0) as x,y,z [default 0,0,1]")->delimiter(',')->expected(3);
+  app.add_option("--zero", zero, "phi = 0 direction as x,y,z [default 1,0,0]")->delimiter(',')->expected(3);
+  app.add_option("--pole-surfel", pole_surfel, "Pole axis through this surfel (index)");
+  app.add_option("--zero-surfel", zero_surfel, "phi = 0 direction through this surfel (index)");
+  app.add_option("--center", center, "Sphere centre x,y,z [default: centroid]")->delimiter(',')->expected(3);
+  app.add_option("--resolution", resolution,
+                 "First-evolution grid cells along the longest axis (0: auto, 64 or more for dense models "
+                 "up to 128; -1: heuristic from the surfel radii, much slower)")
+      ->check(CLI::Range(-1, 4096))
+      ->capture_default_str();
+  app.add_flag("--no-repair", no_repair, "Skip the fold-over repair on the sphere after the projection");
+  app.add_flag("--no-tutte-fallback", no_tutte_fallback,
+               "Do not try the Tutte embedding when the chosen projection leaves folded surfels");
+  app.add_flag("--no-hierarchical-fallback", no_hierarchical_fallback,
+               "Do not try the coarse-to-fine embedding when the projections before it leave folded surfels");
+  app.add_flag("--no-harmonic-fallback", no_harmonic_fallback,
+               "Do not try the harmonic projection when the chosen one leaves folded surfels");
+  app.add_option("--max-steps", max_steps,
+                 "Step limit of the first evolution (star: stops there, the repair does the rest)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--threads", threads, "Worker threads (0: all); the result does not depend on it")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--mesh", mesh, "Triangle mesh (.off, same vertex order) for flip and distortion figures")
+      ->check(CLI::ExistingFile);
+}
+
+sm::PipelineOptions ParameterizeCli::options() const {
+  sm::PipelineOptions o;
+  o.first = sm::first_evolution_from_string(first);
+  o.sphere.projection = sm::projection_from_string(projection);
+  if (!pole.empty()) o.sphere.pole = to_vec3(pole, "--pole");
+  if (!zero.empty()) o.sphere.zero = to_vec3(zero, "--zero");
+  if (!center.empty()) o.sphere.center = to_vec3(center, "--center");
+  o.sphere.pole_surfel = pole_surfel;
+  o.sphere.zero_surfel = zero_surfel;
+  o.resolution = resolution;
+  o.sphere.harmonic.resolution = harmonic_resolution;
+  o.max_steps = max_steps;
+  o.repair_folds = !no_repair;
+  auto drop = [&o](bool off, sm::SphereProjection projection) {
+    if (off) std::erase(o.fallbacks, projection);
+  };
+  drop(no_tutte_fallback, sm::SphereProjection::Tutte);
+  drop(no_hierarchical_fallback, sm::SphereProjection::Hierarchical);
+  drop(no_harmonic_fallback, sm::SphereProjection::Harmonic);
+  o.threads = threads;
+  return o;
+}
+
+void MapCli::add_to(CLI::App& app) {
+  app.add_option("-t,--texture", textures, "Texture image as ID=IMAGE (ID 0-7), repeatable");
+  app.add_option("-a,--anchors", anchors, "Anchor file (JSON, see docs/user-guide.md)")->check(CLI::ExistingFile);
+  add_enum_option(app, "--layout", layout, sm::uv_layout_names(), "Default coordinates");
+  add_enum_option(app, "--wrap", wrap, tx::texture_wrap_names(), "Texture wrap mode");
+  add_enum_option(app, "--filter", filter, tx::texture_filter_names(), "Texture filter");
+}
+
+tx::TextureOptions MapCli::texture_options() const {
+  return {tx::texture_wrap_from_string(wrap), tx::texture_filter_from_string(filter)};
+}
+
+tx::TextureSet MapCli::load_textures() const {
+  tx::TextureSet set(texture_options());
+  for (const std::string& t : textures) {
+    const auto [id, image] = tx::parse_texture_argument(t);
+    set.load(id, image);
+  }
+  return set;
+}
+
+void PipelineCli::add_to(CLI::App& app, const std::string& output_help, bool mapping) {
+  with_map = mapping;
+  batch.add_to(app, output_help);
+  if (mapping) map.add_to(app);
+  param.add_to(app);
+}
+
+void PipelineCli::require_textures(const std::string& command) const {
+  if (with_map && map.textures.empty())
+    throw levelset::usage_error(command + ": give at least one --texture ID=IMAGE");
+}
+
+} // namespace surfeltex::cli

@@ -1,0 +1,89 @@
+#pragma once
+/// @file options.h
+/// @brief The options of the pipeline subcommands (parameterize, map, run, demo), registered in
+/// one place. Every choice (--first-evolution, --projection, --layout, --wrap, --filter) is
+/// spelt and explained by the library's enum tables, as the viewer's panel shows them.
+
+#include "batch.h"
+
+#include "levelset/base/enum_names.h"
+#include "levelset/spheremap/pipeline.h"
+#include "levelset/texturemap/textures.h"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace surfeltex::cli {
+
+/// Adds `--name` taking one of the table's spellings, its help the header followed by every
+/// spelling with its description.
+template <typename E>
+CLI::Option* add_enum_option(CLI::App& app, const std::string& name, std::string& value,
+                             std::span<const levelset::EnumName<E>> table, const std::string& header) {
+  std::vector<std::string> names;
+  std::string help = header + ":";
+  for (const levelset::EnumName<E>& entry : table) {
+    names.emplace_back(entry.name);
+    help += " " + std::string(entry.name) + " (" + std::string(entry.description) + ");";
+  }
+  help.back() = '.';
+  return app.add_option(name, value, help)->check(CLI::IsMember(names))->capture_default_str();
+}
+
+/// Options of the parameterization (parameterize, run, demo, and map when it must parameterize).
+struct ParameterizeCli {
+  std::string first = "auto";
+  std::string projection = "radial";
+  std::vector<double> pole, zero, center;
+  std::optional<std::size_t> pole_surfel, zero_surfel;
+  int resolution = 0; ///< first-evolution grid cells along the longest axis (0: auto, -1: surfel-radius heuristic)
+  int harmonic_resolution = levelset::spheremap::HarmonicOptions{}.resolution;
+  bool no_repair = false;
+  bool no_tutte_fallback = false;
+  bool no_hierarchical_fallback = false;
+  bool no_harmonic_fallback = false;
+  std::int64_t max_steps = 2000;
+  int threads = 0;  ///< --threads (0: all); the result is the same for every count
+  std::string mesh; ///< --mesh M.off: quality with triangle flips and distortion
+
+  void add_to(CLI::App& app);
+  /// @throw Error (Usage) on malformed vectors
+  [[nodiscard]] levelset::spheremap::PipelineOptions options() const;
+};
+
+/// Options of the texture mapping (map, run).
+struct MapCli {
+  std::vector<std::string> textures; ///< "ID=IMAGE"
+  std::string anchors;
+  std::string layout = "theta-phi";
+  std::string wrap = "repeat";
+  std::string filter = "mipmap";
+
+  void add_to(CLI::App& app);
+  [[nodiscard]] levelset::texturemap::TextureOptions texture_options() const;
+  /// The textures of --texture, loaded. @throw Error (Usage) for a malformed ID=IMAGE
+  [[nodiscard]] levelset::texturemap::TextureSet load_textures() const;
+};
+
+struct PipelineCli {
+  BatchOptions batch;
+  ParameterizeCli param;
+  MapCli map;
+  bool with_map = false;
+
+  /// Adds the batch options (`output_help` for -o), the mapping options if `mapping`, then
+  /// the parameterization options to `app`.
+  void add_to(CLI::App& app, const std::string& output_help, bool mapping);
+  /// @throw Error (Usage) naming `command` if the mapping options are on and no --texture was given
+  void require_textures(const std::string& command) const;
+};
+
+/// Three numbers x,y,z as a vector. @throw Error (Usage) naming `what`
+[[nodiscard]] levelset::Vec3 to_vec3(const std::vector<double>& v, const std::string& what);
+
+} // namespace surfeltex::cli

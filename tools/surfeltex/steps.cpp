@@ -1,0 +1,104 @@
+// The steps of the pipeline subcommands (see steps.h).
+#include "steps.h"
+
+#include "levelset/base/error.h"
+#include "levelset/surfels/mesh.h"
+#include "levelset/surfels/sfl_bridge.h"
+#include "levelset/texturemap/anchors.h"
+#include "levelset/texturemap/map.h"
+#include "levelset/texturemap/stats_json.h"
+
+#include <optional>
+
+namespace surfeltex::cli {
+
+namespace su = levelset::surfels;
+namespace sm = levelset::spheremap;
+namespace tx = levelset::texturemap;
+
+su::LoadedModel read_model(const std::string& path, ProgressBar& bar) {
+  const levelset::StageScope stage(&bar, "read");
+  return su::load_model(path);
+}
+
+void write_model(const su::LoadedModel& model, const std::string& path, ProgressBar& bar) {
+  const levelset::StageScope stage(&bar, "write");
+  su::save_model(model, path);
+}
+
+sm::Parameterization parameterize(su::LoadedModel& model, const ParameterizeCli& cli, ProgressBar& bar,
+                                  nlohmann::json& stats) {
+  const sm::PipelineOptions options = cli.options();
+  sm::ModelParameterization r;
+  {
+    const levelset::StageScope stage(&bar, "parameterize");
+    r = sm::parameterize_model(model.cloud, options, &bar);
+  }
+  su::store_directions(model.scene, r.param.directions);
+  stats["parameterization"] = tx::to_json(r, model.cloud.size(), options.repair_folds);
+  return r.param;
+}
+
+sm::Parameterization stored_or_new_parameterization(su::LoadedModel& model, const ParameterizeCli& cli,
+                                                    sm::UvLayout layout, bool quiet, ProgressBar& bar,
+                                                    nlohmann::json& stats) {
+  if (su::has_directions(model.scene)) {
+    sm::ParameterizationOptions frame = cli.options().sphere;
+    frame.layout = layout;
+    stats["parameterization"]["reused"] = true;
+    return sm::parameterization_from_directions(su::stored_directions(model.scene), model.cloud.positions, frame);
+  }
+  if (!quiet && !bar.drawing()) say(false, "note: the model has no stored parameterization; computing one");
+  sm::Parameterization p = parameterize(model, cli, bar, stats);
+  p.layout = layout;
+  stats["parameterization"]["reused"] = false;
+  return p;
+}
+
+sm::QualityReport measure(const su::LoadedModel& model, const sm::Parameterization& param,
+                          const std::string& mesh_path, ProgressBar& bar, nlohmann::json& stats) {
+  std::optional<su::TriangleMesh> mesh;
+  if (!mesh_path.empty()) mesh = su::read_off(mesh_path);
+  const sm::QualityReport q = sm::measure_quality(model.cloud.positions, model.cloud.normals, param.directions,
+                                                  mesh ? &*mesh : nullptr, &bar);
+  stats["quality"] = tx::to_json(q);
+  return q;
+}
+
+void map(su::LoadedModel& model, const sm::Parameterization& param, const MapCli& cli, ProgressBar& bar,
+         nlohmann::json& stats) {
+  std::optional<tx::TextureSet> textures;
+  {
+    const levelset::StageScope stage(&bar, "load textures");
+    textures.emplace(cli.load_textures());
+  }
+  tx::AnchorSet anchors;
+  if (!cli.anchors.empty()) anchors = tx::read_anchors(cli.anchors);
+  const tx::MapResult result = tx::map_textures(model.cloud, param, anchors, *textures, {}, &bar);
+  tx::store_result(model.scene, result);
+  model.cloud.colours = result.colours;
+  stats["mapping"] = tx::to_json(result, *textures);
+}
+
+void render(const su::LoadedModel& model, const tx::RenderOptions& options, const std::string& path,
+            ProgressBar& bar) {
+  tx::SplatInput in;
+  in.positions = &model.cloud.positions;
+  in.normals = &model.cloud.normals;
+  in.radii = &model.cloud.radii;
+  in.colours = &model.cloud.colours;
+  const tx::RgbImage image = tx::render_surfels(in, options, &bar);
+  const levelset::StageScope stage(&bar, "write image");
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+  tx::write_image(image, path);
+}
+
+tx::RenderOptions render_options(const std::string& view, const std::string& size) {
+  tx::RenderOptions options;
+  options.view = tx::parse_view(view);
+  std::tie(options.width, options.height) = tx::parse_size(size);
+  return options;
+}
+
+} // namespace surfeltex::cli

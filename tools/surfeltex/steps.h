@@ -1,0 +1,55 @@
+#pragma once
+/// @file steps.h
+/// @brief The steps of the pipeline subcommands, each one library call timed as a stage of
+/// the progress bar and reported into the input's stats: read, parameterize, measure, map,
+/// render, write.
+
+#include "options.h"
+#include "progress.h"
+
+#include "levelset/spheremap/pipeline.h"
+#include "levelset/spheremap/quality.h"
+#include "levelset/surfels/model.h"
+#include "levelset/texturemap/render.h"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+namespace surfeltex::cli {
+
+/// surfels::load_model. Stage "read".
+[[nodiscard]] levelset::surfels::LoadedModel read_model(const std::string& path, ProgressBar& bar);
+/// surfels::save_model. Stage "write".
+void write_model(const levelset::surfels::LoadedModel& model, const std::string& path, ProgressBar& bar);
+
+/// spheremap::parameterize_model; the directions stored in the scene, the figures in
+/// stats["parameterization"]. Stage "parameterize".
+levelset::spheremap::Parameterization parameterize(levelset::surfels::LoadedModel& model, const ParameterizeCli& cli,
+                                                   ProgressBar& bar, nlohmann::json& stats);
+
+/// The stored parameterization in the frame of the options, or (with a note) a new one if
+/// the model has none.
+levelset::spheremap::Parameterization stored_or_new_parameterization(levelset::surfels::LoadedModel& model,
+                                                                     const ParameterizeCli& cli,
+                                                                     levelset::spheremap::UvLayout layout, bool quiet,
+                                                                     ProgressBar& bar, nlohmann::json& stats);
+
+/// spheremap::measure_quality against the model (and --mesh); stats["quality"].
+levelset::spheremap::QualityReport measure(const levelset::surfels::LoadedModel& model,
+                                           const levelset::spheremap::Parameterization& param,
+                                           const std::string& mesh_path, ProgressBar& bar, nlohmann::json& stats);
+
+/// texturemap::map_textures with --texture, --anchors, --wrap, --filter; the result stored in the
+/// scene (and the cloud's colours), stats["mapping"].
+void map(levelset::surfels::LoadedModel& model, const levelset::spheremap::Parameterization& param, const MapCli& cli,
+         ProgressBar& bar, nlohmann::json& stats);
+
+/// texturemap::render_surfels of the model with its colours, written to an image. Stage "render".
+void render(const levelset::surfels::LoadedModel& model, const levelset::texturemap::RenderOptions& options,
+            const std::string& path, ProgressBar& bar);
+
+/// --view and --size as render options. @throw Error (Usage) if either is malformed
+[[nodiscard]] levelset::texturemap::RenderOptions render_options(const std::string& view, const std::string& size);
+
+} // namespace surfeltex::cli
