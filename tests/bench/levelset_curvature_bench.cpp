@@ -26,6 +26,8 @@
 #endif
 
 using namespace levelset;
+using namespace levelset::numerics;
+using namespace levelset::testing;
 
 namespace {
 

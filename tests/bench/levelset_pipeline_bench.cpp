@@ -23,15 +23,15 @@ const Model& star() {
   return m;
 }
 
-void run_star(benchmark::State& state, levelset::Accuracy accuracy) {
+void run_star(benchmark::State& state, levelset::numerics::Accuracy accuracy) {
   const Model& m = star();
   levelset::set_thread_count(int(state.range(1)));
-  levelset::EvolveOptions o;
+  levelset::numerics::EvolveOptions o;
   o.grid.voxel_size = 1.0 / double(state.range(0));
   o.evolution.accuracy = accuracy;
-  levelset::EvolveStats last;
+  levelset::numerics::EvolveStats last;
   for (auto _ : state) {
-    const levelset::EvolveResult r = levelset::evolve_surfels(m.positions, m.normals, m.radii, o);
+    const levelset::numerics::EvolveResult r = levelset::numerics::evolve_surfels(m.positions, m.normals, m.radii, o);
     // Verify what was timed: criterion reached, no surfel lost, all on the surface, distinct.
     if (!r.stats.stop_reached || r.positions.size() != m.positions.size() || r.stats.max_residual >= 0.1 ||
         r.stats.coincident_pairs != 0) {
@@ -50,8 +50,8 @@ void run_star(benchmark::State& state, levelset::Accuracy accuracy) {
   state.counters["peak_rss_mb"] = last.peak_rss_mb;
 }
 
-void BM_StarToNonnegativeCurvature(benchmark::State& state) { run_star(state, levelset::Accuracy::High); }
-void BM_StarToNonnegativeCurvatureLow(benchmark::State& state) { run_star(state, levelset::Accuracy::Low); }
+void BM_StarToNonnegativeCurvature(benchmark::State& state) { run_star(state, levelset::numerics::Accuracy::High); }
+void BM_StarToNonnegativeCurvatureLow(benchmark::State& state) { run_star(state, levelset::numerics::Accuracy::Low); }
 
 } // namespace
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace levelset {
+namespace levelset::testing {
 
 AnalyticShape::AnalyticShape(double seed_spacing) : seed_spacing_(seed_spacing) {
   if (!(seed_spacing > 0.0)) throw std::invalid_argument("AnalyticShape: seed spacing must be positive");
@@ -21,7 +21,7 @@ void AnalyticShape::compute_seeds() {
   const double s = seed_spacing_;
   lo -= Vec3(s);
   hi += Vec3(s);
-  const Index3 n = Index3(glm::ceil((hi - lo) / s)) + Index3(1);
+  const numerics::Index3 n = numerics::Index3(glm::ceil((hi - lo) / s)) + numerics::Index3(1);
   seeds_.clear();
   for (int k = 0; k < n.z; ++k)
     for (int j = 0; j < n.y; ++j)
@@ -132,4 +132,4 @@ double StarShape::volume() const {
   return 4.0 / 3.0 * M_PI * core_ * core_ * core_ + 6.0 * arm;
 }
 
-} // namespace levelset
+} // namespace levelset::testing

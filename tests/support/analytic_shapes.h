@@ -12,10 +12,10 @@
 
 #include <vector>
 
-namespace levelset {
+namespace levelset::testing {
 
 /// Base for analytic shapes: seeds computed lazily from distance() and bounds().
-class AnalyticShape : public SdfSource {
+class AnalyticShape : public numerics::SdfSource {
 public:
   /// @param seed_spacing lattice spacing for the seed search (use the grid spacing)
   explicit AnalyticShape(double seed_spacing);
@@ -95,4 +95,4 @@ private:
 /// Distance from p to the capsule (segment a-b inflated by radius r).
 [[nodiscard]] double capsule_distance(const Vec3& p, const Vec3& a, const Vec3& b, double r);
 
-} // namespace levelset
+} // namespace levelset::testing

@@ -7,11 +7,11 @@
 namespace levelset::test {
 
 /// Cube [-extent, extent]^3 with spacing h, node 0 at the corner.
-inline GridGeometry centred_grid(double h, double extent) {
-  GridGeometry g;
+inline numerics::GridGeometry centred_grid(double h, double extent) {
+  numerics::GridGeometry g;
   g.spacing = h;
   g.origin = Vec3(-extent);
-  g.dims = Index3(int(std::lround(2 * extent / h)) + 1);
+  g.dims = numerics::Index3(int(std::lround(2 * extent / h)) + 1);
   return g;
 }
 

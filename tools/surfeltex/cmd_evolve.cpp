@@ -59,10 +59,10 @@ void write_text_file(const std::string& path, const std::function<void(std::ostr
   levelset::write_file_atomically(path, text.str());
 }
 
-levelset::EvolveOptions options_from(const EvolveCli& c) {
-  levelset::EvolveOptions o;
-  levelset::Motion& m = o.evolution.motion;
-  m = levelset::Motion{};
+levelset::numerics::EvolveOptions options_from(const EvolveCli& c) {
+  levelset::numerics::EvolveOptions o;
+  levelset::numerics::Motion& m = o.evolution.motion;
+  m = levelset::numerics::Motion{};
   if (c.motion == "curvature") {
     m.curvature_coefficient = c.b.value_or(1.0);
     m.normal_speed = c.speed.value_or(0.0);
@@ -77,16 +77,16 @@ levelset::EvolveOptions options_from(const EvolveCli& c) {
     m.curvature_coefficient = c.b.value_or(0.0);
   }
   if (m.curvature_coefficient < 0.0) throw levelset::usage_error("--b must be >= 0");
-  o.evolution.accuracy = levelset::accuracy_from_string(c.accuracy);
+  o.evolution.accuracy = levelset::numerics::accuracy_from_string(c.accuracy);
   o.evolution.cfl = c.cfl;
   if (c.reinit_every) o.evolution.reinit_every = *c.reinit_every;
-  o.evolution.curvature_speed = levelset::curvature_speed_from_string(c.curvature_speed);
+  o.evolution.curvature_speed = levelset::numerics::curvature_speed_from_string(c.curvature_speed);
   const bool curvature_only = !m.has_convection() && m.normal_speed == 0.0 && m.curvature_coefficient > 0.0;
   // auto: the extension for curvature motion without topology preservation (as the library's Auto)
-  if (o.evolution.curvature_speed == levelset::CurvatureSpeed::Auto)
+  if (o.evolution.curvature_speed == levelset::numerics::CurvatureSpeed::Auto)
     o.evolution.curvature_speed =
-        curvature_only && c.no_topology ? levelset::CurvatureSpeed::Extension : levelset::CurvatureSpeed::Node;
-  if (o.evolution.curvature_speed == levelset::CurvatureSpeed::Extension) {
+        curvature_only && c.no_topology ? levelset::numerics::CurvatureSpeed::Extension : levelset::numerics::CurvatureSpeed::Node;
+  if (o.evolution.curvature_speed == levelset::numerics::CurvatureSpeed::Extension) {
     if (!curvature_only) throw levelset::usage_error("--curvature-speed extension needs --motion curvature with no --speed");
     // its curvature nodes need a band half-width >= 4; 5 lets the front move ~1.8 voxels
     // between reinitialisations (docs/numerics.md)
@@ -94,10 +94,10 @@ levelset::EvolveOptions options_from(const EvolveCli& c) {
   }
   if (c.band) {
     const double least =
-        o.evolution.curvature_speed == levelset::CurvatureSpeed::Extension ? levelset::kExtensionMinHalfWidth : 3.0;
+        o.evolution.curvature_speed == levelset::numerics::CurvatureSpeed::Extension ? levelset::numerics::kExtensionMinHalfWidth : 3.0;
     if (*c.band < least)
       throw levelset::usage_error("--band must be >= " + std::to_string(int(least)) + " voxels with --curvature-speed " +
-                         levelset::to_string(o.evolution.curvature_speed));
+                         levelset::numerics::to_string(o.evolution.curvature_speed));
     o.band_half_width = *c.band;
   }
   o.evolution.threads = c.threads;
@@ -106,34 +106,34 @@ levelset::EvolveOptions options_from(const EvolveCli& c) {
   if (c.resolution) o.grid.resolution = *c.resolution;
   o.max_steps = c.max_steps;
   if (c.time) {
-    o.stop = levelset::StopCriterion::Time;
+    o.stop = levelset::numerics::StopCriterion::Time;
     o.stop_time = *c.time;
   } else if (c.steps) {
-    o.stop = levelset::StopCriterion::Steps;
+    o.stop = levelset::numerics::StopCriterion::Steps;
     o.stop_steps = *c.steps;
   } else if (!c.until.empty()) {
-    o.stop = levelset::stop_criterion_from_string(c.until);
+    o.stop = levelset::numerics::stop_criterion_from_string(c.until);
   } else if (c.motion == "curvature") {
-    o.stop = levelset::StopCriterion::NonnegativeCurvature;
+    o.stop = levelset::numerics::StopCriterion::NonnegativeCurvature;
   } else {
     throw levelset::usage_error("--motion " + c.motion + " needs --time, --steps or --until");
   }
   return o;
 }
 
-nlohmann::json stats_json(const levelset::EvolveStats& s, const EvolveCli& c, levelset::CurvatureSpeed curvature_speed,
+nlohmann::json stats_json(const levelset::numerics::EvolveStats& s, const EvolveCli& c, levelset::numerics::CurvatureSpeed curvature_speed,
                           bool resumed) {
   nlohmann::json j = levelset::texturemap::to_json(s);
   j["input"] = c.input;
   j["output"] = c.output;
-  j["curvature_speed"] = levelset::to_string(curvature_speed);
+  j["curvature_speed"] = levelset::numerics::to_string(curvature_speed);
   j["resumed_from_state"] = resumed;
   j["threads"] = levelset::thread_count();
   return j;
 }
 
 int run(const EvolveCli& c) {
-  levelset::EvolveOptions options;
+  levelset::numerics::EvolveOptions options;
   try {
     options = options_from(c);
   } catch (const levelset::Error& e) {
@@ -147,34 +147,34 @@ int run(const EvolveCli& c) {
 
   sfl::Scene scene = sfl::read_file(c.input);
   const levelset::surfels::SurfelCloud surfels = levelset::surfels::cloud_from_scene(scene);
-  const std::uint64_t fingerprint = levelset::input_fingerprint(surfels.positions);
+  const std::uint64_t fingerprint = levelset::numerics::input_fingerprint(surfels.positions);
 
-  levelset::EvolveResult result;
+  levelset::numerics::EvolveResult result;
   bool resumed = false;
   if (!c.state.empty() && std::filesystem::exists(c.state)) {
-    levelset::EvolvedState state = levelset::load_state(c.state);
+    levelset::numerics::EvolvedState state = levelset::numerics::load_state(c.state);
     if (state.input_fingerprint != fingerprint || state.surfels.size() != surfels.positions.size())
       throw std::runtime_error(c.state + ": the state belongs to another input (surfels differ from " + c.input +
                                "); delete it to evolve again");
     // --curvature-speed auto continues a state of the node scheme's 3-voxel band on the node scheme
     if (c.curvature_speed == "auto" && state.level_set->half_width() < options.band_half_width)
-      options.evolution.curvature_speed = levelset::CurvatureSpeed::Node;
-    if (options.evolution.curvature_speed == levelset::CurvatureSpeed::Extension &&
+      options.evolution.curvature_speed = levelset::numerics::CurvatureSpeed::Node;
+    if (options.evolution.curvature_speed == levelset::numerics::CurvatureSpeed::Extension &&
         state.level_set->half_width() < options.band_half_width)
       throw std::runtime_error(
           c.state + ": the state's band is " + std::to_string(int(state.level_set->half_width())) +
           " voxels wide, --curvature-speed extension needs " +
           std::to_string(int(options.band_half_width)) + "; delete it to evolve again");
-    result = levelset::continue_evolution(std::move(*state.level_set), std::move(state.surfels), state.steps,
+    result = levelset::numerics::continue_evolution(std::move(*state.level_set), std::move(state.surfels), state.steps,
                                           state.time, options);
     resumed = true;
   } else {
-    result = levelset::evolve_surfels(surfels.positions, surfels.normals, surfels.radii, options);
+    result = levelset::numerics::evolve_surfels(surfels.positions, surfels.normals, surfels.radii, options);
   }
   // A run that ends without its criterion still writes the output (the last state) and
   // exits 0; the warning and STATS.json (stop_reached, stop_reason) say why.
   if (!result.stats.stop_reached) {
-    const levelset::EvolveStats& st = result.stats;
+    const levelset::numerics::EvolveStats& st = result.stats;
     const double h = st.grid.spacing;
     if (st.stop_reason == "topology-pinned")
       std::cerr << "surfeltex: warning: " << c.input << ": the flow is pinned by the topology constraint after "
@@ -190,13 +190,13 @@ int run(const EvolveCli& c) {
 
   levelset::surfels::store_surfels(scene, result.positions, result.normals);
   sfl::write_file(c.output, scene);
-  if (!c.state.empty()) levelset::save_state(c.state, levelset::state_from_result(result, fingerprint));
+  if (!c.state.empty()) levelset::numerics::save_state(c.state, levelset::numerics::state_from_result(result, fingerprint));
   if (!c.tracked_text.empty())
     write_text_file(c.tracked_text, [&](std::ostream& out) {
-      levelset::write_tracked_text(out, result.surfels, result.curvatures);
+      levelset::numerics::write_tracked_text(out, result.surfels, result.curvatures);
     });
   if (!c.slice_csv.empty()) {
-    const levelset::GridGeometry& g = result.level_set->geometry();
+    const levelset::numerics::GridGeometry& g = result.level_set->geometry();
     if (c.slice_axis < 0 || c.slice_axis > 2) throw std::runtime_error(c.slice_csv + ": --slice-axis must be 0, 1 or 2");
     const int index = c.slice_index.value_or(g.dims[c.slice_axis] / 2);
     if (index < 0 || index >= g.dims[c.slice_axis])
@@ -234,10 +234,10 @@ Runner setup(CLI::App& app) {
   s->excludes(u);
   std::vector<std::string> accuracies;
   std::string accuracy_help = "Accuracy of the hyperbolic terms:";
-  for (const levelset::Accuracy a : {levelset::Accuracy::Low, levelset::Accuracy::Medium, levelset::Accuracy::High,
-                                     levelset::Accuracy::VeryHigh}) {
-    accuracies.emplace_back(levelset::to_string(a));
-    accuracy_help += " " + accuracies.back() + " (" + levelset::display_name(a) + ");";
+  for (const levelset::numerics::Accuracy a : {levelset::numerics::Accuracy::Low, levelset::numerics::Accuracy::Medium, levelset::numerics::Accuracy::High,
+                                     levelset::numerics::Accuracy::VeryHigh}) {
+    accuracies.emplace_back(levelset::numerics::to_string(a));
+    accuracy_help += " " + accuracies.back() + " (" + levelset::numerics::display_name(a) + ");";
   }
   accuracy_help.back() = '.';
   app.add_option("--accuracy", c->accuracy, accuracy_help)->check(CLI::IsMember(accuracies))->capture_default_str();
@@ -252,7 +252,7 @@ Runner setup(CLI::App& app) {
   app.add_option("--band", c->band,
                  "Band half-width in voxels [3; 5 with the extension]. With 6 and a reinitialisation every 5 "
                  "steps (the default) the node scheme is second order, on twice the voxels (docs/numerics.md)")
-      ->check(CLI::Range(levelset::kMinBandHalfWidth, levelset::kMaxBandHalfWidth));
+      ->check(CLI::Range(levelset::numerics::kMinBandHalfWidth, levelset::numerics::kMaxBandHalfWidth));
   app.add_option("--curvature-speed", c->curvature_speed,
                  "auto (extension for curvature motion alone with --no-topology, else node) | node (each band "
                  "node's own curvature, "

@@ -12,7 +12,7 @@
 #include <limits>
 #include <optional>
 
-namespace levelset::detail {
+namespace levelset::numerics::detail {
 
 namespace {
 
@@ -192,4 +192,4 @@ template void curvature_extension_substep<double>(const SparseGrid<double>&, dou
                                                   const double*, double, double, double*, std::vector<double>&,
                                                   SubstepReport*, bool);
 
-} // namespace levelset::detail
+} // namespace levelset::numerics::detail

@@ -18,7 +18,7 @@
 
 #include <vector>
 
-namespace levelset::detail {
+namespace levelset::numerics::detail {
 
 /// Band half-width from which CurvatureSpeed::Auto picks the extension: 5 lets the front
 /// move about 1.8 voxels between reinitialisations before the stencils read the clamp.
@@ -33,4 +33,4 @@ void curvature_extension_substep(const SparseGrid<Real>& grid, double b, double 
                                  const Real* phi0, double alpha, double beta, Real* out,
                                  std::vector<Real>& front_curvature, SubstepReport* report, bool last_stage);
 
-} // namespace levelset::detail
+} // namespace levelset::numerics::detail

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <limits>
 
-namespace levelset {
+namespace levelset::numerics {
 
 namespace {
 Index3 node_of(const Index3& origin, int i) {
@@ -199,4 +199,4 @@ LEVELSET_DIAGNOSTICS_INSTANTIATE(float)
 LEVELSET_DIAGNOSTICS_INSTANTIATE(double)
 #undef LEVELSET_DIAGNOSTICS_INSTANTIATE
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -3,7 +3,7 @@
 // phi(1), phi(2) at consecutive nodes (the edge runs from node 0 to node 1).
 #include <algorithm>
 
-namespace levelset::detail {
+namespace levelset::numerics::detail {
 
 /// Root in [0, 1] of the cubic through the four values (Newton from the linear root).
 /// Falls back to the linear root when `cubic` is false. Requires f0 and f1 of opposite sign.
@@ -23,4 +23,4 @@ inline double edge_root(double fm, double f0, double f1, double f2, bool cubic) 
   return x;
 }
 
-} // namespace levelset::detail
+} // namespace levelset::numerics::detail

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace levelset {
+namespace levelset::numerics {
 
 const char* to_string(Accuracy a) {
   switch (a) {
@@ -469,4 +469,4 @@ template void euler_substep<float>(const SparseGrid<float>&, const Motion&, Spat
 template void euler_substep<double>(const SparseGrid<double>&, const Motion&, SpatialScheme, double, double,
                                     const double*, const double*, double, double, double*, SubstepReport*, bool);
 
-} // namespace levelset
+} // namespace levelset::numerics

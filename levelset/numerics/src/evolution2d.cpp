@@ -6,7 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace levelset {
+namespace levelset::numerics {
 
 namespace {
 
@@ -301,4 +301,4 @@ std::int64_t Evolution2D::advance_to(double t) {
   return n;
 }
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -14,7 +14,7 @@
 #include <unordered_set>
 #include <utility>
 
-namespace levelset {
+namespace levelset::numerics {
 
 const char* to_string(StopCriterion c) {
   switch (c) {
@@ -291,4 +291,4 @@ EvolveResult continue_evolution(LevelSet level_set, std::vector<TrackedSurfel> s
   return result;
 }
 
-} // namespace levelset
+} // namespace levelset::numerics

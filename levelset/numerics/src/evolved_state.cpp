@@ -11,7 +11,7 @@
 #include <string>
 #include <system_error>
 
-namespace levelset {
+namespace levelset::numerics {
 
 namespace {
 
@@ -204,4 +204,4 @@ void write_tracked_text(std::ostream& out, const std::vector<TrackedSurfel>& sur
   }
 }
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -11,7 +11,7 @@
 #include <limits>
 #include <stdexcept>
 
-namespace levelset {
+namespace levelset::numerics {
 
 Grid2::Grid2(const GridGeometry2& geometry, double fill) : geometry_(geometry) {
   if (geometry.dims.x < 2 || geometry.dims.y < 2) throw std::invalid_argument("Grid2: need at least 2x2 nodes");
@@ -207,4 +207,4 @@ int count_components(const Grid2& phi, bool inside) {
   return count;
 }
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace levelset {
+namespace levelset::numerics {
 
 std::string to_string(SpacingSource source) {
   switch (source) {
@@ -137,4 +137,4 @@ GridBounds make_grid_bounds(std::span<const Vec3> positions, std::span<const dou
   return out;
 }
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -17,7 +17,7 @@
 #include <limits>
 #include <ostream>
 
-namespace levelset {
+namespace levelset::numerics {
 
 // ---------------------------------------------------------------------------------------
 // LevelSetSampler
@@ -523,4 +523,4 @@ template void compute_node_fields<double>(const SparseGrid<double>&, const doubl
 template class LevelSetT<float>;
 template class LevelSetT<double>;
 
-} // namespace levelset
+} // namespace levelset::numerics

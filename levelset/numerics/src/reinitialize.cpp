@@ -9,7 +9,7 @@
 #include <limits>
 #include <vector>
 
-namespace levelset {
+namespace levelset::numerics {
 
 namespace {
 
@@ -184,4 +184,4 @@ void reinitialize(LevelSetT<Real>& phi, const ReinitOptions& options) {
 template void reinitialize<float>(LevelSetT<float>&, const ReinitOptions&);
 template void reinitialize<double>(LevelSetT<double>&, const ReinitOptions&);
 
-} // namespace levelset
+} // namespace levelset::numerics

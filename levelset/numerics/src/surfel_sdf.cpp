@@ -10,7 +10,7 @@
 #include <limits>
 #include <stdexcept>
 
-namespace levelset {
+namespace levelset::numerics {
 
 namespace {
 
@@ -146,4 +146,4 @@ double SurfelSdf::evaluate(const Vec3& p, bool with_sign) const {
 double SurfelSdf::signed_distance(const Vec3& p) const { return evaluate(p, true); }
 double SurfelSdf::unsigned_distance(const Vec3& p) const { return evaluate(p, false); }
 
-} // namespace levelset
+} // namespace levelset::numerics

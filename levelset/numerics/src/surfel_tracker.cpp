@@ -10,7 +10,7 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace levelset {
+namespace levelset::numerics {
 
 namespace {
 
@@ -263,4 +263,4 @@ std::vector<CoincidentPair> find_coincident(std::span<const Vec3> points, double
   return pairs;
 }
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -8,7 +8,7 @@
 #include <numeric>
 #include <vector>
 
-namespace levelset {
+namespace levelset::numerics {
 
 namespace {
 
@@ -254,4 +254,4 @@ template std::int64_t preserve_topology<double>(const SparseGrid<double>&, const
 template int count_components<float>(const LevelSetT<float>&, bool);
 template int count_components<double>(const LevelSetT<double>&, bool);
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -29,15 +29,15 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 
 /// Dense node indexing of the solve grid.
 struct DenseGrid {
-  GridGeometry geometry;
+  numerics::GridGeometry geometry;
   std::int64_t nx = 0, ny = 0, nz = 0;
   std::array<std::int64_t, 6> neighbour{}; ///< linear offsets of the six axis neighbours
 
-  explicit DenseGrid(const GridGeometry& g) : geometry(g), nx(g.dims.x), ny(g.dims.y), nz(g.dims.z) {
+  explicit DenseGrid(const numerics::GridGeometry& g) : geometry(g), nx(g.dims.x), ny(g.dims.y), nz(g.dims.z) {
     neighbour = {1, -1, nx, -nx, nx * ny, -nx * ny};
   }
   [[nodiscard]] std::int64_t size() const { return nx * ny * nz; }
-  [[nodiscard]] Index3 node(std::int64_t id) const {
+  [[nodiscard]] numerics::Index3 node(std::int64_t id) const {
     return {int(id % nx), int((id / nx) % ny), int(id / (nx * ny))};
   }
   [[nodiscard]] std::int64_t id(int i, int j, int k) const { return (std::int64_t(k) * ny + j) * nx + i; }
@@ -176,13 +176,13 @@ void extend_past_boundaries(const DenseGrid& grid, const std::vector<double>& ph
     const double boundary_value = surface ? 0.0 : 1.0;
     const double d = surface ? phi[s] : -rho[s];
     extended[s] = boundary_value;
-    const Index3 c = grid.node(id);
+    const numerics::Index3 c = grid.node(id);
     double g_sum = 0.0;
     int g_count = 0;
     for (int dk = -2; dk <= 2; ++dk)
       for (int dj = -2; dj <= 2; ++dj)
         for (int di = -2; di <= 2; ++di) {
-          const Index3 q = c + Index3(di, dj, dk);
+          const numerics::Index3 q = c + numerics::Index3(di, dj, dk);
           if (!grid.geometry.contains(q)) continue;
           const std::size_t k = std::size_t(grid.id(q.x, q.y, q.z));
           if (!inside_domain[k]) continue;
@@ -201,13 +201,13 @@ std::vector<glm::vec3> node_gradients(const DenseGrid& grid, const std::vector<d
   std::vector<glm::vec3> grad(u.size());
   const double h = grid.geometry.spacing;
   parallel_for(0, grid.size(), 4096, [&](std::int64_t id) {
-    const Index3 c = grid.node(id);
+    const numerics::Index3 c = grid.node(id);
     glm::dvec3 gr(0.0);
     for (int a = 0; a < 3; ++a) {
       const int n = grid.geometry.dims[a];
       const int lo = std::max(c[a] - 1, 0), hi = std::min(c[a] + 1, n - 1);
       if (hi == lo) continue;
-      Index3 ql = c, qh = c;
+      numerics::Index3 ql = c, qh = c;
       ql[a] = lo;
       qh[a] = hi;
       gr[a] = (u[std::size_t(grid.id(qh.x, qh.y, qh.z))] - u[std::size_t(grid.id(ql.x, ql.y, ql.z))]) /
@@ -220,8 +220,8 @@ std::vector<glm::vec3> node_gradients(const DenseGrid& grid, const std::vector<d
 
 /// Trilinear interpolation of the node gradients at a world point (clamped to the grid).
 glm::dvec3 interpolate_gradient(const DenseGrid& grid, const std::vector<glm::vec3>& grad, const Vec3& p) {
-  const Vec3 q = glm::clamp(grid.geometry.world_to_index(p), Vec3(0.0), Vec3(grid.geometry.dims - Index3(1)));
-  return trilinear<glm::dvec3>(q, [&](const Index3& n) { return glm::dvec3(grad[std::size_t(grid.id(n.x, n.y, n.z))]); });
+  const Vec3 q = glm::clamp(grid.geometry.world_to_index(p), Vec3(0.0), Vec3(grid.geometry.dims - numerics::Index3(1)));
+  return numerics::trilinear<glm::dvec3>(q, [&](const numerics::Index3& n) { return glm::dvec3(grad[std::size_t(grid.id(n.x, n.y, n.z))]); });
 }
 
 } // namespace
@@ -250,23 +250,23 @@ std::vector<Vec3> harmonic_directions(const std::vector<Vec3>& positions, const 
   if (!(r_max > 0.0)) throw bad_input("harmonic projection: all surfels sit at the centre");
   const double r_out = options.outer_radius_scale * r_max;
   const int pad = 3; // nodes beyond the sphere: the extension and the gradient stencils
-  GridGeometry geometry;
+  numerics::GridGeometry geometry;
   geometry.spacing = 2.0 * r_out / options.resolution;
-  geometry.dims = Index3(options.resolution + 1 + 2 * pad);
+  geometry.dims = numerics::Index3(options.resolution + 1 + 2 * pad);
   geometry.origin = center - Vec3(r_out + pad * geometry.spacing);
   const DenseGrid grid(geometry);
   stats.grid = geometry;
   const double h = geometry.spacing;
 
   auto t0 = Clock::now();
-  const SurfelSdf sdf(positions, normals, radii);
-  const LevelSetD level_set = LevelSetD::from_source(geometry, 3.0, sdf, interrupter);
+  const numerics::SurfelSdf sdf(positions, normals, radii);
+  const numerics::LevelSetD level_set = numerics::LevelSetD::from_source(geometry, 3.0, sdf, interrupter);
   std::vector<double> phi(std::size_t(grid.size())), rho(std::size_t(grid.size()));
   std::vector<std::uint8_t> inside_domain(std::size_t(grid.size()));
   std::vector<double> u(std::size_t(grid.size()), 0.0);
   parallel_for(0, grid.size(), 4096, [&](std::int64_t id) {
     const std::size_t s = std::size_t(id);
-    const Index3 ijk = grid.node(id);
+    const numerics::Index3 ijk = grid.node(id);
     phi[s] = level_set.value(ijk);
     rho[s] = r_out - glm::length(geometry.node_to_world(ijk) - center);
     inside_domain[s] = phi[s] > 0.0 && rho[s] > 0.0;

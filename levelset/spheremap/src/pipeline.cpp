@@ -106,8 +106,8 @@ FirstEvolution resolve_first_evolution(const PipelineOptions& options, double st
 TrackedSurface first_evolution(FirstEvolution mode, Surface& surface, const PipelineOptions& options,
                                Interrupter* interrupter, FirstEvolutionStats& stats) {
   const surfels::SurfelCloud& model = surface.model();
-  EvolveOptions eo;
-  eo.stop = mode == FirstEvolution::Curvature ? StopCriterion::NonnegativeCurvature : StopCriterion::StarShaped;
+  numerics::EvolveOptions eo;
+  eo.stop = mode == FirstEvolution::Curvature ? numerics::StopCriterion::NonnegativeCurvature : numerics::StopCriterion::StarShaped;
   if (options.sphere.center) eo.star_center = options.sphere.center;
   eo.grid.voxel_size = options.voxel_size;
   if (options.resolution > 0)
@@ -117,16 +117,16 @@ TrackedSurface first_evolution(FirstEvolution mode, Surface& surface, const Pipe
   eo.max_steps = options.max_steps;
   eo.interrupter = interrupter;
   const std::vector<double>& radii = surface.input().radii;
-  EvolveResult r;
+  numerics::EvolveResult r;
   if (mode == FirstEvolution::StarShaped) {
     const std::int64_t chunk = std::max<std::int64_t>(options.check_every, 1);
-    auto count_state_folds = [&](const EvolveResult& state) {
+    auto count_state_folds = [&](const numerics::EvolveResult& state) {
       return count_folds(surface.fans(),
                          parameterize(TrackedSurface{state.positions, state.normals}, options.sphere).directions);
     };
-    eo.stop = StopCriterion::Steps;
+    eo.stop = numerics::StopCriterion::Steps;
     eo.stop_steps = std::min(chunk, options.max_steps);
-    r = evolve_surfels(model.positions, model.normals, radii, eo);
+    r = numerics::evolve_surfels(model.positions, model.normals, radii, eo);
     double seconds_evolve = r.stats.seconds_evolve;
     std::vector<Vec3> best_positions = r.positions, best_normals = r.normals;
     std::size_t best_folds = count_state_folds(r);
@@ -136,8 +136,8 @@ TrackedSurface first_evolution(FirstEvolution mode, Surface& surface, const Pipe
            (options.fold_patience <= 0 || checks_without_gain < options.fold_patience)) {
       eo.stop_steps = std::min(r.stats.steps + chunk, options.max_steps);
       const double seconds_sdf = r.stats.seconds_sdf;
-      EvolveResult next =
-          continue_evolution(std::move(*r.level_set), std::move(r.surfels), r.stats.steps, r.stats.time, eo);
+      numerics::EvolveResult next =
+          numerics::continue_evolution(std::move(*r.level_set), std::move(r.surfels), r.stats.steps, r.stats.time, eo);
       seconds_evolve += next.stats.seconds_evolve;
       next.stats.seconds_sdf = seconds_sdf;
       r = std::move(next);
@@ -163,7 +163,7 @@ TrackedSurface first_evolution(FirstEvolution mode, Surface& surface, const Pipe
     r.stats.seconds_evolve = seconds_evolve;
     r.stats.stop_reached = best_star >= 1.0;
   } else {
-    r = evolve_surfels(model.positions, model.normals, radii, eo);
+    r = numerics::evolve_surfels(model.positions, model.normals, radii, eo);
     stats.steps_run = r.stats.steps;
   }
   stats.ran = true;

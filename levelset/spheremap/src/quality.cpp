@@ -85,7 +85,7 @@ std::size_t coincident_directions(const std::vector<Vec3>& directions, const std
       surfel.push_back(i);
     }
   std::vector<std::uint8_t> coincident(points.size(), 0);
-  for (const CoincidentPair& pair : find_coincident(points, 0.0))
+  for (const numerics::CoincidentPair& pair : numerics::find_coincident(points, 0.0))
     if (positions.empty() || positions[surfel[pair.first]] != positions[surfel[pair.second]])
       coincident[pair.first] = coincident[pair.second] = 1;
   return std::size_t(std::count(coincident.begin(), coincident.end(), std::uint8_t{1}));

@@ -9,7 +9,7 @@ namespace {
 
 nlohmann::json vec_json(const Vec3& v) { return {v.x, v.y, v.z}; }
 
-nlohmann::json grid_json(const GridGeometry& g) {
+nlohmann::json grid_json(const numerics::GridGeometry& g) {
   return {{"dims", {g.dims.x, g.dims.y, g.dims.z}}, {"spacing", g.spacing}, {"origin", vec_json(g.origin)}};
 }
 
@@ -139,7 +139,7 @@ nlohmann::json to_json(const MapResult& result, const TextureSet& textures) {
   return m;
 }
 
-nlohmann::json to_json(const EvolveStats& s) {
+nlohmann::json to_json(const numerics::EvolveStats& s) {
   nlohmann::json j;
   j["steps"] = s.steps;
   j["time"] = s.time;

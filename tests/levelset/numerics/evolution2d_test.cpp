@@ -10,6 +10,7 @@
 #include <utility>
 
 using namespace levelset;
+using namespace levelset::numerics;
 
 namespace {
 

@@ -17,6 +17,8 @@
 #include <string>
 
 using namespace levelset;
+using namespace levelset::numerics;
+using namespace levelset::testing;
 using levelset::test::centred_grid;
 
 namespace {

@@ -14,7 +14,8 @@
 #include <cstdio>
 #include <numbers>
 
-namespace levelset {
+namespace levelset::numerics {
+using namespace levelset::testing;
 namespace {
 
 using Sample = testing::XyznModel;
@@ -371,4 +372,4 @@ TEST(EvolvePipeline, HeldHoleEndsAsTopologyPinnedAfterTheStallWindow) {
 }
 
 } // namespace
-} // namespace levelset
+} // namespace levelset::numerics

@@ -12,7 +12,7 @@
 #include <fstream>
 #include <sstream>
 
-namespace levelset {
+namespace levelset::numerics {
 namespace {
 
 EvolveOptions small_options(std::int64_t steps) {
@@ -175,4 +175,4 @@ TEST(EvolvedState, TrackedPointsAsText) {
 }
 
 } // namespace
-} // namespace levelset
+} // namespace levelset::numerics

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <random>
 
-namespace levelset {
+namespace levelset::numerics {
 namespace {
 
 struct Cloud {
@@ -148,4 +148,4 @@ TEST(GridBounds, RejectsBadInput) {
 }
 
 } // namespace
-} // namespace levelset
+} // namespace levelset::numerics

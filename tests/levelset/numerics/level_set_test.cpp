@@ -11,6 +11,8 @@
 #include <sstream>
 
 using namespace levelset;
+using namespace levelset::numerics;
+using namespace levelset::testing;
 
 namespace {
 GridGeometry unit_grid(double h, double extent = 1.5) {

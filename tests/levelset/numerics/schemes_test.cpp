@@ -8,6 +8,7 @@
 #include <functional>
 
 using namespace levelset;
+using namespace levelset::numerics;
 
 namespace {
 

@@ -11,7 +11,7 @@
 #include <numbers>
 #include <random>
 
-namespace levelset {
+namespace levelset::numerics {
 namespace {
 
 using Sample = testing::XyznModel;
@@ -164,4 +164,4 @@ TEST(SurfelSdf, RejectsBadInput) {
 }
 
 } // namespace
-} // namespace levelset
+} // namespace levelset::numerics

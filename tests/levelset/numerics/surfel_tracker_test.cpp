@@ -11,7 +11,7 @@
 #include <cmath>
 #include <numbers>
 
-namespace levelset {
+namespace levelset::numerics {
 namespace {
 
 // phi = |p - c| - R(t); every level set moves with normal speed a - b*kappa, where kappa
@@ -273,4 +273,4 @@ TEST(SurfelTracker, RejectsBadUse) {
 }
 
 } // namespace
-} // namespace levelset
+} // namespace levelset::numerics

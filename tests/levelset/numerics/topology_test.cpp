@@ -13,6 +13,8 @@
 #include <cstdio>
 
 using namespace levelset;
+using namespace levelset::numerics;
+using namespace levelset::testing;
 using levelset::test::centred_grid;
 
 namespace {

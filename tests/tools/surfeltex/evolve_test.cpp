@@ -94,7 +94,7 @@ TEST_F(EvolveCli, MovesEverySurfelOntoTheEvolvedSurface) {
 
   // On the evolved surface: |phi| < 0.1 h at every output position (float-rounded),
   // and the sphere shrank by the curvature-flow law R^2 = R0^2 - 4 t.
-  const levelset::EvolvedState state = levelset::load_state(path("state.bin"));
+  const levelset::numerics::EvolvedState state = levelset::numerics::load_state(path("state.bin"));
   ASSERT_TRUE(state.level_set.has_value());
   const auto field = state.level_set->sampler();
   const double h = state.level_set->geometry().spacing;
@@ -140,7 +140,7 @@ TEST_F(EvolveCli, CurvatureByExtensionFollowsTheShrinkingSphere) {
   const nlohmann::json stats = nlohmann::json::parse(stats_file);
   EXPECT_EQ(stats["curvature_speed"], "extension");
   EXPECT_EQ(stats["unconverged"], 0);
-  const levelset::EvolvedState state = levelset::load_state(path("state.bin"));
+  const levelset::numerics::EvolvedState state = levelset::numerics::load_state(path("state.bin"));
   ASSERT_TRUE(state.level_set.has_value());
   EXPECT_EQ(state.level_set->half_width(), 5.0);
   const double h = state.level_set->geometry().spacing, t = stats["time"];
@@ -181,7 +181,7 @@ TEST_F(EvolveCli, CurvatureSpeedAutoTakesTheExtensionWithoutTopologyPreservation
   ASSERT_EQ(r.code, 0) << r.err;
   std::ifstream stats_file(path("s.json"));
   EXPECT_EQ(nlohmann::json::parse(stats_file)["curvature_speed"], "extension");
-  EXPECT_EQ(levelset::load_state(path("s.bin")).level_set->half_width(), 5.0);
+  EXPECT_EQ(levelset::numerics::load_state(path("s.bin")).level_set->half_width(), 5.0);
   const Outcome normal = run("'" + kSphere + "' -o '" + path("n.sfl") + "' --motion normal --speed 1 --steps 2 --stats '" +
                              path("n.json") + "' -q");
   ASSERT_EQ(normal.code, 0) << normal.err;
@@ -195,7 +195,7 @@ TEST_F(EvolveCli, BandSetsTheHalfWidthOfTheEvolvedState) {
   const Outcome r = run("'" + kSphere + "' -o '" + path("out.sfl") + "' --steps 2 --band 6 --state '" +
                         path("s.bin") + "' -q");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(levelset::load_state(path("s.bin")).level_set->half_width(), 6.0);
+  EXPECT_EQ(levelset::numerics::load_state(path("s.bin")).level_set->half_width(), 6.0);
   const std::string out = " -o '" + path("thin.sfl") + "' --steps 2";
   EXPECT_EQ(run("'" + kSphere + "'" + out + " --band 2").code, 2);
   EXPECT_EQ(run("'" + kSphere + "'" + out + " --band 100").code, 2); // beyond what a level set holds

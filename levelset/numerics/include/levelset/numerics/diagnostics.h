@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace levelset {
+namespace levelset::numerics {
 
 /// Points where phi changes sign along grid edges (root of the cubic through the four
 /// nodes along the edge when they are all in the band, else linear), one per sign-changing edge, in world coordinates. Sorted by block slot then node.
@@ -47,4 +47,4 @@ void interface_curvature_range(const LevelSetT<Real>& phi, double& min_kappa, do
 template <typename Real>
 [[nodiscard]] std::string check_level_set(const LevelSetT<Real>& phi);
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -8,12 +8,12 @@
 ///
 /// Example (mean curvature flow with surfel tracking):
 /// @code
-///   levelset::EvolutionOptions opt;
+///   levelset::numerics::EvolutionOptions opt;
 ///   opt.motion.curvature_coefficient = 1.0;   // speed -kappa
-///   opt.accuracy = levelset::Accuracy::High;  // TVD-RK2 + ENO3
+///   opt.accuracy = levelset::numerics::Accuracy::High;  // TVD-RK2 + ENO3
 ///   opt.preserve_topology = true;
-///   levelset::Evolution evo(phi, opt);        // borrows phi (a levelset::LevelSet)
-///   while (!done) evo.step(&tracker);         // tracker: a levelset::StepObserver
+///   levelset::numerics::Evolution evo(phi, opt);        // borrows phi (a levelset::numerics::LevelSet)
+///   while (!done) evo.step(&tracker);         // tracker: a levelset::numerics::StepObserver
 /// @endcode
 
 #include "levelset/numerics/level_set.h"
@@ -27,7 +27,7 @@
 #include <string_view>
 #include <vector>
 
-namespace levelset {
+namespace levelset::numerics {
 
 /// Accuracy levels, each a (time scheme, spatial scheme) pair for the hyperbolic terms.
 enum class Accuracy {
@@ -192,4 +192,4 @@ void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialSc
                    const Real* in, const Real* phi0, double alpha, double beta, Real* out, SubstepReport* report,
                    bool last_stage);
 
-} // namespace levelset
+} // namespace levelset::numerics

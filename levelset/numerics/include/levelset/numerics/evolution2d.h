@@ -13,7 +13,7 @@
 #include <functional>
 #include <limits>
 
-namespace levelset {
+namespace levelset::numerics {
 
 using VelocityField2 = std::function<Vec2(const Vec2& position, double time)>;
 
@@ -78,4 +78,4 @@ private:
   std::vector<double> start_, a_, b_;
 };
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -5,9 +5,9 @@
 /// criterion holds. The result is every surfel's tracked position, normal and curvature.
 ///
 /// @code
-///   levelset::EvolveOptions opt;                       // mean curvature flow (b = 1),
-///   opt.stop = levelset::StopCriterion::NonnegativeCurvature;  // topology preserved
-///   levelset::EvolveResult r = levelset::evolve_surfels(positions, normals, radii, opt);
+///   levelset::numerics::EvolveOptions opt;                       // mean curvature flow (b = 1),
+///   opt.stop = levelset::numerics::StopCriterion::NonnegativeCurvature;  // topology preserved
+///   levelset::numerics::EvolveResult r = levelset::numerics::evolve_surfels(positions, normals, radii, opt);
 ///   // r.positions[i], r.normals[i], r.curvatures[i] for surfel i; r.stats.steps ...
 /// @endcode
 
@@ -26,7 +26,7 @@
 #include <string_view>
 #include <vector>
 
-namespace levelset {
+namespace levelset::numerics {
 
 /// When the evolution stops.
 enum class StopCriterion {
@@ -150,4 +150,4 @@ struct SurfaceCheck {
 /// Peak resident set size of this process in MiB (0 if unknown).
 [[nodiscard]] double peak_rss_mb();
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -31,7 +31,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace levelset {
+namespace levelset::numerics {
 
 /// Thrown on a malformed state file or buffer (message says what and where).
 class StateFormatError : public std::runtime_error {
@@ -72,4 +72,4 @@ void save_state(const std::filesystem::path& path, const EvolvedState& state);
 void write_tracked_text(std::ostream& out, const std::vector<TrackedSurfel>& surfels,
                         std::span<const double> curvatures = {});
 
-} // namespace levelset
+} // namespace levelset::numerics

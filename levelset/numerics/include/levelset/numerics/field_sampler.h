@@ -9,7 +9,7 @@
 
 #include "levelset/numerics/grid_geometry.h"
 
-namespace levelset {
+namespace levelset::numerics {
 
 class FieldSampler {
 public:
@@ -27,4 +27,4 @@ public:
   [[nodiscard]] virtual const GridGeometry& geometry() const = 0;
 };
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -9,7 +9,7 @@
 #include <functional>
 #include <vector>
 
-namespace levelset {
+namespace levelset::numerics {
 
 using Vec2 = glm::dvec2;
 using Index2 = glm::ivec2;
@@ -74,4 +74,4 @@ private:
 /// of the outside (the grid's border counts as outside).
 [[nodiscard]] int count_components(const Grid2& phi, bool inside);
 
-} // namespace levelset
+} // namespace levelset::numerics

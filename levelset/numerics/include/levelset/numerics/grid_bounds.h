@@ -17,7 +17,7 @@
 #include <span>
 #include <string>
 
-namespace levelset {
+namespace levelset::numerics {
 
 /// How the grid spacing was decided (for stats and messages).
 enum class SpacingSource { VoxelSize, Resolution, SurfelRadius, MemoryBudget, StepBudget };
@@ -69,4 +69,4 @@ struct GridBounds {
 /// every side; the node grid is aligned to integer multiples of h (origin = h * integer).
 [[nodiscard]] GridGeometry grid_around(const Vec3& lo, const Vec3& hi, double h, int margin);
 
-} // namespace levelset
+} // namespace levelset::numerics

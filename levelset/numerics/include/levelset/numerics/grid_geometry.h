@@ -12,7 +12,7 @@
 
 #include <cstdint>
 
-namespace levelset {
+namespace levelset::numerics {
 
 using Index3 = glm::ivec3; ///< index-space node coordinate
 
@@ -34,4 +34,4 @@ struct GridGeometry {
   [[nodiscard]] Vec3 max_corner() const { return node_to_world(dims - Index3(1)); }
 };
 
-} // namespace levelset
+} // namespace levelset::numerics

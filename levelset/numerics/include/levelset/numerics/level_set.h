@@ -9,9 +9,9 @@
 ///
 /// Example:
 /// @code
-///   levelset::GridGeometry g{origin, h, dims};
-///   auto phi = levelset::LevelSet::from_source(g, 3.0, sphere);   // float values
-///   levelset::Motion m;  m.curvature_coefficient = 1.0;           // speed -kappa
+///   levelset::numerics::GridGeometry g{origin, h, dims};
+///   auto phi = levelset::numerics::LevelSet::from_source(g, 3.0, sphere);   // float values
+///   levelset::numerics::Motion m;  m.curvature_coefficient = 1.0;           // speed -kappa
 ///   auto s = phi.sampler(&m);  double d = s.value(p);  Vec3 v = s.velocity(p);
 /// @endcode
 
@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-namespace levelset {
+namespace levelset::numerics {
 
 /// External velocity field V(x, t) for the convection term.
 using VelocityField = std::function<Vec3(const Vec3& position, double time)>;
@@ -178,4 +178,4 @@ extern template class LevelSetSampler<double>;
 extern template class LevelSetT<float>;
 extern template class LevelSetT<double>;
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -13,7 +13,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace levelset {
+namespace levelset::numerics {
 
 struct ReinitOptions {
   int iterations = 0;     ///< pseudo-time steps; 0 = auto (ceil(2 x half-width) + 2)
@@ -56,4 +56,4 @@ void reinitialize(LevelSetT<Real>& phi, const ReinitOptions& options = {});
 extern template void reinitialize<float>(LevelSetT<float>&, const ReinitOptions&);
 extern template void reinitialize<double>(LevelSetT<double>&, const ReinitOptions&);
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -14,7 +14,7 @@
 #include <string>
 #include <string_view>
 
-namespace levelset {
+namespace levelset::numerics {
 
 /// Spatial discretisation of the hyperbolic terms.
 enum class SpatialScheme { Upwind1, Eno2, Eno3, Weno5 };
@@ -185,4 +185,4 @@ inline R box_curvature(const R* b, R inv_h) {
   return mean_curvature(px, py, pz, pxx, pyy, pzz, pxy, pxz, pyz, R(1e-20));
 }
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -11,7 +11,7 @@
 
 #include <vector>
 
-namespace levelset {
+namespace levelset::numerics {
 
 class SdfSource {
 public:
@@ -24,4 +24,4 @@ public:
   [[nodiscard]] virtual double signed_distance(const Vec3& p) const = 0;
 };
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -20,7 +20,7 @@
 #include <type_traits>
 #include <vector>
 
-namespace levelset {
+namespace levelset::numerics {
 
 inline constexpr int kBlockLog2 = 3;                                  ///< log2 of the block edge
 inline constexpr int kBlockSize = 1 << kBlockLog2;                    ///< nodes per block edge (8)
@@ -172,4 +172,4 @@ private:
   std::vector<Real> values_;
 };
 
-} // namespace levelset
+} // namespace levelset::numerics

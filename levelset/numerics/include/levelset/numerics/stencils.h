@@ -12,7 +12,7 @@
 
 #include <cstddef>
 
-namespace levelset {
+namespace levelset::numerics {
 
 inline constexpr int kHalo = 3;                                 ///< halo width (WENO5 needs 3)
 inline constexpr int kTileSize = kBlockSize + 2 * kHalo;        ///< tile edge (14)
@@ -71,4 +71,4 @@ void gather_box(const SparseGrid<Real>& grid, const Real* data, const Index3& ij
         box27[neighbor_index(dx, dy, dz)] = grid.value(data, ijk + Index3(dx, dy, dz));
 }
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -5,7 +5,7 @@
 
 #include "levelset/numerics/field_sampler.h"
 
-namespace levelset {
+namespace levelset::numerics {
 
 class StepObserver {
 public:
@@ -22,4 +22,4 @@ public:
   virtual void on_step_end(const FieldSampler& field, double time, int step) = 0;
 };
 
-} // namespace levelset
+} // namespace levelset::numerics

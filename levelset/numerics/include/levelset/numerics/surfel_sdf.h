@@ -19,7 +19,7 @@
 #include <span>
 #include <vector>
 
-namespace levelset {
+namespace levelset::numerics {
 
 struct SurfelSdfOptions {
   /// Neighbours consulted for the distance and the sign vote.
@@ -64,4 +64,4 @@ private:
   std::size_t repaired_ = 0;
 };
 
-} // namespace levelset
+} // namespace levelset::numerics

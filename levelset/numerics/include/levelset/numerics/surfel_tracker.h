@@ -18,7 +18,7 @@
 #include <utility>
 #include <vector>
 
-namespace levelset {
+namespace levelset::numerics {
 
 /// The interface-point record of one surfel.
 struct TrackedSurfel {
@@ -116,4 +116,4 @@ private:
 [[nodiscard]] std::vector<CoincidentPair> find_coincident(std::span<const Vec3> points,
                                                           double tolerance);
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -13,7 +13,7 @@
 #include <string>
 #include <string_view>
 
-namespace levelset {
+namespace levelset::numerics {
 
 enum class TimeScheme { Euler, TvdRk2, TvdRk3 };
 
@@ -54,4 +54,4 @@ struct RkStage {
   return {0.0, 1.0, 0.0};
 }
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -14,7 +14,7 @@
 
 #include <vector>
 
-namespace levelset {
+namespace levelset::numerics {
 
 /// Neighbourhood as a 27-bit mask: bit neighbor_index(dx,dy,dz) set = foreground (the centre bit is ignored).
 using Neighborhood27 = std::uint32_t;
@@ -48,4 +48,4 @@ extern template std::int64_t preserve_topology<double>(const SparseGrid<double>&
 extern template int count_components<float>(const LevelSetT<float>&, bool);
 extern template int count_components<double>(const LevelSetT<double>&, bool);
 
-} // namespace levelset
+} // namespace levelset::numerics

@@ -7,7 +7,7 @@
 
 #include <glm/common.hpp>
 
-namespace levelset {
+namespace levelset::numerics {
 
 /// Trilinear interpolation of node_fn(Index3) at index-space position q (node (i, j, k) at
 /// q = (i, j, k)). Corners of weight zero are not read, so q may lie on the grid's upper face.
@@ -26,4 +26,4 @@ T trilinear(const Vec3& q, NodeFn&& node_fn) {
   return result;
 }
 
-} // namespace levelset
+} // namespace levelset::numerics

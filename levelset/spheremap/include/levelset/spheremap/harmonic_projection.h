@@ -40,7 +40,7 @@ struct HarmonicOptions {
 };
 
 struct HarmonicStats {
-  GridGeometry grid;
+  numerics::GridGeometry grid;
   std::size_t unknowns = 0;      ///< grid nodes between the surface and the outer sphere
   int iterations = 0;            ///< conjugate-gradient iterations
   double relative_residual = 0.0;

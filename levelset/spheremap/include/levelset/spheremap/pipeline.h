@@ -79,7 +79,7 @@ struct FirstEvolutionStats {
   FirstEvolution mode = FirstEvolution::None; ///< what actually ran
   std::int64_t steps = 0;
   double time = 0.0;           ///< evolution time reached
-  GridGeometry grid;
+  numerics::GridGeometry grid;
   double seconds_sdf = 0.0;
   double seconds_evolve = 0.0;
   bool stop_reached = true;

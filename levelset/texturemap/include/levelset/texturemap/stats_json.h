@@ -21,6 +21,6 @@ namespace levelset::texturemap {
 /// Anchors, surfels in anchor triangles and per texture, the texture files.
 [[nodiscard]] nlohmann::json to_json(const MapResult& result, const TextureSet& textures);
 /// Figures of an evolution run (`surfeltex evolve`).
-[[nodiscard]] nlohmann::json to_json(const EvolveStats& stats);
+[[nodiscard]] nlohmann::json to_json(const numerics::EvolveStats& stats);
 
 } // namespace levelset::texturemap
