@@ -5,7 +5,7 @@ find_package(Qt5 5.15 REQUIRED COMPONENTS Concurrent)
 
 add_library(surfeltex_texturemap_core SHARED
   texturemapmodel.cpp anchorcommands.cpp anchortablemodel.cpp
-  textureview.cpp texturemapdock.cpp texturepreview.cpp)
+  textureview.cpp texturemapdock.cpp texturepreview.cpp optionspanel.cpp)
 target_include_directories(surfeltex_texturemap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(surfeltex_texturemap_core
   PUBLIC surfeltex::viewer levelset::texturemap sfl::sfl Qt5::Widgets Qt5::Concurrent

@@ -1,6 +1,7 @@
 #include "texturemapdock.h"
 
 #include "anchortablemodel.h"
+#include "optionspanel.h"
 #include "texturemapmodel.h"
 #include "textureview.h"
 
@@ -11,6 +12,7 @@
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFormLayout>
+#include <QGroupBox>
 #include <QGridLayout>
 #include <QHBoxLayout>
 #include <QHeaderView>
@@ -161,17 +163,18 @@ TextureMapDock::TextureMapDock(TextureMapModel* model, QWidget* parent)
   editRow->addWidget(redo);
   layout->addLayout(editRow);
 
-  // Parameterization
-  auto* form = new QFormLayout;
-  m_layout = new QComboBox(this);
-  m_layout->setObjectName(QStringLiteral("layoutCombo"));
-  for (const auto& entry : levelset::spheremap::uv_layout_names())
-    m_layout->addItem(QString::fromUtf8(entry.description.data(), int(entry.description.size())), int(entry.value));
-  connect(m_layout, qOverload<int>(&QComboBox::currentIndexChanged), this, [this](int index) {
-    m_model->setUvLayout(levelset::spheremap::UvLayout(m_layout->itemData(index).toInt()));
-  });
-  form->addRow(tr("Default uv"), m_layout);
-  layout->addLayout(form);
+  // Parameterization and mapping options (those of `surfeltex run`), shown on demand
+  auto* options = new QGroupBox(tr("Options"), this);
+  options->setObjectName(QStringLiteral("optionsGroup"));
+  options->setCheckable(true);
+  options->setChecked(false);
+  auto* optionsLayout = new QVBoxLayout(options);
+  m_options = new OptionsPanel(model, options);
+  m_options->setObjectName(QStringLiteral("optionsPanel"));
+  m_options->setVisible(false);
+  optionsLayout->addWidget(m_options);
+  connect(options, &QGroupBox::toggled, m_options, &QWidget::setVisible);
+  layout->addWidget(options);
   auto* paramRow = new QHBoxLayout;
   m_parameterize = new QPushButton(tr("Parameterize"), this);
   m_parameterize->setObjectName(QStringLiteral("parameterizeButton"));

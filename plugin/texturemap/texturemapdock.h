@@ -1,8 +1,9 @@
 #pragma once
 /// @file texturemapdock.h
 /// @brief The texture-mapping tool's dock: eight texture slots, the texture view, the
-/// anchor table with delete (also the Delete key) / undo / redo, Parameterize (progress +
-/// Cancel), Apply, and saving / loading anchors and the textured SFL.
+/// anchor table with delete (also the Delete key) / undo / redo, the options of
+/// `surfeltex run` (OptionsPanel), Parameterize (progress + Cancel), Apply, and saving /
+/// loading anchors and the textured SFL.
 /// Its width never follows its texts: the undo / redo buttons keep their labels (the step
 /// is in the tooltip) and the status texts wrap within the width the dock has.
 
@@ -10,7 +11,6 @@
 
 class QAction;
 class QButtonGroup;
-class QComboBox;
 class QLabel;
 class QProgressBar;
 class QPushButton;
@@ -20,6 +20,7 @@ class QToolButton;
 namespace surfeltex::texturemap {
 
 class AnchorTableModel;
+class OptionsPanel;
 class TextureMapModel;
 class TextureView;
 
@@ -53,7 +54,7 @@ private:
   QButtonGroup* m_slots;
   TextureView* m_textureView;
   QTableView* m_table;
-  QComboBox* m_layout;
+  OptionsPanel* m_options;
   QPushButton* m_parameterize;
   QPushButton* m_cancel;
   QPushButton* m_apply;

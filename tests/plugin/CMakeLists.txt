@@ -29,8 +29,8 @@ if(TARGET surfeltex_texturemap)
   # The test writes TIFF, EXR and WebP images with OpenImageIO.
   target_link_libraries(texturemap_test PRIVATE surfeltex_texturemap_core surfeltex::openimageio)
   add_dependencies(texturemap_test surfeltex_texturemap)
-  # Compare with the CLI binary too when it has the map command.
-  if(TARGET surfeltex AND EXISTS ${PROJECT_SOURCE_DIR}/tools/surfeltex/cmd_map.cpp)
+  # Compare with the CLI's output when it is built.
+  if(TARGET surfeltex)
     target_compile_definitions(texturemap_test PRIVATE SURFELTEX_CLI_EXE="$<TARGET_FILE:surfeltex>")
     add_dependencies(texturemap_test surfeltex)
   endif()

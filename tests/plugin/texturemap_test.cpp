@@ -27,9 +27,12 @@
 
 #include <QAction>
 #include <QApplication>
+#include <QComboBox>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QLabel>
+#include <QGroupBox>
+#include <QLineEdit>
 #include <QPushButton>
 #include <QStatusBar>
 #include <QStandardPaths>
@@ -112,6 +115,7 @@ private slots:
   void anchorsJsonRoundTrip();
   void texturesLoadThroughOpenImageIO();
   void parameterizeApplyAndSaveMatchTheLibrary();
+  void optionsPanelGivesTheBytesOfTheCli();
 
 private:
   bool parameterize();
@@ -666,6 +670,65 @@ void TextureMapTest::parameterizeApplyAndSaveMatchTheLibrary() {
   renderer.updateColors(m_window->scene()->data());
   const QImage imageAfter = renderer.render(camera, QSize(320, 240));
   QVERIFY(imageBefore != imageAfter);
+}
+
+// The panel offers the options of `surfeltex run`: pole, projection and filter set there give
+// the SFL file, byte for byte, that the CLI writes with the same options.
+void TextureMapTest::optionsPanelGivesTheBytesOfTheCli() {
+#ifndef SURFELTEX_CLI_EXE
+  QSKIP("the surfeltex CLI is not built");
+#else
+  QVERIFY(m_model);
+  const QString anchorsPath = m_dir.filePath(QStringLiteral("mapping_anchors.json"));
+  QVERIFY(QFileInfo::exists(anchorsPath));
+  QVERIFY(m_window->openFile(kStarSfl, true)); // a fresh model: no stored parameterization
+  QVERIFY(!m_model->hasParameterization());
+  QString error;
+  QVERIFY2(m_model->loadAnchors(anchorsPath, &error), qPrintable(error));
+  QVERIFY2(m_model->loadTexture(0, kTexture, &error), qPrintable(error));
+
+  auto* group = m_dock->findChild<QGroupBox*>(QStringLiteral("optionsGroup"));
+  QVERIFY(group);
+  group->setChecked(true);
+  auto* projection = m_dock->findChild<QComboBox*>(QStringLiteral("projectionCombo"));
+  auto* filter = m_dock->findChild<QComboBox*>(QStringLiteral("filterCombo"));
+  auto* pole = m_dock->findChild<QLineEdit*>(QStringLiteral("poleEdit"));
+  QVERIFY(projection && filter && pole);
+  QVERIFY(projection->isVisible());
+  // Every projection and filter of the CLI is on offer.
+  QCOMPARE(projection->count(), 6);
+  QVERIFY(projection->findText(QStringLiteral("hierarchical")) >= 0);
+  QCOMPARE(filter->count(), 2);
+  projection->setCurrentIndex(projection->findText(QStringLiteral("raycast")));
+  filter->setCurrentIndex(filter->findText(QStringLiteral("bilinear")));
+  pole->selectAll();
+  QTest::keyClicks(pole, QStringLiteral("0,1,0"));
+  QCOMPARE(m_model->pipelineOptions().sphere.projection, sm::SphereProjection::RayCast);
+  QCOMPARE(m_model->pipelineOptions().sphere.pole, levelset::Vec3(0, 1, 0));
+  QCOMPARE(m_model->textureOptions().filter, tx::TextureFilter::Bilinear);
+
+  QVERIFY(parameterize());
+  QCOMPARE(m_model->parameterization()->projection, sm::SphereProjection::RayCast);
+  QTest::mouseClick(m_dock->findChild<QPushButton*>(QStringLiteral("applyButton")), Qt::LeftButton);
+  QVERIFY(m_model->isApplied());
+  const QString guiOut = m_dir.filePath(QStringLiteral("panel.sfl"));
+  QVERIFY2(m_model->saveSfl(guiOut, &error), qPrintable(error));
+
+  const QString cliOut = m_dir.filePath(QStringLiteral("panel_cli.sfl"));
+  QProcess cli;
+  cli.start(QStringLiteral(SURFELTEX_CLI_EXE),
+            {QStringLiteral("run"), kStarSfl, QStringLiteral("--texture"), QStringLiteral("0=") + kTexture,
+             QStringLiteral("--anchors"), anchorsPath, QStringLiteral("--projection"), QStringLiteral("raycast"),
+             QStringLiteral("--pole"), QStringLiteral("0,1,0"), QStringLiteral("--filter"), QStringLiteral("bilinear"),
+             QStringLiteral("-o"), cliOut, QStringLiteral("--quiet")});
+  QVERIFY(cli.waitForFinished(120000));
+  QVERIFY2(cli.exitCode() == 0, cli.readAllStandardError().constData());
+  QFile gui(guiOut), reference(cliOut);
+  QVERIFY(gui.open(QIODevice::ReadOnly) && reference.open(QIODevice::ReadOnly));
+  const QByteArray guiBytes = gui.readAll(), cliBytes = reference.readAll();
+  QVERIFY(!guiBytes.isEmpty());
+  QVERIFY2(guiBytes == cliBytes, "the panel's SFL differs from surfeltex run's");
+#endif
 }
 
 int main(int argc, char** argv) {
