@@ -35,3 +35,13 @@ if(TARGET surfeltex_texturemap)
     add_dependencies(texturemap_test surfeltex)
   endif()
 endif()
+# The viewer, the tools' model loader and the CLI's evolve / parameterize / map read a scaled,
+# rotated SFL as the same surfels.
+if(TARGET surfeltex AND TARGET surfeltex_texturemap_core)
+  find_package(nlohmann_json REQUIRED)
+  surfeltex_gui_test(entry_points_test entry_points_test.cpp)
+  target_link_libraries(entry_points_test PRIVATE surfeltex_texturemap_core levelset::numerics surfeltex_test_support
+                                                  nlohmann_json::nlohmann_json)
+  target_compile_definitions(entry_points_test PRIVATE SURFELTEX_CLI_EXE="$<TARGET_FILE:surfeltex>")
+  add_dependencies(entry_points_test surfeltex)
+endif()

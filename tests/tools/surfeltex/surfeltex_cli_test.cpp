@@ -87,6 +87,39 @@ TEST_F(SurfeltexCli, DemoWritesTexturedModelAndRenders) {
   EXPECT_EQ(stats["succeeded"], 1);
   EXPECT_EQ(stats["inputs"][0]["quality"]["mapped"], stats["inputs"][0]["quality"]["surfels"]);
   EXPECT_GT(stats["inputs"][0]["mapping"]["surfels_per_texture"][1].get<int>(), 0); // the anchored patch
+  // The star is star-shaped: its radial map is one-to-one, and the one fold test says so.
+  EXPECT_EQ(stats["inputs"][0]["quality"]["folded"], 0);
+  EXPECT_EQ(stats["inputs"][0]["parameterization"]["projection"], "radial");
+}
+
+// No result depends on the machine: the whole pipeline (first evolution, repair, a fallback,
+// the map) gives the same bytes on one thread and on two.
+TEST_F(SurfeltexCli, SameBytesOnOneAndTwoThreads) {
+  for (const char* threads : {"1", "2"}) {
+    const Result r = run("run -q " + model("bunny_coarse.xyzn") + " --texture 0=" + texture("bricks.png") +
+                         " --max-steps 30 --threads " + threads + " -o " + path(std::string("t") + threads + ".sfl") + " --stats " +
+                         path(std::string("t") + threads + ".json"));
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  const std::string one = slurp(dir_ / "t1.sfl"), two = slurp(dir_ / "t2.sfl");
+  ASSERT_FALSE(one.empty());
+  EXPECT_TRUE(one == two) << "the SFL files differ between 1 and 2 threads";
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "t1.json"))["inputs"][0]["parameterization"];
+  EXPECT_GT(stats["steps"].get<int>(), 0);        // the first evolution ran
+  EXPECT_TRUE(stats.contains("repair"));          // and the repair
+  EXPECT_TRUE(stats.contains("tutte_fallback")); // and a fallback
+}
+
+// The choices are the library's: every projection with its description in --help.
+TEST_F(SurfeltexCli, HelpListsTheLibrarysChoices) {
+  const Result r = run("run --help");
+  ASSERT_EQ(r.code, 0);
+  for (const char* choice : {"radial (", "raycast (", "normal (", "harmonic (", "tutte (", "hierarchical (",
+                             "theta-phi (", "phi-theta (", "repeat (", "clamp (", "mipmap (", "bilinear (",
+                             "auto (", "star ("})
+    EXPECT_NE(r.out.find(choice), std::string::npos) << choice;
+  EXPECT_EQ(run("run " + model("sphere.xyzn") + " --texture 0=" + texture("bricks.png") + " --projection gauss").code,
+            2);
 }
 
 TEST_F(SurfeltexCli, HarmonicProjectionNeedsNoFirstEvolution) {
