@@ -26,7 +26,7 @@ MODULES = {
     "spheremap": ("levelset/spheremap", ["levelset/spheremap/include"]),
     "texturemap": ("levelset/texturemap", ["levelset/texturemap/include"]),
     "sfl2text": ("tools/sfl2text", []),
-    "surfeltex": ("tools/surfeltex", []),
+    "surfeltex": ("tools/surfeltex", ["tools/surfeltex"]),
     "viewer": ("plugin/host", ["plugin/host", "plugin"]),
     "texturemap-plugin": ("plugin/texturemap", ["plugin/texturemap"]),
 }

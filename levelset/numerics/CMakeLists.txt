@@ -2,10 +2,8 @@ levelset_add_module(numerics
   src/curvature_extension.cpp
   src/diagnostics.cpp
   src/evolution.cpp
-  src/evolution2d.cpp
   src/evolve_pipeline.cpp
   src/evolved_state.cpp
-  src/grid2.cpp
   src/grid_bounds.cpp
   src/level_set.cpp
   src/reinitialize.cpp

@@ -4,7 +4,7 @@
 #include "command.h"
 
 #include "levelset/base/atomic_file.h"
-#include "levelset/numerics/evolution2d.h"
+#include "evolve2d/evolution2d.h"
 #include "levelset/texturemap/render.h"
 
 #include <glm/common.hpp>
@@ -24,7 +24,7 @@
 namespace surfeltex::cli {
 namespace {
 
-using levelset::numerics::Grid2;
+using evolve2d::Grid2;
 using levelset::Vec2;
 
 struct Evolve2dCli {
@@ -61,8 +61,8 @@ std::vector<Vec2> shape_curve(const std::string& spec) {
     }
   }
   try {
-    if (kind == "circle") return levelset::numerics::circle_curve(Vec2(0.0), radius);
-    if (kind == "star") return levelset::numerics::star_curve(Vec2(0.0), radius, amplitude, arms);
+    if (kind == "circle") return evolve2d::circle_curve(Vec2(0.0), radius);
+    if (kind == "star") return evolve2d::star_curve(Vec2(0.0), radius, amplitude, arms);
   } catch (const std::invalid_argument& e) {
     throw CLI::ValidationError("--shape", e.what());
   }
@@ -106,7 +106,7 @@ void write_png(const std::filesystem::path& target, int w, int h, const std::vec
 /// Pixel size and the world point of pixel (x, y) (y up).
 struct Raster {
   int size;
-  levelset::numerics::GridGeometry2 g;
+  evolve2d::GridGeometry2 g;
   [[nodiscard]] Vec2 world(int x, int y) const {
     const double extent = g.spacing * (g.dims.x - 1);
     return g.origin + extent * Vec2((x + 0.5) / size, 1.0 - (y + 0.5) / size);
@@ -140,7 +140,7 @@ std::vector<float> phi_image(const Raster& r, const Grid2& phi, double band) {
       const Rgb c = v < 0 ? Rgb{1 - t, 1 - 0.6f * t, 1.0f} : Rgb{1.0f, 1 - 0.6f * t, 1 - t};
       for (int k = 0; k < 3; ++k) px[(std::size_t(y) * std::size_t(r.size) + std::size_t(x)) * 3 + std::size_t(k)] = c[std::size_t(k)];
     }
-  draw_curve(r, levelset::numerics::zero_contour(phi), Rgb{0, 0, 0}, px);
+  draw_curve(r, evolve2d::zero_contour(phi), Rgb{0, 0, 0}, px);
   return px;
 }
 
@@ -159,7 +159,7 @@ std::string phi_csv(const Grid2& phi) {
   const auto& g = phi.geometry();
   for (int j = 0; j < g.dims.y; ++j)
     for (int i = 0; i < g.dims.x; ++i) {
-      const Vec2 p = g.node_to_world(levelset::numerics::Index2(i, j));
+      const Vec2 p = g.node_to_world(evolve2d::Index2(i, j));
       out << i << ',' << j << ',' << p.x << ',' << p.y << ',' << phi.values()[phi.index(i, j)] << '\n';
     }
   return out.str();
@@ -175,13 +175,13 @@ int run(const Evolve2dCli& o) {
   }
   const double extent = std::max(hi.x - lo.x, hi.y - lo.y) * 1.3;
   if (!(extent > 0.0)) throw std::runtime_error("the curve is degenerate");
-  levelset::numerics::GridGeometry2 g;
-  g.dims = levelset::numerics::Index2(o.resolution);
+  evolve2d::GridGeometry2 g;
+  g.dims = evolve2d::Index2(o.resolution);
   g.spacing = extent / (o.resolution - 1);
   g.origin = 0.5 * (lo + hi) - Vec2(0.5 * extent);
-  Grid2 phi = levelset::numerics::grid_from_polygon(g, curve);
+  Grid2 phi = evolve2d::grid_from_polygon(g, curve);
 
-  levelset::numerics::Evolution2DOptions opt;
+  evolve2d::Evolution2DOptions opt;
   opt.accuracy = levelset::numerics::accuracy_from_string(o.accuracy);
   opt.cfl = o.cfl;
   opt.reinit_every = o.reinit_every;
@@ -197,7 +197,7 @@ int run(const Evolve2dCli& o) {
     const Vec2 c = g.origin + Vec2(0.5 * extent);
     opt.motion.velocity = [c](const Vec2& p, double) { return 2 * M_PI * Vec2(-(p.y - c.y), p.x - c.x); };
   }
-  levelset::numerics::Evolution2D evo(phi, opt);
+  evolve2d::Evolution2D evo(phi, opt);
 
   // Snapshot schedule: explicit --times, or --snapshots evenly spaced over --time / --steps.
   std::vector<double> times = o.times;
@@ -221,14 +221,14 @@ int run(const Evolve2dCli& o) {
     } else {
       evo.advance_to(times[k]);
     }
-    const auto segments = levelset::numerics::zero_contour(phi);
+    const auto segments = evolve2d::zero_contour(phi);
     const std::string stem = o.prefix + "_" + std::to_string(k);
     write_text(dir / (stem + "_curve.csv"), curve_csv(segments));
     write_text(dir / (stem + "_phi.csv"), phi_csv(phi));
     if (!o.no_png) write_png(dir / (stem + ".png"), raster.size, raster.size, phi_image(raster, phi, opt.half_width * g.spacing));
     const float shade = times.size() > 1 ? 0.75f * float(k) / float(times.size() - 1) : 0.0f;
     draw_curve(raster, segments, Rgb{shade, shade, 0.9f - shade}, overlay);
-    summary << k << ',' << evo.time() << ',' << evo.steps() << ',' << levelset::numerics::enclosed_area(phi) << ','
+    summary << k << ',' << evo.time() << ',' << evo.steps() << ',' << evolve2d::enclosed_area(phi) << ','
             << segments.size() << '\n';
   }
   if (!o.no_png) write_png(dir / (o.prefix + "_curves.png"), raster.size, raster.size, overlay);

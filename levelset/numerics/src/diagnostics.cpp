@@ -2,7 +2,7 @@
 
 #include "levelset/base/parallel.h"
 
-#include "edge_root.h"
+#include "levelset/numerics/edge_root.h"
 
 #include <glm/geometric.hpp>
 
@@ -42,7 +42,7 @@ std::vector<Vec3> zero_crossings(const LevelSetT<Real>& phi) {
         lo[axis] -= 1;
         hi[axis] += 1;
         const double pm = grid.value(lo), pp = grid.value(hi), bg = grid.background();
-        const double t = detail::edge_root(pm, a, c, pp, std::abs(pm) < bg && std::abs(pp) < bg);
+        const double t = edge_root(pm, a, c, pp, std::abs(pm) < bg && std::abs(pp) < bg);
         Vec3 p = g.node_to_world(node);
         p[axis] += t * g.spacing;
         out.push_back(p);

@@ -19,3 +19,5 @@ foreach(test_source ${surfeltex_cli_tests})
   add_dependencies(${target} surfeltex)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tools)
 endforeach()
+# The 2D mode's numerics, tested as a library.
+target_link_libraries(surfeltex_evolution2d_test PRIVATE surfeltex_evolve2d)

@@ -1,9 +1,11 @@
 #pragma once
-// Private helper: the zero of phi along a grid edge, from the four values phi(-1), phi(0),
-// phi(1), phi(2) at consecutive nodes (the edge runs from node 0 to node 1).
+/// @file edge_root.h
+/// @brief The zero of phi along a grid edge, from the four values phi(-1), phi(0), phi(1),
+/// phi(2) at consecutive nodes (the edge runs from node 0 to node 1): the kernel of every
+/// zero-crossing measure.
 #include <algorithm>
 
-namespace levelset::numerics::detail {
+namespace levelset::numerics {
 
 /// Root in [0, 1] of the cubic through the four values (Newton from the linear root).
 /// Falls back to the linear root when `cubic` is false. Requires f0 and f1 of opposite sign.
@@ -23,4 +25,4 @@ inline double edge_root(double fm, double f0, double f1, double f2, bool cubic) 
   return x;
 }
 
-} // namespace levelset::numerics::detail
+} // namespace levelset::numerics

@@ -1,6 +1,6 @@
 // 2D mode: circle under curvature flow (R^2 = R0^2 - 2 b t) and normal motion with the
 // observed order per accuracy level, rigid rotation of a circle (area loss), 2D topology.
-#include "levelset/numerics/evolution2d.h"
+#include "evolve2d/evolution2d.h"
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
@@ -11,6 +11,7 @@
 
 using namespace levelset;
 using namespace levelset::numerics;
+using namespace surfeltex::evolve2d;
 
 namespace {
 

@@ -1,6 +1,6 @@
-#include "levelset/numerics/grid2.h"
+#include "evolve2d/grid2.h"
 
-#include "edge_root.h"
+#include "levelset/numerics/edge_root.h"
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -11,7 +11,7 @@
 #include <limits>
 #include <stdexcept>
 
-namespace levelset::numerics {
+namespace surfeltex::evolve2d {
 
 Grid2::Grid2(const GridGeometry2& geometry, double fill) : geometry_(geometry) {
   if (geometry.dims.x < 2 || geometry.dims.y < 2) throw std::invalid_argument("Grid2: need at least 2x2 nodes");
@@ -156,14 +156,14 @@ std::vector<Vec2> zero_crossings(const Grid2& phi) {
         const bool cubic = i > 0 && i + 2 < g.dims.x;
         if ((a < 0) != (b < 0))
           out.push_back(g.node_to_world(Index2(i, j)) +
-                        Vec2(detail::edge_root(phi.clamped(i - 1, j), a, b, phi.clamped(i + 2, j), cubic) * g.spacing, 0.0));
+                        Vec2(levelset::numerics::edge_root(phi.clamped(i - 1, j), a, b, phi.clamped(i + 2, j), cubic) * g.spacing, 0.0));
       }
       if (j + 1 < g.dims.y) {
         const double b = phi.values()[phi.index(i, j + 1)];
         const bool cubic = j > 0 && j + 2 < g.dims.y;
         if ((a < 0) != (b < 0))
           out.push_back(g.node_to_world(Index2(i, j)) +
-                        Vec2(0.0, detail::edge_root(phi.clamped(i, j - 1), a, b, phi.clamped(i, j + 2), cubic) * g.spacing));
+                        Vec2(0.0, levelset::numerics::edge_root(phi.clamped(i, j - 1), a, b, phi.clamped(i, j + 2), cubic) * g.spacing));
       }
     }
   return out;
@@ -207,4 +207,4 @@ int count_components(const Grid2& phi, bool inside) {
   return count;
 }
 
-} // namespace levelset::numerics
+} // namespace surfeltex::evolve2d

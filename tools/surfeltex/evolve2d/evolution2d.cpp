@@ -1,4 +1,4 @@
-#include "levelset/numerics/evolution2d.h"
+#include "evolve2d/evolution2d.h"
 
 #include "levelset/numerics/reinitialize.h"
 
@@ -6,7 +6,9 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace levelset::numerics {
+namespace surfeltex::evolve2d {
+
+using namespace levelset::numerics;
 
 namespace {
 
@@ -301,4 +303,4 @@ std::int64_t Evolution2D::advance_to(double t) {
   return n;
 }
 
-} // namespace levelset::numerics
+} // namespace surfeltex::evolve2d

@@ -1,19 +1,24 @@
 #pragma once
 /// @file evolution2d.h
-/// @brief 2D evolution of phi on a Grid2 with the same numerics as the 3D Evolution:
+/// @brief The 2D mode of `surfeltex evolve2d`, a demonstration of the level-set numerics:
+/// evolution of phi on a Grid2 with the same kernels as the 3D Evolution:
 ///   phi_t + V.grad(phi) + (a - b kappa) |grad phi| = 0,
 /// accuracy levels, CFL rule (2D: parabolic dt <= cfl h^2 / (2 d b) with d = 2),
 /// Russo–Smereka reinitialisation, a narrow band (only nodes within the band are updated)
 /// and optional topology preservation with 2D simple points (8/4 connectivity).
 
 #include "levelset/numerics/evolution.h"
-#include "levelset/numerics/grid2.h"
+#include "evolve2d/grid2.h"
 
 #include <cstdint>
 #include <functional>
 #include <limits>
 
-namespace levelset::numerics {
+namespace surfeltex::evolve2d {
+
+using levelset::Interrupter;
+using levelset::numerics::Accuracy;
+using levelset::numerics::SpatialScheme;
 
 using VelocityField2 = std::function<Vec2(const Vec2& position, double time)>;
 
@@ -78,4 +83,4 @@ private:
   std::vector<double> start_, a_, b_;
 };
 
-} // namespace levelset::numerics
+} // namespace surfeltex::evolve2d

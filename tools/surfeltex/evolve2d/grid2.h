@@ -1,15 +1,15 @@
 #pragma once
 /// @file grid2.h
-/// @brief 2D mode: a dense, node-centred uniform grid of phi values (double) with bilinear
-/// interpolation, plus helpers to build phi from closed curves. The 2D counterpart of
-/// GridGeometry / LevelSet, used by Evolution2D and `surfeltex evolve2d`.
+/// @brief The 2D mode of `surfeltex evolve2d`: a dense, node-centred uniform grid of phi values
+/// (double) with bilinear interpolation, plus helpers to build phi from closed curves. The 2D
+/// counterpart of GridGeometry / LevelSet, used by Evolution2D.
 
 #include <glm/vec2.hpp>
 
 #include <functional>
 #include <vector>
 
-namespace levelset::numerics {
+namespace surfeltex::evolve2d {
 
 using Vec2 = glm::dvec2;
 using Index2 = glm::ivec2;
@@ -74,4 +74,4 @@ private:
 /// of the outside (the grid's border counts as outside).
 [[nodiscard]] int count_components(const Grid2& phi, bool inside);
 
-} // namespace levelset::numerics
+} // namespace surfeltex::evolve2d
