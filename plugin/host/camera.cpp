@@ -7,17 +7,6 @@
 
 namespace surfeltex {
 
-std::optional<ViewPreset> viewPresetFromString(const QString& name) {
-  const QString n = name.trimmed().toLower();
-  if (n == QLatin1String("front")) return ViewPreset::Front;
-  if (n == QLatin1String("back")) return ViewPreset::Back;
-  if (n == QLatin1String("left")) return ViewPreset::Left;
-  if (n == QLatin1String("right")) return ViewPreset::Right;
-  if (n == QLatin1String("top")) return ViewPreset::Top;
-  if (n == QLatin1String("bottom")) return ViewPreset::Bottom;
-  return std::nullopt;
-}
-
 QString viewPresetName(ViewPreset preset) {
   switch (preset) {
   case ViewPreset::Front: return QStringLiteral("front");
@@ -45,16 +34,12 @@ void Camera::fit(const QVector3D& boundsMin, const QVector3D& boundsMax) {
   m_distance = m_sceneRadius / std::sin(half) * 1.05f;
 }
 
-void Camera::setPreset(ViewPreset preset) {
+void Camera::setPreset(ViewPreset preset) { setView(levelset::parse_view(viewPresetName(preset).toStdString())); }
+
+void Camera::setView(const levelset::View& view) {
   // Camera-to-world rotation: the camera looks along its -z.
-  switch (preset) {
-  case ViewPreset::Front: m_rotation = QQuaternion(); break;
-  case ViewPreset::Back: m_rotation = QQuaternion::fromAxisAndAngle(0, 1, 0, 180); break;
-  case ViewPreset::Right: m_rotation = QQuaternion::fromAxisAndAngle(0, 1, 0, 90); break;
-  case ViewPreset::Left: m_rotation = QQuaternion::fromAxisAndAngle(0, 1, 0, -90); break;
-  case ViewPreset::Top: m_rotation = QQuaternion::fromAxisAndAngle(1, 0, 0, -90); break;
-  case ViewPreset::Bottom: m_rotation = QQuaternion::fromAxisAndAngle(1, 0, 0, 90); break;
-  }
+  m_rotation = QQuaternion::fromAxisAndAngle(0, 1, 0, float(view.azimuth_deg)) *
+               QQuaternion::fromAxisAndAngle(1, 0, 0, float(-view.elevation_deg));
 }
 
 void Camera::orbit(float dxPixels, float dyPixels) {

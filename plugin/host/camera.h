@@ -6,6 +6,8 @@
 /// closer than half the minimum surface distance, which zooming keeps the eye away from
 /// the surface under the cursor, so the camera does not enter the model.
 
+#include "levelset/base/view.h"
+
 #include <QMatrix4x4>
 #include <QPointF>
 #include <QQuaternion>
@@ -20,8 +22,7 @@ namespace surfeltex {
 /// The standard views. "Front" looks along -z (camera on +z), y up.
 enum class ViewPreset { Front, Back, Left, Right, Top, Bottom };
 
-/// "front", "back", ... (lower case); nullopt for anything else.
-std::optional<ViewPreset> viewPresetFromString(const QString& name);
+/// "front", "back", ...: the spelling levelset::parse_view takes.
 QString viewPresetName(ViewPreset preset);
 
 struct Ray {
@@ -41,6 +42,9 @@ public:
   void setMinimumSurfaceDistance(float distance);
   float minimumSurfaceDistance() const;
   void setPreset(ViewPreset preset);
+  /// Looks at the target from the view's azimuth and elevation (levelset/base/view.h): the
+  /// front view rotated by the azimuth about +y, then by the elevation towards +y.
+  void setView(const levelset::View& view);
 
   /// Rotates about the target by pixel deltas (trackball-like: yaw about view-up,
   /// pitch about view-right).

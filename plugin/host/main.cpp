@@ -13,6 +13,9 @@
 #include "surfelio.h"
 #include "viewerwidget.h"
 
+#include "levelset/base/error.h"
+#include "levelset/base/view.h"
+
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QElapsedTimer>
@@ -41,13 +44,15 @@ int inputError(const QString& message) {
   return 1;
 }
 
+/// levelset::parse_size within the viewer's 16..8192 pixels a side.
 bool parseSize(const QString& text, QSize* size) {
-  const QRegularExpressionMatch m =
-      QRegularExpression(QStringLiteral("^(\\d{1,5})[xX](\\d{1,5})$")).match(text);
-  if (!m.hasMatch()) return false;
-  *size = QSize(m.captured(1).toInt(), m.captured(2).toInt());
-  return size->width() >= 16 && size->height() >= 16 && size->width() <= 8192 &&
-         size->height() <= 8192;
+  try {
+    const auto [w, h] = levelset::parse_size(text.toStdString());
+    *size = QSize(w, h);
+  } catch (const levelset::Error&) {
+    return false;
+  }
+  return size->width() >= 16 && size->height() >= 16 && size->width() <= 8192 && size->height() <= 8192;
 }
 
 /// The load averages of the machine (1, 5, 15 minutes), "" if unknown.
@@ -72,14 +77,14 @@ double median(std::vector<double> values) {
 /// while dragging (median of the frame intervals after the first half second), the
 /// splats those frames drew, the time from the release until the full-quality frame is on
 /// screen, the longest the event loop was blocked meanwhile, and the load average.
-void benchmarkWindow(const SurfelData& data, const QSize& size, double dragSeconds, ViewPreset preset) {
+void benchmarkWindow(const SurfelData& data, const QSize& size, double dragSeconds, const levelset::View& preset) {
   const QString loadBefore = loadAverage();
   MainWindow window;
   window.resize(size);
   window.show();
   window.scene()->setData(data, QString());
   ViewerWidget* view = window.view();
-  view->setViewPreset(preset);
+  view->setView(preset);
   QElapsedTimer clock;
   clock.start();
   while (!view->fullFrameShown() && clock.elapsed() < 120000)
@@ -244,8 +249,12 @@ int main(int argc, char** argv) {
   if (!parseSize(parser.value(sizeOption), &size))
     return usageError(QStringLiteral("--size wants WxH with 16..8192 pixels each, got '%1'")
                           .arg(parser.value(sizeOption)));
-  const auto preset = viewPresetFromString(parser.value(viewOption));
-  if (!preset) return usageError(QStringLiteral("unknown --view '%1'").arg(parser.value(viewOption)));
+  std::optional<levelset::View> preset;
+  try {
+    preset = levelset::parse_view(parser.value(viewOption).toStdString());
+  } catch (const levelset::Error& e) {
+    return usageError(QString::fromUtf8(e.what()));
+  }
   QStringList pluginDirs = PluginManager::defaultPluginDirs();
   pluginDirs << parser.values(pluginDirOption);
 
@@ -289,7 +298,7 @@ int main(int argc, char** argv) {
     scene.setData(data, file);
     Camera camera;
     camera.setViewportSize(size);
-    camera.setPreset(*preset);
+    camera.setView(*preset);
     camera.fit(scene.boundsMin(), scene.boundsMax());
     if (bench) {
       std::printf("%d surfels, %dx%d, %d frames, median frames per second (%s):\n",
@@ -331,6 +340,6 @@ int main(int argc, char** argv) {
   window.show();
   if (!file.isEmpty() && !window.openFile(file, true)) return inputError(window.lastError());
   if (sphere > 0) window.scene()->setData(makeSphere(sphere), QString());
-  window.view()->setViewPreset(*preset);
+  window.view()->setView(*preset);
   return app.exec();
 }

@@ -201,6 +201,11 @@ void ViewerWidget::setViewPreset(ViewPreset preset) {
   fitToView();
 }
 
+void ViewerWidget::setView(const levelset::View& view) {
+  m_camera.setView(view);
+  fitToView();
+}
+
 void ViewerWidget::setBlending(bool on) {
   if (on == m_blending) return;
   m_blending = on;

@@ -99,6 +99,7 @@ public:
 public slots:
   void fitToView();
   void setViewPreset(ViewPreset preset);
+  void setView(const levelset::View& view);
   void setBlending(bool on);
   void setLighting(bool on);
   void setRadiusScale(float scale);

@@ -11,7 +11,7 @@ function(levelset_module_tests module)
   endforeach()
 endfunction()
 
-foreach(module surfels numerics surfelgraph spheremap texturemap)
+foreach(module base surfels numerics surfelgraph spheremap texturemap)
   levelset_module_tests(${module})
 endforeach()
 # Tests of the hierarchical embedding's private progressive mesh.

@@ -313,7 +313,7 @@ void ViewerTest::offscreenRenderShowsTheModel() {
   renderer.setScene(scene.data());
   Camera camera;
   camera.setViewportSize(QSize(400, 300));
-  camera.setPreset(*viewPresetFromString(view));
+  camera.setView(levelset::parse_view(view.toStdString()));
   camera.fit(scene.boundsMin(), scene.boundsMax());
   const QImage image = renderer.render(camera, QSize(400, 300));
   QCOMPARE(image.size(), QSize(400, 300));

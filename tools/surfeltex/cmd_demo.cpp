@@ -78,7 +78,7 @@ Runner setup(CLI::App& app) {
       // 4. render
       render(model, ro, (out / "star_front.png").string(), bar);
       tx::RenderOptions side = ro;
-      side.view = tx::parse_view("35,20");
+      side.view = levelset::parse_view("35,20");
       render(model, side, (out / "star_35_20.png").string(), bar);
       stats["output"] = sfl_out;
       say(o->quiet, "demo: " + q.summary());

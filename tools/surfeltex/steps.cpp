@@ -96,8 +96,8 @@ void render(const su::LoadedModel& model, const tx::RenderOptions& options, cons
 
 tx::RenderOptions render_options(const std::string& view, const std::string& size) {
   tx::RenderOptions options;
-  options.view = tx::parse_view(view);
-  std::tie(options.width, options.height) = tx::parse_size(size);
+  options.view = levelset::parse_view(view);
+  std::tie(options.width, options.height) = levelset::parse_size(size);
   return options;
 }
 

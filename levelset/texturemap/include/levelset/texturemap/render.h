@@ -2,15 +2,12 @@
 /// @file render.h
 /// @brief Headless surfel splatting: every surfel is an oriented disc (centre, normal,
 /// radius) rasterised with a z-buffer under an orthographic camera, shaded with a
-/// headlight (ambient + Lambert), written with OpenImageIO.
-///
-/// Views: the camera looks at the centre of the bounding box. "front" looks along -Z
-/// (from +Z), "back" along +Z, "left" from -X, "right" from +X, "top" from +Y, "bottom"
-/// from -Y; "AZ,EL" (degrees) rotates the front view by azimuth AZ about +Y and then
-/// elevation EL towards +Y.
+/// headlight (ambient + Lambert), written with OpenImageIO. The camera looks at the centre
+/// of the bounding box from the View (levelset/base/view.h).
 
 #include "levelset/base/vec.h"
 #include "levelset/base/interrupter.h"
+#include "levelset/base/view.h"
 
 #include <glm/vec3.hpp>
 
@@ -19,13 +16,6 @@
 #include <vector>
 
 namespace levelset::texturemap {
-
-struct View {
-  double azimuth_deg = 0.0;
-  double elevation_deg = 0.0;
-};
-/// Parses front|back|left|right|top|bottom|AZ,EL. @throw Error (Usage)
-[[nodiscard]] View parse_view(std::string_view text);
 
 struct RenderOptions {
   int width = 800;
@@ -62,8 +52,5 @@ struct SplatInput {
 /// Writes an 8-bit image (format from the extension: .png, .jpg, .tif, ...) via a
 /// temporary file + rename. @throw Error (Internal) naming the file
 void write_image(const RgbImage& image, const std::string& path);
-
-/// Parses "WxH" (e.g. "800x600"). @throw Error (Usage)
-[[nodiscard]] std::pair<int, int> parse_size(std::string_view text);
 
 } // namespace levelset::texturemap
