@@ -1,40 +1,18 @@
 #pragma once
-// Test-only surfel inputs: a loader for the shared `models/NAME.xyzn` files
-// (x y z nx ny nz radius [r g b]) and a sampled sphere.
-#include "levelset/numerics/grid_geometry.h"
+// Test-only surfel inputs: the bundled `models/NAME.xyzn` files and a sampled sphere.
+#include "levelset/surfels/xyzn.h"
 
 #include <cmath>
-#include <fstream>
 #include <numbers>
-#include <sstream>
-#include <stdexcept>
 #include <string>
-#include <vector>
 
 namespace levelset::testing {
 
-struct XyznModel {
-  std::vector<Vec3> positions;
-  std::vector<Vec3> normals;
-  std::vector<double> radii;
-};
+/// Positions, normals, radii (and colours) of a model.
+using XyznModel = surfels::SurfelCloud;
 
-inline XyznModel load_xyzn(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open " + path);
-  XyznModel model;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream fields(line);
-    Vec3 p, n;
-    double r = 0.0;
-    if (!(fields >> p.x >> p.y >> p.z >> n.x >> n.y >> n.z >> r)) continue;
-    model.positions.push_back(p);
-    model.normals.push_back(n);
-    model.radii.push_back(r);
-  }
-  return model;
-}
+/// A bundled model, through the library's one xyzn reader.
+inline XyznModel load_xyzn(const std::string& path) { return surfels::read_xyzn(path); }
 
 /// Fibonacci sphere: n near-uniform surfels on the sphere of radius R about c, outward
 /// normals, radius 1.4 x the mean spacing (overlapping splats, like the shared models).

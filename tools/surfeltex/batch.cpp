@@ -73,7 +73,7 @@ int run_batch(const std::string& command, const BatchOptions& options, const Job
   if (!options.out_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(options.out_dir, ec);
-    if (ec) throw std::runtime_error(options.out_dir + ": cannot create output folder: " + ec.message());
+    if (ec) throw levelset::internal_error("cannot create output folder: " + ec.message(), {.file = options.out_dir});
   }
   const std::size_t n = options.inputs.size();
   const int workers = int(std::min<std::size_t>(std::size_t(std::max(options.jobs, 1)), n));

@@ -154,14 +154,14 @@ int run(const EvolveCli& c) {
   if (!c.state.empty() && std::filesystem::exists(c.state)) {
     levelset::numerics::EvolvedState state = levelset::numerics::load_state(c.state);
     if (state.input_fingerprint != fingerprint || state.surfels.size() != surfels.positions.size())
-      throw std::runtime_error(c.state + ": the state belongs to another input (surfels differ from " + c.input +
+      throw levelset::bad_input(c.state + ": the state belongs to another input (surfels differ from " + c.input +
                                "); delete it to evolve again");
     // --curvature-speed auto continues a state of the node scheme's 3-voxel band on the node scheme
     if (c.curvature_speed == "auto" && state.level_set->half_width() < options.band_half_width)
       options.evolution.curvature_speed = levelset::numerics::CurvatureSpeed::Node;
     if (options.evolution.curvature_speed == levelset::numerics::CurvatureSpeed::Extension &&
         state.level_set->half_width() < options.band_half_width)
-      throw std::runtime_error(
+      throw levelset::bad_input(
           c.state + ": the state's band is " + std::to_string(int(state.level_set->half_width())) +
           " voxels wide, --curvature-speed extension needs " +
           std::to_string(int(options.band_half_width)) + "; delete it to evolve again");
@@ -197,10 +197,10 @@ int run(const EvolveCli& c) {
     });
   if (!c.slice_csv.empty()) {
     const levelset::numerics::GridGeometry& g = result.level_set->geometry();
-    if (c.slice_axis < 0 || c.slice_axis > 2) throw std::runtime_error(c.slice_csv + ": --slice-axis must be 0, 1 or 2");
+    if (c.slice_axis < 0 || c.slice_axis > 2) throw levelset::usage_error(c.slice_csv + ": --slice-axis must be 0, 1 or 2");
     const int index = c.slice_index.value_or(g.dims[c.slice_axis] / 2);
     if (index < 0 || index >= g.dims[c.slice_axis])
-      throw std::runtime_error(c.slice_csv + ": --slice-index " + std::to_string(index) + " is outside the grid");
+      throw levelset::usage_error(c.slice_csv + ": --slice-index " + std::to_string(index) + " is outside the grid");
     write_text_file(c.slice_csv, [&](std::ostream& out) { result.level_set->write_slice_csv(out, c.slice_axis, index); });
   }
   if (!c.stats.empty())

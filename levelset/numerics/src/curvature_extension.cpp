@@ -24,8 +24,8 @@ constexpr double kCurvatureReach = 1.75;
 /// below this and all 8 corners of its closest-point cell carry a front curvature. Elsewhere
 /// (the kinks of the distance function in a concave valley, where the central gradient
 /// averages two directions and the closest point jumps) it takes its own curvature, as in
-/// the node scheme. Without this fallback the 3D star pipeline left 1336 of 12290 surfels
-/// off the surface; with it none, and the sphere's error moved by 1e-9.
+/// the node scheme. Without this fallback the tracked surfels in such valleys leave the
+/// surface; on a sphere, which has no valley, it changes nothing.
 constexpr double kDistanceTolerance = 0.3;
 
 /// Mean curvature of the tile node at c from its 3x3x3 neighbourhood (box_curvature()).
@@ -72,8 +72,7 @@ double tile_fourth_order_curvature(const Real* c, double inv_h) {
 /// h * dphi/dx along the tile stride s: central, or one-sided where one neighbour is clamped
 /// to the band's value. A clamped node no longer moves, so its value is not the distance once
 /// the front has moved towards it; a central difference over it tilts the closest point, and
-/// the fallback's own curvature there is wrong and spreads inward step by step (on the
-/// sphere at h = 1/48, nodes 3 h inside were 0.1 h off after the front moved one voxel).
+/// the fallback's own curvature there is wrong and spreads inward step by step.
 template <typename Real>
 double gradient_away_from_clamp(const Real* c, std::ptrdiff_t s, Real bg) {
   const bool minus_clamped = !(std::abs(c[-s]) < bg), plus_clamped = !(std::abs(c[s]) < bg);

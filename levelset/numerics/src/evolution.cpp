@@ -1,4 +1,5 @@
 #include "levelset/numerics/evolution.h"
+#include "levelset/base/error.h"
 
 #include "curvature_extension.h"
 #include "levelset/base/parallel.h"
@@ -27,7 +28,7 @@ Accuracy accuracy_from_string(std::string_view s) {
   if (s == "medium") return Accuracy::Medium;
   if (s == "high") return Accuracy::High;
   if (s == "very-high" || s == "very_high" || s == "veryhigh") return Accuracy::VeryHigh;
-  throw std::invalid_argument("unknown accuracy '" + std::string(s) + "' (low, medium, high, very-high)");
+  throw usage_error("unknown accuracy '" + std::string(s) + "' (low, medium, high, very-high)");
 }
 
 const char* display_name(Accuracy a) {
@@ -53,7 +54,7 @@ CurvatureSpeed curvature_speed_from_string(std::string_view s) {
   if (s == "auto") return CurvatureSpeed::Auto;
   if (s == "node") return CurvatureSpeed::Node;
   if (s == "extension") return CurvatureSpeed::Extension;
-  throw std::invalid_argument("unknown curvature speed '" + std::string(s) + "' (auto, node, extension)");
+  throw usage_error("unknown curvature speed '" + std::string(s) + "' (auto, node, extension)");
 }
 
 TimeScheme time_scheme(Accuracy a) {
@@ -63,7 +64,7 @@ TimeScheme time_scheme(Accuracy a) {
   case Accuracy::High: return TimeScheme::TvdRk2;
   case Accuracy::VeryHigh: return TimeScheme::TvdRk3;
   }
-  throw std::invalid_argument("bad accuracy");
+  throw usage_error("bad accuracy");
 }
 
 SpatialScheme spatial_scheme(Accuracy a) {
@@ -73,7 +74,7 @@ SpatialScheme spatial_scheme(Accuracy a) {
   case Accuracy::High: return SpatialScheme::Eno3;
   case Accuracy::VeryHigh: return SpatialScheme::Weno5;
   }
-  throw std::invalid_argument("bad accuracy");
+  throw usage_error("bad accuracy");
 }
 
 namespace {
@@ -236,7 +237,7 @@ void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialSc
                         Real(grid.geometry().spacing),
                         Real(last_stage ? 1e-2 * grid.geometry().spacing : 0.0)};
   if (motion.curvature_coefficient < 0.0)
-    throw std::invalid_argument("evolution: curvature coefficient b must be >= 0 (backward heat flow is ill-posed)");
+    throw usage_error("evolution: curvature coefficient b must be >= 0 (backward heat flow is ill-posed)");
   if (alpha == 0.0) phi0 = in; // not read
   const bool hyperbolic = motion.has_convection() || p.a != Real(0);
   if (!hyperbolic) scheme = SpatialScheme::Upwind1; // curvature only: the scheme is irrelevant
@@ -254,18 +255,18 @@ void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialSc
 template <typename Real>
 EvolutionT<Real>::EvolutionT(LevelSetT<Real>& level_set, EvolutionOptions options)
     : ls_(&level_set), options_(std::move(options)) {
-  if (!(options_.cfl > 0.0) || options_.cfl > 1.0) throw std::invalid_argument("evolution: cfl must be in (0, 1]");
-  if (options_.reinit_every < 0) throw std::invalid_argument("evolution: reinit_every must be >= 0");
+  if (!(options_.cfl > 0.0) || options_.cfl > 1.0) throw usage_error("evolution: cfl must be in (0, 1]");
+  if (options_.reinit_every < 0) throw usage_error("evolution: reinit_every must be >= 0");
   if (options_.motion.curvature_coefficient < 0.0)
-    throw std::invalid_argument("evolution: curvature coefficient b must be >= 0");
-  if (options_.reinit_distance < 0.0) throw std::invalid_argument("evolution: reinit_distance must be >= 0");
-  if (!(options_.max_dt > 0.0)) throw std::invalid_argument("evolution: max_dt must be positive");
+    throw usage_error("evolution: curvature coefficient b must be >= 0");
+  if (options_.reinit_distance < 0.0) throw usage_error("evolution: reinit_distance must be >= 0");
+  if (!(options_.max_dt > 0.0)) throw usage_error("evolution: max_dt must be positive");
   const Motion& m = options_.motion;
   const bool curvature_only =
       !m.has_convection() && m.normal_speed == 0.0 && !m.volume_preserving && m.curvature_coefficient > 0.0;
   // Not under topology preservation: where the constraint holds a thin part, phi is no
-  // distance and the tracked surfels there did not converge onto the extension's front
-  // (camel: 6359 of 9770 off the surface; docs/numerics.md).
+  // distance and the tracked surfels there do not converge onto the extension's front
+  // (docs/numerics.md).
   if (options_.curvature_speed == CurvatureSpeed::Auto)
     options_.curvature_speed =
         curvature_only && !options_.preserve_topology && ls_->half_width() >= detail::kExtensionAutoHalfWidth
@@ -273,9 +274,9 @@ EvolutionT<Real>::EvolutionT(LevelSetT<Real>& level_set, EvolutionOptions option
             : CurvatureSpeed::Node;
   if (options_.curvature_speed == CurvatureSpeed::Extension) {
     if (!curvature_only)
-      throw std::invalid_argument("evolution: the extension curvature speed needs curvature as the only motion term");
+      throw usage_error("evolution: the extension curvature speed needs curvature as the only motion term");
     if (ls_->half_width() < kExtensionMinHalfWidth)
-      throw std::invalid_argument("evolution: the extension curvature speed needs a band half-width >= 4 voxels");
+      throw usage_error("evolution: the extension curvature speed needs a band half-width >= 4 voxels");
   }
   if (options_.threads > 0) set_thread_count(options_.threads);
   stats_.active_voxels = ls_->active_voxel_count();
@@ -347,7 +348,7 @@ double EvolutionT<Real>::stable_dt() const {
   rate += 2.0 * 3.0 * m.curvature_coefficient / (h * h);
   if (rate <= 0.0) {
     if (std::isfinite(options_.max_dt)) return options_.max_dt;
-    throw std::logic_error("evolution: no motion term is set, so there is no time step");
+    throw internal_error("evolution: no motion term is set, so there is no time step");
   }
   return std::min(options_.cfl / rate, options_.max_dt);
 }
@@ -414,9 +415,8 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
   if (by_count || by_distance || by_thinning) {
     moved_since_reinit_ = 0.0;
     ReinitOptions ro;
-    // One on demand repairs a drifted band, so it sweeps the whole band (measured: 4
-    // iterations there left a 1e-5 R radius error per call on the h = 1/64 sphere, 8 about
-    // 3e-6, docs/numerics.md).
+    // One on demand repairs a drifted band, so it sweeps the whole band: fewer iterations
+    // leave a radius error per call (docs/numerics.md).
     const int sweep = by_count ? periodic_reinit_iterations(ls_->half_width())
                                : int(std::ceil(2.0 * ls_->half_width())) + 2;
     ro.iterations = options_.reinit_iterations > 0 ? options_.reinit_iterations : sweep;

@@ -1,4 +1,5 @@
 #include "levelset/numerics/evolve_pipeline.h"
+#include "levelset/base/error.h"
 
 #include "levelset/base/parallel.h"
 
@@ -30,7 +31,7 @@ StopCriterion stop_criterion_from_string(std::string_view name) {
   for (StopCriterion c : {StopCriterion::Time, StopCriterion::Steps, StopCriterion::NonnegativeCurvature,
                           StopCriterion::StarShaped})
     if (name == to_string(c)) return c;
-  throw std::invalid_argument("unknown stop criterion '" + std::string(name) +
+  throw usage_error("unknown stop criterion '" + std::string(name) +
                               "' (expected time, steps, nonnegative-curvature or star-shaped)");
 }
 
@@ -39,13 +40,12 @@ EvolutionOptions EvolveOptions::default_evolution_options() {
   o.motion.curvature_coefficient = 1.0;
   o.accuracy = Accuracy::High;
   o.preserve_topology = true;
-  // Off here: with topology preservation on, the thin-band reinitialisations kept
-  // triceratops from becoming star-shaped (60 steps without them, none in 2000 with).
+  // Off here: with topology preservation on, the thin-band reinitialisations can keep a
+  // model with thin parts from ever becoming star-shaped (docs/numerics.md).
   o.reinit_when_thin = false;
-  // Every 5 steps, not the library's on-demand default: the surfel models' thin parts under
-  // topology preservation need the band restored regularly, and the mapping figures were
-  // measured so (on demand: bunny 825 -> 1143 flipped triangles, triceratops 121 -> 151,
-  // camel 6767 -> 5707; docs/numerics.md).
+  // Every 5 steps, not the library's on-demand default: thin parts under topology
+  // preservation need the band restored regularly, or their tracked surfels cross more
+  // (docs/numerics.md).
   o.reinit_every = 5;
   return o;
 }
@@ -95,15 +95,15 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 void validate(const EvolveOptions& o) {
-  if (o.check_every < 1) throw std::invalid_argument("evolve: check_every must be >= 1");
-  if (o.max_steps < 0) throw std::invalid_argument("evolve: max_steps must be >= 0");
+  if (o.check_every < 1) throw usage_error("evolve: check_every must be >= 1");
+  if (o.max_steps < 0) throw usage_error("evolve: max_steps must be >= 0");
   if (o.stop == StopCriterion::Time && !(o.stop_time >= 0.0 && std::isfinite(o.stop_time)))
-    throw std::invalid_argument("evolve: stop time must be a finite number >= 0");
+    throw usage_error("evolve: stop time must be a finite number >= 0");
   if (o.stop == StopCriterion::Steps && o.stop_steps < 0)
-    throw std::invalid_argument("evolve: stop steps must be >= 0");
-  if (!(o.curvature_tolerance >= 0.0)) throw std::invalid_argument("evolve: curvature tolerance must be >= 0");
+    throw usage_error("evolve: stop steps must be >= 0");
+  if (!(o.curvature_tolerance >= 0.0)) throw usage_error("evolve: curvature tolerance must be >= 0");
   if (o.stall_steps < 0 || !(o.pin_distance >= 0.0))
-    throw std::invalid_argument("evolve: stall_steps and pin_distance must be >= 0");
+    throw usage_error("evolve: stall_steps and pin_distance must be >= 0");
 }
 
 bool criterion_holds(const EvolveOptions& o, const SurfaceCheck& check, double h) {
@@ -248,9 +248,9 @@ void run(LevelSet& level_set, SurfelTracker& tracker, std::int64_t steps_done, d
 EvolveResult evolve_surfels(std::span<const Vec3> positions, std::span<const Vec3> normals,
                             std::span<const double> radii, const EvolveOptions& options) {
   validate(options);
-  if (positions.empty()) throw std::invalid_argument("evolve: no surfels");
+  if (positions.empty()) throw usage_error("evolve: no surfels");
   if (normals.size() != positions.size() || radii.size() != positions.size())
-    throw std::invalid_argument("evolve: positions, normals and radii differ in size");
+    throw usage_error("evolve: positions, normals and radii differ in size");
   if (options.evolution.threads > 0) set_thread_count(options.evolution.threads);
   EvolveResult result;
   result.stats.surfels_in = positions.size();

@@ -1,4 +1,7 @@
 #include "levelset/numerics/evolved_state.h"
+#include "levelset/base/error.h"
+
+#include "levelset/base/atomic_file.h"
 
 #include <array>
 #include <bit>
@@ -63,7 +66,7 @@ std::uint64_t input_fingerprint(std::span<const Vec3> positions) {
 }
 
 EvolvedState state_from_result(const EvolveResult& result, std::uint64_t fingerprint) {
-  if (!result.level_set) throw std::invalid_argument("evolved state: the result has no level set");
+  if (!result.level_set) throw usage_error("evolved state: the result has no level set");
   EvolvedState state;
   state.level_set.emplace(*result.level_set);
   state.surfels = result.surfels;
@@ -74,7 +77,7 @@ EvolvedState state_from_result(const EvolveResult& result, std::uint64_t fingerp
 }
 
 std::vector<std::uint8_t> write_state_memory(const EvolvedState& state) {
-  if (!state.level_set) throw std::invalid_argument("evolved state: no level set to write");
+  if (!state.level_set) throw usage_error("evolved state: no level set to write");
   std::ostringstream ls_stream(std::ios::binary);
   state.level_set->save(ls_stream);
   const std::string ls_bytes = std::move(ls_stream).str();
@@ -154,33 +157,14 @@ EvolvedState read_state_memory(std::span<const std::uint8_t> bytes) {
 
 void save_state(const std::filesystem::path& path, const EvolvedState& state) {
   const std::vector<std::uint8_t> bytes = write_state_memory(state);
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path.string() + ": cannot create " + tmp.string());
-    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(tmp, ignored);
-      throw std::runtime_error(path.string() + ": write failed");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw std::runtime_error(path.string() + ": cannot rename the temporary file: " + ec.message());
-  }
+  write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 EvolvedState load_state(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path.string() + ": cannot open");
+  if (!in) throw bad_input("cannot open", {.file = path.string()});
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw std::runtime_error(path.string() + ": read error");
+  if (in.bad()) throw bad_input("read error", {.file = path.string()});
   try {
     return read_state_memory(bytes);
   } catch (const StateFormatError& e) {

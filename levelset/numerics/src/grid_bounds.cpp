@@ -1,4 +1,5 @@
 #include "levelset/numerics/grid_bounds.h"
+#include "levelset/base/error.h"
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -23,7 +24,7 @@ std::string to_string(SpacingSource source) {
 }
 
 GridGeometry grid_around(const Vec3& lo, const Vec3& hi, double h, int margin) {
-  if (!(h > 0.0) || !std::isfinite(h)) throw std::invalid_argument("grid_around: spacing must be positive");
+  if (!(h > 0.0) || !std::isfinite(h)) throw usage_error("grid_around: spacing must be positive");
   GridGeometry g;
   g.spacing = h;
   Index3 first, last;
@@ -31,7 +32,7 @@ GridGeometry grid_around(const Vec3& lo, const Vec3& hi, double h, int margin) {
     const double f = std::floor(lo[a] / h) - margin;
     const double l = std::ceil(hi[a] / h) + margin;
     if (l - f + 1.0 > double(std::numeric_limits<int>::max() / 4))
-      throw std::invalid_argument("grid_around: grid too large for the spacing");
+      throw usage_error("grid_around: grid too large for the spacing");
     first[a] = int(f);
     last[a] = int(l);
   }
@@ -53,12 +54,12 @@ double quantile(std::vector<double> values, double q) {
 
 GridBounds make_grid_bounds(std::span<const Vec3> positions, std::span<const double> radii,
                             const GridBoundsOptions& options) {
-  if (positions.empty()) throw std::invalid_argument("grid bounds: no surfels");
+  if (positions.empty()) throw usage_error("grid bounds: no surfels");
   if (!radii.empty() && radii.size() != positions.size())
-    throw std::invalid_argument("grid bounds: radii and positions differ in size");
-  if (options.margin_voxels < 1) throw std::invalid_argument("grid bounds: margin_voxels must be >= 1");
+    throw usage_error("grid bounds: radii and positions differ in size");
+  if (options.margin_voxels < 1) throw usage_error("grid bounds: margin_voxels must be >= 1");
   if (options.voxel_size < 0.0 || options.resolution < 0 || options.max_nodes <= 0 || options.max_cells < 0)
-    throw std::invalid_argument("grid bounds: negative voxel size, resolution or budget");
+    throw usage_error("grid bounds: negative voxel size, resolution or budget");
 
   GridBounds out;
   out.box_min = Vec3(std::numeric_limits<double>::infinity());
@@ -69,11 +70,11 @@ GridBounds make_grid_bounds(std::span<const Vec3> positions, std::span<const dou
   for (std::size_t i = 0; i < positions.size(); ++i) {
     const Vec3& p = positions[i];
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-      throw std::invalid_argument("grid bounds: non-finite surfel position");
+      throw usage_error("grid bounds: non-finite surfel position");
     double r = 1.0;
     if (!radii.empty()) {
       r = radii[i];
-      if (!(r > 0.0) || !std::isfinite(r)) throw std::invalid_argument("grid bounds: surfel radius must be positive");
+      if (!(r > 0.0) || !std::isfinite(r)) throw usage_error("grid bounds: surfel radius must be positive");
       max_radius = std::max(max_radius, r);
     }
     out.box_min = glm::min(out.box_min, p);
@@ -98,12 +99,12 @@ GridBounds make_grid_bounds(std::span<const Vec3> positions, std::span<const dou
     h = options.voxel_size;
     out.spacing_source = SpacingSource::VoxelSize;
   } else if (options.resolution > 0) {
-    if (!(longest > 0.0)) throw std::invalid_argument("grid bounds: degenerate bounding box");
+    if (!(longest > 0.0)) throw usage_error("grid bounds: degenerate bounding box");
     h = longest / options.resolution;
     out.spacing_source = SpacingSource::Resolution;
   } else {
-    if (radii.empty()) throw std::invalid_argument("grid bounds: radii needed for the default spacing");
-    if (!(options.spacing_factor > 0.0)) throw std::invalid_argument("grid bounds: spacing_factor must be positive");
+    if (radii.empty()) throw usage_error("grid bounds: radii needed for the default spacing");
+    if (!(options.spacing_factor > 0.0)) throw usage_error("grid bounds: spacing_factor must be positive");
     h = options.spacing_factor * quantile(std::vector<double>(radii.begin(), radii.end()),
                                           options.radius_percentile);
     out.spacing_source = SpacingSource::SurfelRadius;
@@ -125,7 +126,7 @@ GridBounds make_grid_bounds(std::span<const Vec3> positions, std::span<const dou
     out.geometry = grid_around(lo, hi, h, options.margin_voxels);
     if (out.geometry.node_count() <= options.max_nodes) break;
     if (!may_coarsen)
-      throw std::invalid_argument("grid bounds: the requested spacing needs " +
+      throw usage_error("grid bounds: the requested spacing needs " +
                                   std::to_string(out.geometry.node_count()) +
                                   " nodes, more than the budget of " +
                                   std::to_string(options.max_nodes));

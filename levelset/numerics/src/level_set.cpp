@@ -1,4 +1,5 @@
 #include "levelset/numerics/level_set.h"
+#include "levelset/base/error.h"
 
 #include "levelset/base/parallel.h"
 #include "levelset/numerics/schemes.h"
@@ -141,7 +142,7 @@ Vec3 LevelSetSampler<Real>::velocity(const Vec3& p) const {
 template <typename Real>
 LevelSetT<Real>::LevelSetT(const GridGeometry& geometry, double half_width) : half_width_(half_width) {
   if (!(half_width >= kMinBandHalfWidth) || !(half_width <= kMaxBandHalfWidth))
-    throw std::invalid_argument("LevelSet: band half-width must be in [2, 64] voxels");
+    throw usage_error("LevelSet: band half-width must be in [2, 64] voxels");
   grid_ = SparseGrid<Real>(geometry, Real(half_width * geometry.spacing));
   grid_.update_neighbors();
 }
@@ -413,7 +414,7 @@ void LevelSetT<Real>::save(std::ostream& out) const {
     put<std::int32_t>(out, bc.z);
     out.write(reinterpret_cast<const char*>(grid_.block_values(b)), std::streamsize(sizeof(Real) * kBlockVoxels));
   }
-  if (!out) throw std::runtime_error("level set: write failed");
+  if (!out) throw internal_error("level set: write failed");
 }
 
 template <typename Real>
@@ -499,9 +500,9 @@ LevelSetT<Real> LevelSetT<Real>::load(std::istream& in) {
 
 template <typename Real>
 void LevelSetT<Real>::write_slice_csv(std::ostream& out, int axis, int index) const {
-  if (axis < 0 || axis > 2) throw std::invalid_argument("write_slice_csv: axis must be 0, 1 or 2");
+  if (axis < 0 || axis > 2) throw usage_error("write_slice_csv: axis must be 0, 1 or 2");
   const GridGeometry& g = geometry();
-  if (index < 0 || index >= g.dims[axis]) throw std::invalid_argument("write_slice_csv: slice index out of range");
+  if (index < 0 || index >= g.dims[axis]) throw usage_error("write_slice_csv: slice index out of range");
   const int a = axis == 0 ? 1 : 0, c = axis == 2 ? 1 : 2;
   out << "i,j,x,y,phi\n";
   out.precision(9);

@@ -1,4 +1,5 @@
 #include "levelset/numerics/reinitialize.h"
+#include "levelset/base/error.h"
 
 #include "levelset/base/parallel.h"
 #include "levelset/numerics/stencils.h"
@@ -169,8 +170,8 @@ void run(LevelSetT<Real>& phi, const ReinitOptions& options, int iterations) {
 
 template <typename Real>
 void reinitialize(LevelSetT<Real>& phi, const ReinitOptions& options) {
-  if (!(options.cfl > 0.0) || options.cfl > 1.0) throw std::invalid_argument("reinitialize: cfl must be in (0, 1]");
-  if (options.iterations < 0) throw std::invalid_argument("reinitialize: iterations must be >= 0");
+  if (!(options.cfl > 0.0) || options.cfl > 1.0) throw usage_error("reinitialize: cfl must be in (0, 1]");
+  if (options.iterations < 0) throw usage_error("reinitialize: iterations must be >= 0");
   const int iterations =
       options.iterations > 0 ? options.iterations : int(std::ceil(2.0 * phi.half_width())) + 2;
   switch (options.scheme) {

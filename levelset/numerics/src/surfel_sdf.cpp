@@ -1,4 +1,5 @@
 #include "levelset/numerics/surfel_sdf.h"
+#include "levelset/base/error.h"
 
 #include "levelset/base/parallel.h"
 
@@ -15,10 +16,10 @@ namespace levelset::numerics {
 namespace {
 
 std::vector<Vec3> checked_positions(std::span<const Vec3> positions) {
-  if (positions.empty()) throw std::invalid_argument("surfel SDF: no surfels");
+  if (positions.empty()) throw usage_error("surfel SDF: no surfels");
   for (const Vec3& p : positions)
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-      throw std::invalid_argument("surfel SDF: non-finite position");
+      throw usage_error("surfel SDF: non-finite position");
   return {positions.begin(), positions.end()};
 }
 
@@ -28,19 +29,19 @@ SurfelSdf::SurfelSdf(std::span<const Vec3> positions, std::span<const Vec3> norm
                      std::span<const double> radii, const SurfelSdfOptions& options)
     : positions_(checked_positions(positions)), options_(options), query_(positions_) {
   if (normals.size() != positions.size() || radii.size() != positions.size())
-    throw std::invalid_argument("surfel SDF: positions, normals and radii differ in size");
+    throw usage_error("surfel SDF: positions, normals and radii differ in size");
   if (options.neighbors < 1 || options.neighbors > 64)
-    throw std::invalid_argument("surfel SDF: neighbors must be in [1, 64]");
-  if (!(options.disc_scale >= 0.0)) throw std::invalid_argument("surfel SDF: disc_scale must be >= 0");
+    throw usage_error("surfel SDF: neighbors must be in [1, 64]");
+  if (!(options.disc_scale >= 0.0)) throw usage_error("surfel SDF: disc_scale must be >= 0");
   normals_.reserve(normals.size());
   for (const Vec3& n : normals) {
     const double len = glm::length(n);
-    if (!(len > 1e-12) || !std::isfinite(len)) throw std::invalid_argument("surfel SDF: zero or non-finite normal");
+    if (!(len > 1e-12) || !std::isfinite(len)) throw usage_error("surfel SDF: zero or non-finite normal");
     normals_.push_back(n / len);
   }
   radii_.reserve(radii.size());
   for (double r : radii) {
-    if (!(r > 0.0) || !std::isfinite(r)) throw std::invalid_argument("surfel SDF: radius must be positive");
+    if (!(r > 0.0) || !std::isfinite(r)) throw usage_error("surfel SDF: radius must be positive");
     radii_.push_back(r);
   }
   if (options.repair_orientation) repair_orientation();

@@ -1,4 +1,5 @@
 #include "levelset/numerics/surfel_tracker.h"
+#include "levelset/base/error.h"
 
 #include "levelset/surfels/neighbor_query.h"
 #include "levelset/base/parallel.h"
@@ -27,11 +28,11 @@ SurfelTracker::SurfelTracker(std::span<const Vec3> positions, std::span<const Ve
                              const SurfelTrackerOptions& options)
     : options_(options) {
   if (!normals.empty() && normals.size() != positions.size())
-    throw std::invalid_argument("surfel tracker: positions and normals differ in size");
-  if (options.projection_iterations < 0) throw std::invalid_argument("surfel tracker: negative iterations");
+    throw usage_error("surfel tracker: positions and normals differ in size");
+  if (options.projection_iterations < 0) throw usage_error("surfel tracker: negative iterations");
   surfels_.resize(positions.size());
   for (std::size_t i = 0; i < positions.size(); ++i) {
-    if (!finite(positions[i])) throw std::invalid_argument("surfel tracker: non-finite position");
+    if (!finite(positions[i])) throw usage_error("surfel tracker: non-finite position");
     surfels_[i].original = positions[i];
     surfels_[i].position = positions[i];
     if (!normals.empty()) {
@@ -43,13 +44,13 @@ SurfelTracker::SurfelTracker(std::span<const Vec3> positions, std::span<const Ve
 
 void SurfelTracker::set_surfels(std::vector<TrackedSurfel> surfels) {
   if (surfels.size() != surfels_.size())
-    throw std::invalid_argument("surfel tracker: set_surfels with a different surfel count");
+    throw usage_error("surfel tracker: set_surfels with a different surfel count");
   surfels_ = std::move(surfels);
 }
 
 void SurfelTracker::on_stage(const FieldSampler& field, double dt, int stage, int stages) {
   if (stages < 1 || stages > 3 || stage < 0 || stage >= stages)
-    throw std::invalid_argument("surfel tracker: unsupported Runge-Kutta stage " +
+    throw usage_error("surfel tracker: unsupported Runge-Kutta stage " +
                                 std::to_string(stage) + " of " + std::to_string(stages));
   if (stage == 0) {
     step_start_.resize(surfels_.size());

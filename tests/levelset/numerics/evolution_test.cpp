@@ -3,6 +3,7 @@
 // order of accuracy as h halves for every accuracy level; convection; time-step rules;
 // thread-count independence; the StepObserver protocol.
 #include "support/test_grids.h"
+#include "levelset/base/error.h"
 #include "support/analytic_shapes.h"
 #include "levelset/numerics/diagnostics.h"
 #include "levelset/numerics/evolution.h"
@@ -220,12 +221,12 @@ TEST(Evolution, CurvatureByExtensionRejectsWhatItCannotDo) {
   EvolutionOptions opt;
   opt.motion.curvature_coefficient = 1.0;
   opt.curvature_speed = CurvatureSpeed::Extension;
-  EXPECT_THROW(Evolution(thin, opt), std::invalid_argument); // band half-width < 4
+  EXPECT_THROW(Evolution(thin, opt), levelset::Error); // band half-width < 4
   EXPECT_NO_THROW(Evolution(wide, opt));
   opt.motion.normal_speed = 1.0;
-  EXPECT_THROW(Evolution(wide, opt), std::invalid_argument); // curvature must be the only term
+  EXPECT_THROW(Evolution(wide, opt), levelset::Error); // curvature must be the only term
   EXPECT_EQ(curvature_speed_from_string(to_string(CurvatureSpeed::Extension)), CurvatureSpeed::Extension);
-  EXPECT_THROW(static_cast<void>(curvature_speed_from_string("closest")), std::invalid_argument);
+  EXPECT_THROW(static_cast<void>(curvature_speed_from_string("closest")), levelset::Error);
 }
 
 TEST(Evolution, SphereUnderNormalMotionConvergesAtTheSchemesOrder) {
@@ -286,13 +287,13 @@ TEST(Evolution, TimeStepRules) {
   opt.max_dt = 1e-5;
   EXPECT_EQ(Evolution(phi, opt).stable_dt(), 1e-5);
   EvolutionOptions none;
-  EXPECT_THROW((void)Evolution(phi, none).stable_dt(), std::logic_error);
+  EXPECT_THROW((void)Evolution(phi, none).stable_dt(), levelset::Error);
   EvolutionOptions bad;
   bad.cfl = 0.0;
-  EXPECT_THROW(Evolution(phi, bad), std::invalid_argument);
+  EXPECT_THROW(Evolution(phi, bad), levelset::Error);
   bad.cfl = 0.5;
   bad.motion.curvature_coefficient = -1.0;
-  EXPECT_THROW(Evolution(phi, bad), std::invalid_argument);
+  EXPECT_THROW(Evolution(phi, bad), levelset::Error);
 }
 
 namespace {
@@ -486,6 +487,6 @@ TEST(Evolution, ObserverSeesEveryStageWithItsInputLevel) {
 TEST(Evolution, AccuracyNamesRoundTrip) {
   for (Accuracy acc : kAllAccuracies) EXPECT_EQ(accuracy_from_string(to_string(acc)), acc);
   EXPECT_EQ(accuracy_from_string("very_high"), Accuracy::VeryHigh);
-  EXPECT_THROW((void)accuracy_from_string("ultra"), std::invalid_argument);
+  EXPECT_THROW((void)accuracy_from_string("ultra"), levelset::Error);
   EXPECT_EQ(std::string(display_name(Accuracy::High)), "High (TVD-RK2 + ENO3)");
 }

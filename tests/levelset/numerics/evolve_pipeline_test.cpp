@@ -2,6 +2,7 @@
 // analytic radius laws on a sphere, and the star / a dumbbell evolving to mean-convexity
 // without topology change, every surfel kept, on the surface and distinct.
 #include "levelset/numerics/evolve_pipeline.h"
+#include "levelset/base/error.h"
 #include "support/analytic_shapes.h"
 #include "support/test_grids.h"
 
@@ -283,15 +284,15 @@ TEST(EvolvePipeline, CamelLegSurfelsStayOnTheSurface) {
 
 TEST(EvolvePipeline, RejectsBadInputAndOptions) {
   const Sample s = fibonacci_sphere(100, 1.0);
-  EXPECT_THROW((void)evolve_surfels({}, {}, {}), std::invalid_argument);
+  EXPECT_THROW((void)evolve_surfels({}, {}, {}), levelset::Error);
   EXPECT_THROW((void)evolve_surfels(s.positions, std::span<const Vec3>(s.normals).first(5), s.radii),
-               std::invalid_argument);
+               levelset::Error);
   EvolveOptions o;
   o.check_every = 0;
-  EXPECT_THROW((void)evolve_surfels(s.positions, s.normals, s.radii, o), std::invalid_argument);
+  EXPECT_THROW((void)evolve_surfels(s.positions, s.normals, s.radii, o), levelset::Error);
   EXPECT_EQ(stop_criterion_from_string("star-shaped"), StopCriterion::StarShaped);
   EXPECT_STREQ(to_string(StopCriterion::NonnegativeCurvature), "nonnegative-curvature");
-  EXPECT_THROW((void)stop_criterion_from_string("forever"), std::invalid_argument);
+  EXPECT_THROW((void)stop_criterion_from_string("forever"), levelset::Error);
 }
 
 TEST(EvolvePipeline, UntilCriterionStopsAtMaxStepsWithTheLastState) {

@@ -1,5 +1,6 @@
 // Evolved state file: round trips (memory, file), resuming, malformed input, text export.
 #include "levelset/numerics/evolved_state.h"
+#include "levelset/base/error.h"
 
 #include "support/xyzn_test_io.h"
 
@@ -80,7 +81,7 @@ TEST(EvolvedState, FileRoundTripThroughTemporary) {
   const EvolvedState back = load_state(path);
   EXPECT_EQ(back.input_fingerprint, 7u);
   expect_same_surfels(back.surfels, r.surfels);
-  EXPECT_THROW((void)load_state(dir / "missing.bin"), std::runtime_error);
+  EXPECT_THROW((void)load_state(dir / "missing.bin"), levelset::Error);
   std::filesystem::remove_all(dir);
 }
 

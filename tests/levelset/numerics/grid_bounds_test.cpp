@@ -1,6 +1,7 @@
 // Grid bounds: the domain holds the bounding sphere plus a margin; spacing precedence,
 // robust radius statistic and the memory budget.
 #include "levelset/numerics/grid_bounds.h"
+#include "levelset/base/error.h"
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
@@ -94,7 +95,7 @@ TEST(GridBounds, MemoryBudgetCoarsensHeuristicSpacing) {
   EXPECT_GT(b.geometry.node_count(), options.max_nodes / 4);
   // An explicit spacing beyond the budget is an error, not silently changed.
   options.voxel_size = 0.001;
-  EXPECT_THROW((void)make_grid_bounds(c.positions, c.radii, options), std::invalid_argument);
+  EXPECT_THROW((void)make_grid_bounds(c.positions, c.radii, options), levelset::Error);
 }
 
 TEST(GridBounds, StepBudgetCapsTheHeuristicCellsAlongTheLongestAxis) {
@@ -129,21 +130,21 @@ TEST(GridBounds, StepBudgetCapsTheHeuristicCellsAlongTheLongestAxis) {
   EXPECT_DOUBLE_EQ(explicit_h.geometry.spacing, 0.01);
   options.voxel_size = 0.0;
   options.max_cells = -1;
-  EXPECT_THROW((void)make_grid_bounds(c.positions, c.radii, options), std::invalid_argument);
+  EXPECT_THROW((void)make_grid_bounds(c.positions, c.radii, options), levelset::Error);
 }
 
 TEST(GridBounds, RejectsBadInput) {
   const Cloud c = box_cloud();
-  EXPECT_THROW((void)make_grid_bounds({}, {}), std::invalid_argument);
+  EXPECT_THROW((void)make_grid_bounds({}, {}), levelset::Error);
   std::vector<double> short_radii(c.radii.begin(), c.radii.begin() + 5);
-  EXPECT_THROW((void)make_grid_bounds(c.positions, short_radii), std::invalid_argument);
+  EXPECT_THROW((void)make_grid_bounds(c.positions, short_radii), levelset::Error);
   std::vector<double> bad = c.radii;
   bad[3] = -1.0;
-  EXPECT_THROW((void)make_grid_bounds(c.positions, bad), std::invalid_argument);
+  EXPECT_THROW((void)make_grid_bounds(c.positions, bad), levelset::Error);
   std::vector<Vec3> nan_points = c.positions;
   nan_points[0].x = std::nan("");
-  EXPECT_THROW((void)make_grid_bounds(nan_points, c.radii), std::invalid_argument);
-  EXPECT_THROW((void)make_grid_bounds(c.positions, {}), std::invalid_argument); // no radii, no h
+  EXPECT_THROW((void)make_grid_bounds(nan_points, c.radii), levelset::Error);
+  EXPECT_THROW((void)make_grid_bounds(c.positions, {}), levelset::Error); // no radii, no h
   EXPECT_EQ(to_string(SpacingSource::MemoryBudget), "memory-budget");
 }
 

@@ -1,5 +1,6 @@
 // Narrow-band level set: construction from an SDF source, band, sampler, IO.
 #include "support/analytic_shapes.h"
+#include "levelset/base/error.h"
 #include "levelset/numerics/diagnostics.h"
 #include "levelset/numerics/level_set.h"
 #include "levelset/numerics/topology.h"
@@ -192,16 +193,16 @@ TEST(LevelSet, SliceCsvHasOneRowPerNode) {
   }
   EXPECT_EQ(rows, phi.geometry().dims.x * phi.geometry().dims.y);
   EXPECT_GT(negative, 0);
-  EXPECT_THROW(phi.write_slice_csv(out, 3, 0), std::invalid_argument);
-  EXPECT_THROW(phi.write_slice_csv(out, 0, 1000), std::invalid_argument);
+  EXPECT_THROW(phi.write_slice_csv(out, 3, 0), levelset::Error);
+  EXPECT_THROW(phi.write_slice_csv(out, 0, 1000), levelset::Error);
 }
 
 TEST(LevelSet, RejectsBadArguments) {
   GridGeometry g = unit_grid(0.1);
-  EXPECT_THROW(LevelSet(g, 1.0), std::invalid_argument);
+  EXPECT_THROW(LevelSet(g, 1.0), levelset::Error);
   g.spacing = 0.0;
-  EXPECT_THROW(LevelSet(g, 3.0), std::invalid_argument);
+  EXPECT_THROW(LevelSet(g, 3.0), levelset::Error);
   g.spacing = 0.1;
   g.dims = Index3(0, 4, 4);
-  EXPECT_THROW(LevelSet(g, 3.0), std::invalid_argument);
+  EXPECT_THROW(LevelSet(g, 3.0), levelset::Error);
 }

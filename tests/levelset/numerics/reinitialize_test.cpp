@@ -1,6 +1,7 @@
 // Reinitialisation: a distorted SDF becomes a distance function (| |grad phi| - 1 | small
 // in the band) while the zero level set stays within a fraction of a voxel.
 #include "support/test_grids.h"
+#include "levelset/base/error.h"
 #include "support/analytic_shapes.h"
 #include "levelset/numerics/diagnostics.h"
 #include "levelset/numerics/reinitialize.h"
@@ -126,5 +127,5 @@ TEST(Reinitialize, NeverChangesASign) {
   reinitialize(phi, opt);
   for (std::size_t i = 0; i < before.size(); ++i) ASSERT_EQ(before[i] < 0, phi.grid().values()[i] < 0) << i;
   opt.cfl = 2.0;
-  EXPECT_THROW(reinitialize(phi, opt), std::invalid_argument);
+  EXPECT_THROW(reinitialize(phi, opt), levelset::Error);
 }

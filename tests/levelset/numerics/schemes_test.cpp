@@ -1,5 +1,6 @@
 // Finite-difference kernels: exactness on polynomials and observed order on smooth data.
 #include "levelset/numerics/schemes.h"
+#include "levelset/base/error.h"
 #include "levelset/numerics/time_integration.h"
 
 #include <gtest/gtest.h>
@@ -124,7 +125,7 @@ TEST(Schemes, CurvatureOfASphereAndACylinder) {
 TEST(Schemes, NamesRoundTrip) {
   for (SpatialScheme s : {SpatialScheme::Upwind1, SpatialScheme::Eno2, SpatialScheme::Eno3, SpatialScheme::Weno5})
     EXPECT_EQ(spatial_scheme_from_string(to_string(s)), s);
-  EXPECT_THROW((void)spatial_scheme_from_string("eno4"), std::invalid_argument);
+  EXPECT_THROW((void)spatial_scheme_from_string("eno4"), levelset::Error);
   for (TimeScheme s : {TimeScheme::Euler, TimeScheme::TvdRk2, TimeScheme::TvdRk3})
     EXPECT_EQ(time_scheme_from_string(to_string(s)), s);
   EXPECT_EQ(stage_count(TimeScheme::TvdRk3), 3);

@@ -1,5 +1,6 @@
 // SurfelSdf on a sampled sphere (exact SDF known) and on the shared models.
 #include "levelset/numerics/surfel_sdf.h"
+#include "levelset/base/error.h"
 
 #include "support/xyzn_test_io.h"
 
@@ -150,17 +151,17 @@ INSTANTIATE_TEST_SUITE_P(Shared, SurfelSdfModel, ::testing::Values("sphere", "st
 
 TEST(SurfelSdf, RejectsBadInput) {
   const Sample s = fibonacci_sphere(10, 1.0, Vec3(0.0));
-  EXPECT_THROW(SurfelSdf({}, {}, {}), std::invalid_argument);
+  EXPECT_THROW(SurfelSdf({}, {}, {}), levelset::Error);
   std::vector<Vec3> normals = s.normals;
   normals[2] = Vec3(0.0);
-  EXPECT_THROW(SurfelSdf(s.positions, normals, s.radii), std::invalid_argument);
+  EXPECT_THROW(SurfelSdf(s.positions, normals, s.radii), levelset::Error);
   std::vector<double> radii = s.radii;
   radii[1] = 0.0;
-  EXPECT_THROW(SurfelSdf(s.positions, s.normals, radii), std::invalid_argument);
-  EXPECT_THROW(SurfelSdf(s.positions, std::span<const Vec3>(s.normals).first(3), s.radii), std::invalid_argument);
+  EXPECT_THROW(SurfelSdf(s.positions, s.normals, radii), levelset::Error);
+  EXPECT_THROW(SurfelSdf(s.positions, std::span<const Vec3>(s.normals).first(3), s.radii), levelset::Error);
   SurfelSdfOptions options;
   options.neighbors = 0;
-  EXPECT_THROW(SurfelSdf(s.positions, s.normals, s.radii, options), std::invalid_argument);
+  EXPECT_THROW(SurfelSdf(s.positions, s.normals, s.radii, options), levelset::Error);
 }
 
 } // namespace

@@ -1,6 +1,7 @@
 // SurfelTracker against analytic FieldSamplers (test-local): a sphere moving under
 // curvature / normal motion and a rigidly rotating sphere.
 #include "levelset/numerics/surfel_tracker.h"
+#include "levelset/base/error.h"
 
 #include "support/xyzn_test_io.h"
 
@@ -266,10 +267,10 @@ TEST(SurfelTracker, RejectsBadUse) {
   const auto points = sphere_points(10, 1.0, Vec3(0.0));
   SurfelTracker tracker(points);
   SphereField field(Vec3(0.0), 1.0, 0.0, 0.0);
-  EXPECT_THROW(tracker.on_stage(field, 0.1, 3, 3), std::invalid_argument);
-  EXPECT_THROW(tracker.on_stage(field, 0.1, 0, 4), std::invalid_argument);
-  EXPECT_THROW(tracker.set_surfels({}), std::invalid_argument);
-  EXPECT_THROW(SurfelTracker(points, std::vector<Vec3>(3)), std::invalid_argument);
+  EXPECT_THROW(tracker.on_stage(field, 0.1, 3, 3), levelset::Error);
+  EXPECT_THROW(tracker.on_stage(field, 0.1, 0, 4), levelset::Error);
+  EXPECT_THROW(tracker.set_surfels({}), levelset::Error);
+  EXPECT_THROW(SurfelTracker(points, std::vector<Vec3>(3)), levelset::Error);
 }
 
 } // namespace

@@ -76,10 +76,8 @@ struct EvolutionOptions {
   Accuracy accuracy = Accuracy::High;
   double cfl = 0.5;                ///< alpha in the time-step rule (see stable_dt())
   /// Reinitialise every N steps; 0 (the default) = only on demand (reinit_distance,
-  /// reinit_when_thin). Each reinitialisation costs the front a little, so every 5 steps
-  /// drifted 3x more than on demand over 492 steps of curvature flow (sphere R0 = 1,
-  /// h = 1/64; 22x before the reinitialisation's pseudo-time became TVD-RK3;
-  /// docs/numerics.md).
+  /// reinit_when_thin). Each reinitialisation costs the front a little, so a fixed period
+  /// drifts more than on demand (docs/numerics.md).
   int reinit_every = 0;
   /// Also reinitialise once the interface may have moved this many voxels since the last
   /// reinitialisation (bound: elapsed time x max hyperbolic speed); 0 = off. Keeps the band

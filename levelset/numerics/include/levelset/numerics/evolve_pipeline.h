@@ -37,7 +37,7 @@ enum class StopCriterion {
 };
 /// "time", "steps", "nonnegative-curvature", "star-shaped".
 [[nodiscard]] const char* to_string(StopCriterion c);
-/// Inverse of to_string(). @throw std::invalid_argument on an unknown name.
+/// Inverse of to_string(). @throw levelset::Error (Usage) on an unknown name.
 [[nodiscard]] StopCriterion stop_criterion_from_string(std::string_view name);
 
 struct EvolveOptions {
@@ -122,7 +122,7 @@ struct EvolveResult {
 
 /// Runs the first evolution on oriented surfels.
 /// @param positions #S surfel centres; @param normals #S outward normals; @param radii #S radii
-/// @throw std::invalid_argument on bad input or options
+/// @throw levelset::Error (Usage) on bad input or options
 /// @throw levelset::Cancelled if the interrupter asks to stop
 [[nodiscard]] EvolveResult evolve_surfels(std::span<const Vec3> positions, std::span<const Vec3> normals,
                                           std::span<const double> radii, const EvolveOptions& options = {});

@@ -23,6 +23,8 @@
 #include "levelset/numerics/level_set.h"
 #include "levelset/numerics/surfel_tracker.h"
 
+#include "levelset/base/error.h"
+
 #include <cstdint>
 #include <filesystem>
 #include <iosfwd>
@@ -34,9 +36,9 @@
 namespace levelset::numerics {
 
 /// Thrown on a malformed state file or buffer (message says what and where).
-class StateFormatError : public std::runtime_error {
+class StateFormatError : public Error {
 public:
-  using std::runtime_error::runtime_error;
+  explicit StateFormatError(std::string message) : Error(ErrorKind::BadInput, std::move(message)) {}
 };
 
 struct EvolvedState {
@@ -54,7 +56,7 @@ inline constexpr std::uint32_t kEvolvedStateVersion = 1;
 [[nodiscard]] std::uint64_t input_fingerprint(std::span<const Vec3> positions);
 
 /// The state of a finished evolve_surfels() run (copies the level set).
-/// @throw std::invalid_argument if the result has no level set
+/// @throw levelset::Error (Usage) if the result has no level set
 [[nodiscard]] EvolvedState state_from_result(const EvolveResult& result, std::uint64_t fingerprint);
 
 /// Serialises to bytes / parses bytes. @throw StateFormatError on malformed input.
@@ -62,9 +64,9 @@ inline constexpr std::uint32_t kEvolvedStateVersion = 1;
 [[nodiscard]] EvolvedState read_state_memory(std::span<const std::uint8_t> bytes);
 
 /// Writes `path` through a temporary file in the same folder renamed at the end (an
-/// existing file is left untouched on failure). @throw std::runtime_error on I/O errors
+/// existing file is left untouched on failure). @throw levelset::Error (Internal) on I/O errors
 void save_state(const std::filesystem::path& path, const EvolvedState& state);
-/// @throw std::runtime_error if unreadable, StateFormatError if malformed
+/// @throw levelset::Error (BadInput) if unreadable, StateFormatError (a BadInput Error) if malformed
 [[nodiscard]] EvolvedState load_state(const std::filesystem::path& path);
 
 /// Tracked surfels as text, one per line with a header comment:

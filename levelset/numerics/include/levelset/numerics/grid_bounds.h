@@ -59,7 +59,7 @@ struct GridBounds {
 /// Chooses spacing and extent for a surfel model.
 /// @param positions #N surfel centres; @param radii #N surfel radii (> 0), or empty when an
 ///        explicit voxel size or resolution is given.
-/// @throw std::invalid_argument on empty input, size mismatch, non-finite values,
+/// @throw levelset::Error (Usage) on empty input, size mismatch, non-finite values,
 ///        non-positive options, or a grid that exceeds options.max_nodes.
 [[nodiscard]] GridBounds make_grid_bounds(std::span<const Vec3> positions,
                                           std::span<const double> radii,

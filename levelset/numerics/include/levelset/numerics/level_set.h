@@ -20,6 +20,8 @@
 #include "levelset/numerics/sdf_source.h"
 #include "levelset/numerics/sparse_grid.h"
 
+#include "levelset/base/error.h"
+
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
@@ -46,9 +48,9 @@ struct Motion {
 };
 
 /// Thrown when a level-set stream is malformed.
-class LevelSetFormatError : public std::runtime_error {
+class LevelSetFormatError : public Error {
 public:
-  using std::runtime_error::runtime_error;
+  explicit LevelSetFormatError(std::string message) : Error(ErrorKind::BadInput, std::move(message)) {}
 };
 
 /// Node quantities of one time level, laid out like SparseGrid::values() (slot * 512 +

@@ -44,11 +44,8 @@ void reinitialize(LevelSetT<Real>& phi, const ReinitOptions& options = {});
 
 /// Pseudo-time iterations of a periodic reinitialisation (every N steps) of a band of
 /// `half_width` voxels, 2D or 3D: the field is still nearly a distance, so 4, or the
-/// half-width + 1 if fewer. On the 6-voxel band every 5 steps, 4 were as accurate as the 7
-/// this once took (the sphere at h = 1/16, 1/32, 1/48: 2.5e-5, 6.7e-6, 2.8e-6 against
-/// 2.6e-5, 7.0e-6, 3.2e-6) and the sphere bench 1.6x faster; 2 lost order at 1/48. In 2D the
-/// circle's errors on the 8-voxel band were those of 9 iterations (4.5e-4 -> 7.1e-6 at
-/// 33-257 nodes) in half the time. A call on demand repairs a drifted band and sweeps it all.
+/// half-width + 1 if fewer: as accurate as more iterations there (docs/numerics.md), fewer lose
+/// order. A call on demand repairs a drifted band and sweeps it all.
 [[nodiscard]] inline int periodic_reinit_iterations(double half_width) {
   return std::min(int(std::ceil(half_width)) + 1, 4);
 }

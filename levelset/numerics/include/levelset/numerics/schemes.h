@@ -9,6 +9,7 @@
 /// one axis (v[3] is the node itself) and 1/h, and return D^- phi_i and D^+ phi_i.
 
 #include <algorithm>
+#include "levelset/base/error.h"
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -33,7 +34,7 @@ enum class SpatialScheme { Upwind1, Eno2, Eno3, Weno5 };
   if (s == "eno2") return SpatialScheme::Eno2;
   if (s == "eno3") return SpatialScheme::Eno3;
   if (s == "weno5") return SpatialScheme::Weno5;
-  throw std::invalid_argument("unknown spatial scheme '" + std::string(s) + "' (upwind1, eno2, eno3, weno5)");
+  throw usage_error("unknown spatial scheme '" + std::string(s) + "' (upwind1, eno2, eno3, weno5)");
 }
 
 namespace detail {

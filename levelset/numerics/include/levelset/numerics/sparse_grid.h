@@ -12,6 +12,7 @@
 /// precomputed, so stencil gathers never touch the table.
 
 #include "levelset/numerics/grid_geometry.h"
+#include "levelset/base/error.h"
 
 #include <algorithm>
 #include <array>
@@ -46,9 +47,9 @@ public:
   /// @param background positive magnitude returned by unallocated blocks.
   SparseGrid(const GridGeometry& geometry, Real background) : geometry_(geometry), background_(background) {
     if (geometry.dims.x <= 0 || geometry.dims.y <= 0 || geometry.dims.z <= 0)
-      throw std::invalid_argument("SparseGrid: grid dimensions must be positive");
-    if (!(geometry.spacing > 0.0)) throw std::invalid_argument("SparseGrid: spacing must be positive");
-    if (!(background > Real(0))) throw std::invalid_argument("SparseGrid: background must be positive");
+      throw usage_error("SparseGrid: grid dimensions must be positive");
+    if (!(geometry.spacing > 0.0)) throw usage_error("SparseGrid: spacing must be positive");
+    if (!(background > Real(0))) throw usage_error("SparseGrid: background must be positive");
     block_dims_ = (geometry.dims + Index3(kBlockSize - 1)) / kBlockSize;
     table_.assign(std::size_t(block_dims_.x) * block_dims_.y * block_dims_.z, kOutside);
   }
@@ -78,7 +79,7 @@ public:
   /// Sets the background sign of an unallocated block position.
   void set_background_entry(const Index3& bc, bool inside) {
     std::int32_t& e = table_[table_index(bc)];
-    if (e >= 0) throw std::logic_error("SparseGrid: block is allocated");
+    if (e >= 0) throw internal_error("SparseGrid: block is allocated");
     e = inside ? kInside : kOutside;
   }
   /// Value an unallocated entry reads as.
@@ -115,9 +116,9 @@ public:
   /// Allocates block bc (must be in range and unallocated), filled with `fill`; returns its slot.
   /// Neighbour tables are stale until update_neighbors().
   std::int64_t add_block(const Index3& bc, Real fill) {
-    if (!block_in_range(bc)) throw std::out_of_range("SparseGrid: block coordinate out of range");
+    if (!block_in_range(bc)) throw internal_error("SparseGrid: block coordinate out of range");
     std::int32_t& e = table_[table_index(bc)];
-    if (e >= 0) throw std::logic_error("SparseGrid: block already allocated");
+    if (e >= 0) throw internal_error("SparseGrid: block already allocated");
     e = std::int32_t(coords_.size());
     coords_.push_back(bc);
     values_.resize(values_.size() + kBlockVoxels, fill);

@@ -34,7 +34,7 @@ class SurfelSdf final : public SdfSource {
 public:
   /// Copies the surfels. @param normals unit outward normals (normalised here; zero
   /// normals are rejected); @param radii splat radii > 0.
-  /// @throw std::invalid_argument on empty input, size mismatch, zero normal, bad radius.
+  /// @throw levelset::Error (Usage) on empty input, size mismatch, zero normal, bad radius.
   SurfelSdf(std::span<const Vec3> positions, std::span<const Vec3> normals,
             std::span<const double> radii, const SurfelSdfOptions& options = {});
 

@@ -10,6 +10,7 @@
 ///   TVD-RK3: (0, 1), (3/4, 1/4), (1/3, 2/3)
 
 #include <stdexcept>
+#include "levelset/base/error.h"
 #include <string>
 #include <string_view>
 
@@ -29,7 +30,7 @@ enum class TimeScheme { Euler, TvdRk2, TvdRk3 };
   if (s == "euler") return TimeScheme::Euler;
   if (s == "tvd-rk2") return TimeScheme::TvdRk2;
   if (s == "tvd-rk3") return TimeScheme::TvdRk3;
-  throw std::invalid_argument("unknown time scheme '" + std::string(s) + "' (euler, tvd-rk2, tvd-rk3)");
+  throw usage_error("unknown time scheme '" + std::string(s) + "' (euler, tvd-rk2, tvd-rk3)");
 }
 
 /// Number of stages (= evaluations of L) of a scheme.
