@@ -45,7 +45,7 @@ struct SurfaceTriangle {
 };
 
 /// Side lengths of the surface triangles: the graph's intrinsic ones (an edge made by an
-/// intrinsic flip is a path over the surface, not a chord: camel has 7328), but chords for a
+/// intrinsic flip is a path over the surface, not a chord), but chords for a
 /// triangle of the coarser levels, whose sides mixed from both can break the triangle
 /// inequality (and with it make the distortion negative).
 class SideLengths {

@@ -41,9 +41,8 @@ double mean(const std::vector<double>& v) {
 }
 
 /// A triangle whose height is under 1e-5 of its longest side has three collinear vertices up to
-/// the rounding of the file's coordinates (triceratops has two, a vertex at the midpoint of the
-/// opposite side, printed to 6 digits; the flattest of any other of the ten models' triangles
-/// is 3e-3): it has no orientation to keep, nor angles or area to distort.
+/// the rounding of the file's coordinates (a vertex at the midpoint of the opposite side,
+/// printed to 6 digits): it has no orientation to keep, nor angles or area to distort.
 bool degenerate(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& normal) {
   constexpr double kMinHeight = 1e-5;
   const double longest = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});

@@ -26,8 +26,8 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 
 /// The surfel sent to infinity: the nearest to the centre whose ring is a closed cycle of
 /// graph edges going all the way round (it becomes the fixed convex boundary). Near the
-/// centre is best: with the farthest surfel (a limb's tip) triceratops had 2543 flipped
-/// triangles, with the nearest 54 (fans' mutual edges).
+/// centre is best: a surfel at a limb's tip would crowd the rest of the model into the
+/// fixed ring's neighbourhood.
 std::size_t choose_pole(const surfelgraph::SurfelGraph& g, const std::vector<Vec3>& positions, const Vec3& center) {
   auto adjacent = [&](std::uint32_t a, std::uint32_t b) {
     for (std::uint32_t k = g.offsets[a]; k < g.offsets[a + 1]; ++k)

@@ -220,7 +220,7 @@ std::size_t faces_through(const Rings& rings, std::uint32_t v, std::vector<std::
   return faces;
 }
 
-/// Step 3b: rings whose angular order is wrong (the neighbourhood is not a graph over the
+/// Step 4: rings whose angular order is wrong (the neighbourhood is not a graph over the
 /// surfel's tangent plane: lips, ear rims) pinch a face, which then passes the surfel twice.
 /// For each such surfel, reorderings are tried (sorted about the normal of the best-fitting
 /// plane of the ring, then each swap of two neighbours in the ring) and the one with the
@@ -288,7 +288,7 @@ public:
   HandleCutter(Rings& rings, Interrupter* interrupter) : rings_(rings), interrupter_(interrupter) {}
 
   /// Cuts until the rotation system is a sphere's, no cycle is found or kMaxCuts are made
-  /// (each round searches from every face: camel's 24 take 0.2 s); returns the cuts.
+  /// (each round searches from every face); returns the cuts.
   std::size_t run(std::size_t& removed_edges) {
     std::size_t cuts = 0;
     while (cuts < kMaxCuts) {
@@ -484,8 +484,8 @@ private:
 };
 
 /// True if the ear (a, b, c) of a face faces against its surfels' normals or its chord joins
-/// the two sides of a thin part (camel's ears, 0.001 thick, where the shortest chords joined
-/// front and back surfels: 6 more of its mesh's triangles flipped).
+/// the two sides of a thin part (a thin ear, whose shortest chords join front and back
+/// surfels).
 bool folded_ear(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals, std::uint32_t a, std::uint32_t b,
                 std::uint32_t c) {
   const Vec3 cross = glm::cross(positions[b] - positions[a], positions[c] - positions[a]);
@@ -496,7 +496,7 @@ bool folded_ear(const std::vector<Vec3>& positions, const std::vector<Vec3>& nor
 /// chord first (folded ears last), never a chord that is an edge already. A planar graph whose faces are all
 /// triangles (and has no double edges) is 3-connected, which Tutte's theorem needs: the cuts
 /// and the dropped edges leave surfels of degree 1 or 2 and pairs of surfels that separate a
-/// limb (triceratops' horn: 8 such pairs), where the embedding degenerates onto a segment and
+/// limb, where the embedding degenerates onto a segment and
 /// the orientation of its triangles is rounding. A chord inside a face keeps the rotation
 /// system planar: at each end it enters the ring in the gap the face occupies there.
 std::size_t triangulate_faces(Rings& rings, const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,

@@ -5,12 +5,12 @@
 /// "Spherical parametrization and remeshing") that lowers an angle-and-area distortion.
 ///
 /// The Tutte embedding (tutte_embedding.h) is near conformal, and a conformal map crowds a
-/// long thin part into a sliver whose size falls exponentially with its length: camel's legs
-/// get 1e-13 rad, below the stored float angles' precision, so as stored 2694 of its surfels
-/// share a direction and a texture gives each leg one colour. Smoothing such a map cannot
+/// long thin part into a sliver whose size falls exponentially with its length: a long leg
+/// can get less than the stored float angles' precision, so as stored its surfels share a
+/// direction and a texture gives the leg one colour. Smoothing such a map cannot
 /// spread it again, as its directions are already equal to rounding. So this map is built so
 /// that it never crowds:
-/// 1. The same planar graph as the Tutte embedding's (surfel_graph.h) is simplified by
+/// 1. The same planar graph as the Tutte embedding's (levelset/surfelgraph/surfel_graph.h) is simplified by
 ///    half-edge collapses, shortest 3D edge first, down to a tetrahedron (progressive_mesh.h).
 /// 2. The tetrahedron goes on a regular one on the sphere.
 /// 3. The collapses are undone in reverse order. Each surfel put back goes to the centroid of
@@ -23,15 +23,14 @@
 /// 1/(s1 s2))^theta, s1, s2 the singular values of its map to the sphere (areas scaled to
 /// the sphere's), weighted by its area. The first factor is the angle distortion (MIPS), the
 /// second the area distortion; both grow without bound as the triangle flattens or shrinks.
-/// theta trades the mesh's flipped triangles against the legs' share of the sphere (camel:
-/// theta 0.25: 76 flipped, area distortion p95 1e4; 0.1: 36, 9e5; 0.02: 25, 4e7; none
-/// collapsed as stored). Even small theta does not crowd like the conformal map, as the
-/// coarse levels fix how much of the sphere each part gets before the fine ones relax; 0.1
-/// is kept so that a texture still has some room on the legs.
+/// theta trades angle distortion (and with it flipped mesh triangles) against the share of
+/// the sphere thin parts get: a smaller theta flips fewer and crowds more. Even small theta
+/// does not crowd like the conformal map, as the coarse levels fix how much of the sphere
+/// each part gets before the fine ones relax; 0.1 leaves a texture some room on thin parts.
 ///
 /// The price is angle distortion wherever the conformal map would have crowded, and with it
-/// flipped mesh triangles where the mesh's triangles are not the graph's (camel: a third of its
-/// mesh triangles, many of them slivers). So this is a fallback for maps that crowd.
+/// flipped mesh triangles where the mesh's triangles are not the graph's (slivers). So this is
+/// a fallback for maps that crowd.
 
 #include "levelset/base/vec.h"
 #include "levelset/base/interrupter.h"
@@ -63,7 +62,7 @@ struct HierarchicalStats {
                                                         Interrupter* interrupter = nullptr,
                                                         HierarchicalStats* stats = nullptr);
 
-/// The same, with the fans built with RepairOptions' defaults.
+/// The same, with the fans built with FanOptions' defaults.
 [[nodiscard]] std::vector<Vec3> hierarchical_directions(const std::vector<Vec3>& positions,
                                                         const std::vector<Vec3>& normals, const Vec3& center,
                                                         Interrupter* interrupter = nullptr,

@@ -3,7 +3,7 @@
 /// @brief A spherical map of the surfels straight from their neighbour graph, with no level set:
 /// the convex-combination (Tutte) embedding of a planar graph of the surfels, lifted to the sphere.
 ///
-/// 1. Graph (src/mapping/surfel_graph.h): the natural-neighbour fans of repair.h, their
+/// 1. Graph (levelset/surfelgraph/surfel_graph.h): the surface fans (fans.h), their
 ///    edges kept shortest first unless they cross a shorter one, rings sorted about the
 ///    normals, edges that lie twice on one face of that rotation system dropped and rings
 ///    that pinch a face reordered; the handles left then cut along shortest non-separating
@@ -18,20 +18,17 @@
 ///    coordinates"). On a planar 3-connected graph with positive weights this is an
 ///    embedding, whatever the shape. The cotangent weights (raised to 0.01 where negative)
 ///    come nearest to conformal; the mean value weights are kept instead where they fold
-///    fewer consensus triangles (camel, whose legs the cotangent map crowds below rounding).
+///    fewer consensus triangles (where the cotangent map crowds a long part below rounding).
 /// 3. Sphere: inverse stereographic projection (the removed surfel at the north pole), Möbius
 ///    balancing (conformal "boosts", which keep the embedding, until the directions' centroid
 ///    is the centre) against the crowding of the far side, and the rotation that best matches
 ///    the radial directions normalize(x - c) (Kabsch), so the user's pole axis and phi = 0
 ///    direction keep their place on the model.
 ///
-/// Long thin parts are crowded as in any conformal-like map (camel's legs into 1e-13 rad, area
-/// distortion up to 1e22). Camel's mesh has 14 of its 19536 triangles flipped by this alone,
-/// all crowded under 1e-7 rad (below the stored float angles' precision); triceratops 9 of
-/// 5660, obtuse triangles on its horns and toes (334 and 22 before the graph followed the
-/// ridges, 21 and 11 before the fans left out other sheets). So this
-/// is the pipeline's first fallback, not its default. Bunny: 813 flipped triangles by the
-/// flow and repair, 0 by this alone.
+/// Long thin parts are crowded as in any conformal-like map: their size on the sphere falls
+/// exponentially with their length, down to below the precision of the stored float angles,
+/// where surfels then share a direction. So this is the pipeline's first fallback, not its
+/// default: where it does not crowd, it maps shapes on which the flow's map folds.
 
 #include "levelset/base/vec.h"
 #include "levelset/base/interrupter.h"
@@ -68,9 +65,9 @@ struct TutteStats {
 };
 
 /// Unit sphere directions of the surfels. @param center the sphere's centre (for the final
-/// rotation only). The graph starts from the surfels' fans, built with RepairOptions'
-/// defaults (k from 16, growing to 64 where the sampling is anisotropic: the horseshoe's pole
-/// surfels, far from the dense ring around them, had no edge at all with k = 16).
+/// rotation only). The graph starts from the surfels' fans, built with FanOptions' defaults
+/// (k from 16, growing to 64 where the sampling is anisotropic, as at the poles of a
+/// latitude-longitude sampling).
 /// @throw Error (Usage) on mismatched sizes or fewer than 4 surfels,
 /// (Internal) if the linear system cannot be factored, levelset::Cancelled
 [[nodiscard]] std::vector<Vec3> tutte_directions(const std::vector<Vec3>& positions, const std::vector<Vec3>& normals,

@@ -45,40 +45,36 @@ struct SurfelGraphStats {
 /// 3. Where a ring's order is wrong (normals off, a thin part seen edge-on) the rotation
 ///    system gets a handle, and some edge then lies on the same face on both of its sides;
 ///    removing it splits that face and removes the handle (Euler: V - E + F rises by 2).
-///    The longest such edge of each face goes, until none is left. A ring in the wrong
-///    angular order (the neighbourhood is no graph over the tangent plane) pinches a face,
-///    which then passes the surfel twice; such rings are reordered where that makes more
-///    faces (camel: V - E + F from -48 to -46, phobos from 0 to 2).
-/// 5. Handles the local steps leave (camel: 24, triceratops: 4) are cut along the shortest
-///    non-separating cycle of faces, one at a time: its edges go, its faces merge into an
-///    annulus whose two sides become two faces (V - E + F rises by 2). Found by breadth-first
-///    search over the faces from every face; tree-cotree Z2 homology tells the cycles that
-///    separate (no gain) from those that do not. 35 of camel's 38 cut edges are in no
-///    triangle of its mesh.
+///    The longest such edge of each face goes, until none is left.
+/// 4. A ring in the wrong angular order (the neighbourhood is no graph over the tangent
+///    plane) pinches a face, which then passes the surfel twice; such rings are reordered
+///    where that makes more faces.
+/// 5. Handles the local steps leave are cut along the shortest non-separating cycle of
+///    faces, one at a time: its edges go, its faces merge into an annulus whose two sides
+///    become two faces (V - E + F rises by 2). Found by breadth-first search over the faces
+///    from every face; tree-cotree Z2 homology tells the cycles that separate (no gain) from
+///    those that do not.
 /// 6. Faces of more than three sides are triangulated (shortest chord first, chords across a
 ///    thin part last), so the graph is 3-connected as Tutte's theorem needs.
 /// 7. Where the surface bends sharply (a ridge, a horn, a hoof's rim) the shortest edges cut
 ///    across the bend, and the triangles they make chamfer it. The chamfers make false cone
-///    points: the angles about a surfel on the ridge sum to much less than 2 pi (triceratops:
-///    301 degrees), and the embedding's flattening opens each angle there, until an obtuse
-///    triangle of a mesh that runs along the ridge (as a mesh of the model does) passes pi and
-///    flips. So each edge is flipped to the other diagonal of its two triangles where the pair
-///    then fits the surfel normals better (a data-dependent triangulation, Dyn, Levin & Rippa
-///    1990), never to a double edge or below 4 neighbours.
+///    points: the angles about a surfel on the ridge sum to much less than 2 pi, and the
+///    embedding's flattening opens each angle there, until an obtuse triangle of a mesh that
+///    runs along the ridge (as a mesh of the model does) passes pi and flips. So each edge is
+///    flipped to the other diagonal of its two triangles where the pair then fits the surfel
+///    normals better (a data-dependent triangulation, Dyn, Levin & Rippa 1990), never to a
+///    double edge or below 4 neighbours.
 /// 8. Those triangles are long and thin, whose cotangent weights are negative (the embedding
 ///    would have to raise them). The surface they make is kept, and its intrinsic Delaunay
 ///    triangulation is found by flips whose new edges run across the unfolded pair of
-///    triangles (Bobenko & Springborn 2007): every cotangent weight is then >= 0.
-///    Steps 7 and 8 together: triceratops' flipped mesh triangles 22 -> 11 and camel's 334 ->
-///    21 in the embedding alone (with step 6's thin-part rule; 9 and 14 now), with the angle
-///    distortion down (triceratops 7.2 -> 6.3 degrees mean); step 7 alone flipped 8 and 29
-///    but doubled the angle distortion.
+///    triangles (Bobenko & Springborn 2007): every cotangent weight is then >= 0. Steps 7 and
+///    8 together keep the embedding from flipping the triangles along ridges without the
+///    angle distortion step 7 alone brings.
 /// 9. Floater's mean value weights on each ring and the cotangent weights of the ring's
 ///    triangles (the discrete conformal ones), both from the intrinsic side lengths; the
 ///    cotangent weights raised to 0.01 where a skipped flip leaves them smaller (Tutte's
-///    theorem wants positive weights). On the 3D star the cotangent weights' map has an angle
-///    distortion of 1.5 degrees (mean) against 8.0 for the mean value weights', on gaspra 1.1
-///    against 20.5, on phobos 7.6 against 45 (and 0 flipped triangles against 17).
+///    theorem wants positive weights). The cotangent weights' map distorts angles several
+///    times less than the mean value weights'.
 [[nodiscard]] SurfelGraph planar_surfel_graph(const SurfaceFans& fans, const std::vector<Vec3>& positions,
                                               const std::vector<Vec3>& normals, Interrupter* interrupter,
                                               SurfelGraphStats& stats);
