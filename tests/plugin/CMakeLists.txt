@@ -22,22 +22,19 @@ endfunction()
 
 surfeltex_gui_test(viewer_test viewer_test.cpp)
 surfeltex_gui_test(splat_test splat_test.cpp)
-if(TARGET surfeltex_texturemap)
-  add_dependencies(viewer_test surfeltex_texturemap)
-  target_compile_definitions(viewer_test PRIVATE SURFELTEX_HAVE_TEXTUREMAP=1)
-  surfeltex_gui_test(texturemap_test texturemap_test.cpp)
-  # The test writes TIFF, EXR and WebP images with OpenImageIO.
-  target_link_libraries(texturemap_test PRIVATE surfeltex_texturemap_core surfeltex::openimageio)
-  add_dependencies(texturemap_test surfeltex_texturemap)
-  # Compare with the CLI's output when it is built.
-  if(TARGET surfeltex)
-    target_compile_definitions(texturemap_test PRIVATE SURFELTEX_CLI_EXE="$<TARGET_FILE:surfeltex>")
-    add_dependencies(texturemap_test surfeltex)
-  endif()
+add_dependencies(viewer_test surfeltex_texturemap)
+surfeltex_gui_test(texturemap_test texturemap_test.cpp)
+# The test writes TIFF, EXR and WebP images with OpenImageIO.
+target_link_libraries(texturemap_test PRIVATE surfeltex_texturemap_core surfeltex::openimageio)
+add_dependencies(texturemap_test surfeltex_texturemap)
+# Compare with the CLI's output when it is built.
+if(TARGET surfeltex)
+  target_compile_definitions(texturemap_test PRIVATE SURFELTEX_CLI_EXE="$<TARGET_FILE:surfeltex>")
+  add_dependencies(texturemap_test surfeltex)
 endif()
 # The viewer, the tools' model loader and the CLI's evolve / parameterize / map read a scaled,
 # rotated SFL as the same surfels.
-if(TARGET surfeltex AND TARGET surfeltex_texturemap_core)
+if(TARGET surfeltex)
   find_package(nlohmann_json REQUIRED)
   surfeltex_gui_test(entry_points_test entry_points_test.cpp)
   target_link_libraries(entry_points_test PRIVATE surfeltex_texturemap_core levelset::numerics surfeltex_test_support

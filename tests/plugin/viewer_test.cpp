@@ -342,9 +342,7 @@ void ViewerTest::brokenPluginIsReportedNotFatal() {
   broken.close();
   PluginManager manager;
   QStringList dirs{dir.path()};
-#ifdef SURFELTEX_HAVE_TEXTUREMAP
   dirs << QStringLiteral(SURFELTEX_PLUGIN_DIR);
-#endif
   manager.loadFrom(dirs);
   const PluginRecord* brokenRecord = nullptr;
   for (const PluginRecord& r : manager.records())
@@ -353,9 +351,7 @@ void ViewerTest::brokenPluginIsReportedNotFatal() {
   QVERIFY(!brokenRecord->loaded);
   QVERIFY(!brokenRecord->error.isEmpty());
   QVERIFY(manager.report().join('\n').contains(QStringLiteral("failed")));
-#ifdef SURFELTEX_HAVE_TEXTUREMAP
   QCOMPARE(int(manager.tools().size()), 1);
-#endif
   // The main window survives it too.
   MainWindow window;
   window.loadPlugins(dirs);
@@ -622,9 +618,7 @@ void ViewerTest::commandLineScreenshotAndListPlugins() {
   QCOMPARE(process.exitCode(), 0);
   const QString out = QString::fromUtf8(process.readAllStandardOutput());
   QVERIFY2(out.contains(QStringLiteral("failed  libbroken_tool.so")), qPrintable(out));
-#ifdef SURFELTEX_HAVE_TEXTUREMAP
   QVERIFY2(out.contains(QStringLiteral("loaded  Texture Mapping")), qPrintable(out));
-#endif
 }
 
 void ViewerTest::commandLineBenchmarkWindowPrintsItsFigures() {

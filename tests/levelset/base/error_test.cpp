@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -37,7 +39,7 @@ TEST(Error, CancelledIsAnErrorOfItsOwnKindNotARuntimeError) {
 }
 
 TEST(AtomicFile, WritesWholeFilesAndLeavesNoTemporary) {
-  const auto dir = std::filesystem::temp_directory_path() / "levelset_atomic_file_test";
+  const auto dir = std::filesystem::temp_directory_path() / ("levelset_atomic_file_test_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const auto target = dir / "out.txt";

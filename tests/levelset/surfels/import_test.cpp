@@ -10,6 +10,8 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 
@@ -53,7 +55,7 @@ TEST(Import, OffKeepsTheVertexOrderAndGetsAreaWeightedNormals) {
 }
 
 TEST(Import, ObjThroughAssimpGetsOutwardNormals) {
-  const auto path = std::filesystem::temp_directory_path() / "surfeltex_import_test.obj";
+  const auto path = std::filesystem::temp_directory_path() / ("surfeltex_import_test_" + std::to_string(::getpid()) + ".obj");
   {
     std::ofstream obj(path);
     obj << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <sstream>
 
@@ -63,7 +65,7 @@ TEST(Xyzn, MalformedLinesNameTheFileAndLine) {
 TEST(Xyzn, WriteThenReadGivesTheCloudBack) {
   SurfelCloud spot = read_xyzn(mapping_test::test_model("spot.xyzn"));
   EXPECT_EQ(spot.colours.size(), spot.size()); // the 10-column model has colours
-  const auto path = std::filesystem::temp_directory_path() / "surfeltex_xyzn_round_trip.xyzn";
+  const auto path = std::filesystem::temp_directory_path() / ("surfeltex_xyzn_round_trip_" + std::to_string(::getpid()) + ".xyzn");
   write_xyzn(spot, path);
   const SurfelCloud back = read_xyzn(path);
   std::filesystem::remove(path);
