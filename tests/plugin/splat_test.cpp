@@ -213,7 +213,7 @@ void SplatTest::blendingHidesOccludedSurfaces() {
   const SurfelData inner = makeSphere(8000);
   std::fill(outer.colors.begin(), outer.colors.end(), Rgb{230, 20, 20});
   for (std::size_t i = 0; i < inner.size(); ++i) {
-    outer.cloud.positions.push_back(0.6 * inner.cloud.position(i));
+    outer.cloud.positions.push_back(0.6 * inner.cloud.positions[i]);
     outer.cloud.normals.push_back(inner.cloud.normals[i]);
     outer.cloud.radii.push_back(0.6 * inner.cloud.radii[i]);
     outer.colors.push_back({20, 230, 20});

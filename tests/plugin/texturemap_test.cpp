@@ -288,7 +288,7 @@ void TextureMapTest::draggingAMarkerOnTheModelMovesItsSurfel() {
   const SurfelData& data = m_window->scene()->data();
   const int steps = m_model->undoStack()->count();
   QPointF from;
-  QVERIFY(m_window->projectToView(data.position(std::size_t(m_targets[1))], &from));
+  QVERIFY(m_window->projectToView(data.position(std::size_t(m_targets[1])), &from));
   // Drag anchor 1's marker 30 pixels left, onto another visible surfel.
   const QPoint to = from.toPoint() + QPoint(-30, 0);
   const int target = view->pickAt(to);

@@ -571,7 +571,7 @@ void ViewerTest::statusFollowsTheLastOpen() {
 void ViewerTest::commandLineScreenshotIsUpright() {
   QTemporaryDir dir;
   const QString model = dir.filePath(QStringLiteral("red_top.xyzn"));
-  writeXyzn(model, redTopSphere(8000));
+  writeSurfelFile(model, redTopSphere(8000));
   const QString png = dir.filePath(QStringLiteral("shot.png"));
   for (const char* splats : {"blended", "exact", "fast"}) {
     QProcess process;
