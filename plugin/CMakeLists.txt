@@ -3,7 +3,9 @@
 #                         main window, plugin manager (the host side every plugin links)
 #  surfeltex-viewer       the program (host/main.cpp)
 #  surfeltex_texturemap   MODULE plugin: texture mapping through levelset::texturemap
-# Plugins are loaded at start-up from <exe dir>/plugins and from --plugin-dir.
+# Plugins are loaded at start-up from <exe dir>/plugins (the build tree),
+# <exe dir>/../lib/surfeltex/plugins (an installed tree) and from --plugin-dir.
+# Installed: bin/surfeltex-viewer, its shared libraries in lib/surfeltex, plugins below it.
 find_package(Qt5 5.15 REQUIRED COMPONENTS Core Gui Widgets OpenGL)
 set(CMAKE_AUTOMOC ON)
 set(CMAKE_AUTORCC ON)
@@ -34,7 +36,10 @@ add_executable(surfeltex-viewer host/main.cpp)
 target_link_libraries(surfeltex-viewer PRIVATE surfeltex::viewer surfeltex_warnings)
 set_target_properties(surfeltex-viewer PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
-  BUILD_RPATH "$ORIGIN")
+  BUILD_RPATH "$ORIGIN"
+  INSTALL_RPATH "$ORIGIN/../lib/surfeltex")
+set_target_properties(surfeltex_viewer PROPERTIES INSTALL_RPATH "$ORIGIN")
 install(TARGETS surfeltex-viewer RUNTIME DESTINATION bin)
+install(TARGETS surfeltex_viewer LIBRARY DESTINATION lib/surfeltex)
 
 add_subdirectory(texturemap)

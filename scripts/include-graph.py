@@ -7,8 +7,12 @@ file or to one of the viewer's include folders, to a file of another module. Vio
   - an include of a module that is not below the includer in the layer order (an arrow that
     runs back up, or one between modules that must not know each other);
   - an include of another module's private file (anything outside its include/ folder).
-Exits 1 and lists every violation; with --dot prints the module graph in Graphviz form.
-Usage: scripts/include-graph.py [--dot]
+Exits 1 and lists every violation.
+  --dot             prints the module graph in Graphviz form;
+  --mermaid         prints it as a Mermaid flowchart (what docs/architecture.md shows);
+  --update-doc FILE rewrites the Mermaid block between the include-graph markers of FILE;
+  --check-doc FILE  exits 1 if that block is not the current graph (the architecture_doc test).
+Usage: scripts/include-graph.py [--dot | --mermaid | --update-doc FILE | --check-doc FILE]
 """
 import os
 import re
@@ -49,6 +53,9 @@ PREFIXES = {"levelset/" + m + "/": m for m in ("base", "surfels", "numerics", "s
 PREFIXES["sfl/"] = "sfl"
 # The viewer's plug-in interface lives beside the host.
 EXTRA_FILES = {"plugin/toolplugin.h": "viewer"}
+
+BEGIN_MARK = "<!-- include-graph:begin (scripts/include-graph.py --update-doc writes this block) -->"
+END_MARK = "<!-- include-graph:end -->"
 
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
 
@@ -101,6 +108,40 @@ def sources():
         yield f
 
 
+def mermaid(edges):
+    """The module graph as a Mermaid flowchart, arrows from includer to included, the layer
+    order top to bottom (programs first, the vocabulary last)."""
+    lines = ["```mermaid", "flowchart TD"]
+    for a, b in sorted(edges):
+        lines.append(f"  {node(a)} --> {node(b)}")
+    lines.append("```")
+    return "\n".join(lines)
+
+
+def node(name):
+    ident = name.replace("-", "_")
+    return f'{ident}["{name}"]'
+
+
+def doc_with_graph(path, edges):
+    with open(path, encoding="utf-8") as f:
+        text = f.read()
+    begin, end = text.find(BEGIN_MARK), text.find(END_MARK)
+    if begin < 0 or end < begin:
+        raise SystemExit(f"{path}: no include-graph markers ({BEGIN_MARK} ... {END_MARK})")
+    return text, text[:begin] + BEGIN_MARK + "\n" + mermaid(edges) + "\n" + text[end:]
+
+
+def option_value(flag):
+    args = sys.argv[1:]
+    if flag not in args:
+        return None
+    index = args.index(flag)
+    if index + 1 >= len(args):
+        raise SystemExit(f"include-graph: {flag} needs a file")
+    return os.path.join(ROOT, args[index + 1]) if not os.path.isabs(args[index + 1]) else args[index + 1]
+
+
 def main():
     violations = []
     edges = set()
@@ -128,12 +169,25 @@ def main():
         for a, b in sorted(edges):
             print(f'  "{a}" -> "{b}";')
         print("}")
+    if "--mermaid" in sys.argv[1:]:
+        print(mermaid(edges))
+    update, check = option_value("--update-doc"), option_value("--check-doc")
+    if update:
+        _, text = doc_with_graph(update, edges)
+        with open(update, "w", encoding="utf-8") as f:
+            f.write(text)
+    if check:
+        old, new = doc_with_graph(check, edges)
+        if old != new:
+            print(f"{check}: the include graph is not the current one; run "
+                  f"scripts/include-graph.py --update-doc {os.path.relpath(check, ROOT)}", file=sys.stderr)
+            return 1
     for v in violations:
         print(v, file=sys.stderr)
     if violations:
         print(f"include-graph: {len(violations)} include(s) against the layer order", file=sys.stderr)
         return 1
-    if "--dot" not in sys.argv[1:]:
+    if not any(flag in sys.argv[1:] for flag in ("--dot", "--mermaid")):
         print(f"include-graph: {len(edges)} module dependencies, all down the layer order, no private header")
     return 0
 

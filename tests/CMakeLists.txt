@@ -35,6 +35,20 @@ if(SURFELTEX_BUILD_TESTS)
   if(Python3_Interpreter_FOUND)
     add_test(NAME include_graph COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/include-graph.py)
     set_tests_properties(include_graph PROPERTIES LABELS repository)
+    # docs/architecture.md shows the current include graph.
+    add_test(NAME architecture_doc COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/include-graph.py
+                                           --check-doc docs/architecture.md)
+    set_tests_properties(architecture_doc PROPERTIES LABELS repository)
+    # docs/cli.md is what the programs' --help print.
+    if(TARGET surfeltex AND TARGET sfl2text AND TARGET text2sfl)
+      add_test(NAME cli_reference_doc COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/cli-reference.sh ${PROJECT_BINARY_DIR} --check)
+      set_tests_properties(cli_reference_doc PROPERTIES LABELS repository)
+    endif()
+    # README: `cmake --install build` puts working programs on the PATH.
+    if(TARGET surfeltex-viewer)
+      add_test(NAME install_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_check.sh ${PROJECT_BINARY_DIR})
+      set_tests_properties(install_check PROPERTIES LABELS repository)
+    endif()
   else()
     message(WARNING "python3 not found: the include_graph test is not run")
   endif()

@@ -11,11 +11,15 @@ target_link_libraries(surfeltex_texturemap_core
   PUBLIC surfeltex::viewer levelset::texturemap sfl::sfl Qt5::Widgets Qt5::Concurrent
   PRIVATE surfeltex_warnings)
 set_target_properties(surfeltex_texturemap_core PROPERTIES
-  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
+  INSTALL_RPATH "$ORIGIN")
 
 add_library(surfeltex_texturemap MODULE texturemapplugin.cpp texturemap.json)
 target_link_libraries(surfeltex_texturemap PRIVATE surfeltex_texturemap_core surfeltex_warnings)
 set_target_properties(surfeltex_texturemap PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${SURFELTEX_PLUGIN_OUTPUT_DIR}
-  PREFIX "lib")
+  PREFIX "lib"
+  INSTALL_RPATH "$ORIGIN/..")
+install(TARGETS surfeltex_texturemap_core LIBRARY DESTINATION lib/surfeltex)
+install(TARGETS surfeltex_texturemap LIBRARY DESTINATION lib/surfeltex/plugins)
 add_dependencies(surfeltex-viewer surfeltex_texturemap)
