@@ -76,7 +76,7 @@ sm::PipelineOptions ParameterizeCli::options() const {
 
 void MapCli::add_to(CLI::App& app) {
   app.add_option("-t,--texture", textures, "Texture image as ID=IMAGE (ID 0-7), repeatable");
-  app.add_option("-a,--anchors", anchors, "Anchor file (JSON, see docs/user-guide.md)")->check(CLI::ExistingFile);
+  app.add_option("-a,--anchors", anchors, "Anchor file (JSON, see docs/anchors.md)")->check(CLI::ExistingFile);
   add_enum_option(app, "--layout", layout, sm::uv_layout_names(), "Default coordinates");
   add_enum_option(app, "--wrap", wrap, tx::texture_wrap_names(), "Texture wrap mode");
   add_enum_option(app, "--filter", filter, tx::texture_filter_names(), "Texture filter");

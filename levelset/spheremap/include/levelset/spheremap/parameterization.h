@@ -2,7 +2,7 @@
 /// @file parameterization.h
 /// @brief Global spherical parameterization of a closed genus-0 surfel model.
 ///
-/// Pipeline (see docs/user-guide.md):
+/// Pipeline (see docs/parameterize.md):
 ///  1. *First evolution* (levelset/evolve_pipeline.h): curvature flow of the model's SDF
 ///     with surfel tracking until the surface is mean-convex (or star-shaped about its
 ///     centroid). Its result, the tracked position and normal of every surfel, is a

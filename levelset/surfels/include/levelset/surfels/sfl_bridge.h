@@ -9,7 +9,7 @@
 /// splat's size in the world), then complete_radii(). Results are written back to the same
 /// places, in each set's object coordinates where they are geometric.
 ///
-/// SFL fields written (docs/user-guide.md):
+/// SFL fields written (docs/map.md):
 ///  - NORMAL_INFO_THETA_PHI (2 x f32 per surfel): the surfel's direction on the parameter
 ///    sphere as (theta, phi) in radians in the world frame (theta from +Z, phi from +X
 ///    towards +Y).
