@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates every page of docs/results/ from measured runs on this machine:
 #   models.md    scripts/measure-models.sh on the bundled models (tests/data/models), and on
-#                EXTRA_MODELS (a folder of NAME.xyzn + NAME.off) into models-extra.md if set;
+#                EXTRA_MODELS (a folder of NAME.xyzn + NAME.off) into models-extra.md if set
+#                (EXTRA_TITLE: its heading);
 #   sfl2text.md  scripts/bench-sfl2text.sh (1 M surfels);
 #   viewer.md    scripts/viewer-benchmark.sh (it starts its own virtual X server);
 #   every other scripts/bench-*.sh that writes a page there.
@@ -16,13 +17,14 @@ surfeltex=$build/tools/surfeltex/surfeltex
 [[ -x $surfeltex ]] || { echo "results: $surfeltex not found (build first)" >&2; exit 1; }
 
 models_page() { # TITLE MODELS_DIR OUT
-  local title=$1 dir=$2 out=$3 tmp
+  local title=$1 dir=$2 out=$3 tmp shown=$2
+  [[ $dir = /* ]] && shown="the folder EXTRA_MODELS names"
   tmp=$(mktemp "$out.XXXXXX")
   {
     echo "# $title"
     echo
     echo "Written by \`scripts/results.sh\` (\`scripts/measure-models.sh\`; do not edit by hand):"
-    echo "\`surfeltex parameterize\` with its defaults on every model of \`$dir\`, measured against"
+    echo "\`surfeltex parameterize\` with its defaults on every model of $shown, measured against"
     echo "the model's mesh (\`--mesh NAME.off\`, used for measuring only). Flipped triangles are mesh"
     echo "triangles whose orientation the map reverses; folded surfels fail the one fold test the"
     echo "pipeline judges by; distortion is of the mesh triangles (angle in degrees, area ratio ≥ 1)."
@@ -41,7 +43,7 @@ mkdir -p docs/results
 if wanted models; then
   models_page "Parameterization of the bundled models" tests/data/models docs/results/models.md
   if [[ -n ${EXTRA_MODELS:-} ]]; then
-    models_page "Parameterization of the models in $(basename "$EXTRA_MODELS")" "$EXTRA_MODELS" docs/results/models-extra.md
+    models_page "${EXTRA_TITLE:-Parameterization of the models in $(basename "$EXTRA_MODELS")}" "$EXTRA_MODELS" docs/results/models-extra.md
   fi
 fi
 if wanted sfl2text; then scripts/bench-sfl2text.sh "$build"; fi
