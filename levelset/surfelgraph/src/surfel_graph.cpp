@@ -1,6 +1,8 @@
 // Planar neighbour graph of the surfels from their fans. See surfel_graph.h.
 #include "levelset/surfelgraph/surfel_graph.h"
 
+#include "levelset/base/parallel.h"
+
 #include "edge_flips.h"
 
 #include "surface_predicates.h"
@@ -422,58 +424,106 @@ private:
     return true;
   }
 
-  /// Breadth-first search over the faces from every face; the first pair of search branches
-  /// that meet across an edge with masks that do not cancel closes a non-separating cycle.
-  /// The shortest over all roots (in edges crossed) is returned as its edges.
-  std::vector<std::uint32_t> shortest_nonseparating_cycle() {
-    constexpr auto kNone = std::uint32_t(-1);
-    std::vector<std::uint32_t> depth(faces_, kNone), parent(faces_, kNone), touched;
-    std::vector<std::uint64_t> face_mask(faces_ * words_, 0);
-    std::size_t best_length = 2 * kMaxDepth + 2;
-    std::uint32_t best_root = kNone;
-    auto search = [&](std::uint32_t root, std::size_t limit, std::uint32_t* closing) -> std::size_t {
-      for (const std::uint32_t f : touched) depth[f] = kNone;
-      touched.assign(1, root);
-      depth[root] = 0, parent[root] = kNone;
-      std::fill_n(face_mask.begin() + std::ptrdiff_t(root * words_), words_, 0);
-      for (std::size_t q = 0; q < touched.size(); ++q) {
-        const std::uint32_t u = touched[q];
-        if (2 * depth[u] + 1 >= limit) break;
-        for (const std::uint32_t e : face_edges_[u]) {
-          if (e == parent[u]) continue;
-          const std::uint32_t v = edges_[e].fa == u ? edges_[e].fb : edges_[e].fa;
-          if (depth[v] == kNone) {
-            depth[v] = depth[u] + 1, parent[v] = e;
-            for (std::size_t w = 0; w < words_; ++w)
-              face_mask[v * words_ + w] = face_mask[u * words_ + w] ^ mask_[e * words_ + w];
-            touched.push_back(v);
-            continue;
-          }
-          bool crosses = false;
-          for (std::size_t w = 0; w < words_ && !crosses; ++w)
-            crosses = (face_mask[u * words_ + w] ^ face_mask[v * words_ + w] ^ mask_[e * words_ + w]) != 0;
-          if (crosses) {
-            if (closing != nullptr) *closing = e;
-            return depth[u] + depth[v] + 1;
-          }
+  /// What one breadth-first search over the faces keeps: its distances and tree.
+  struct SearchScratch {
+    std::vector<std::uint32_t> depth, parent, touched;
+    std::vector<std::uint64_t> face_mask;
+  };
+  /// The first crossing a search from a root finds: the cycle's length in edges crossed (0: none
+  /// before the limit) and the depth of the face whose edge closed it.
+  struct Crossing {
+    std::size_t length = 0;
+    std::uint32_t depth = 0;
+  };
+  static constexpr auto kNoFace = std::uint32_t(-1);
+  /// Roots searched between two updates of the length limit; fixed, so the limit each root
+  /// sees, and with it the cycle chosen, does not depend on the thread count.
+  static constexpr std::uint32_t kRootsPerRound = 512;
+
+  SearchScratch scratch() const {
+    return {std::vector<std::uint32_t>(faces_, kNoFace), std::vector<std::uint32_t>(faces_, kNoFace), {},
+            std::vector<std::uint64_t>(faces_ * words_, 0)};
+  }
+
+  /// Breadth-first search over the faces from `root`, popping faces while 2 × depth + 1 <
+  /// `limit`; the first pair of branches that meet across an edge with masks that do not
+  /// cancel closes a non-separating cycle (`closing`: that edge).
+  Crossing search(std::uint32_t root, std::size_t limit, SearchScratch& s, std::uint32_t* closing) const {
+    for (const std::uint32_t f : s.touched) s.depth[f] = kNoFace;
+    s.touched.assign(1, root);
+    s.depth[root] = 0, s.parent[root] = kNoFace;
+    std::fill_n(s.face_mask.begin() + std::ptrdiff_t(root * words_), words_, 0);
+    for (std::size_t q = 0; q < s.touched.size(); ++q) {
+      const std::uint32_t u = s.touched[q];
+      if (2 * s.depth[u] + 1 >= limit) break;
+      for (const std::uint32_t e : face_edges_[u]) {
+        if (e == s.parent[u]) continue;
+        const std::uint32_t v = edges_[e].fa == u ? edges_[e].fb : edges_[e].fa;
+        if (s.depth[v] == kNoFace) {
+          s.depth[v] = s.depth[u] + 1, s.parent[v] = e;
+          for (std::size_t w = 0; w < words_; ++w)
+            s.face_mask[v * words_ + w] = s.face_mask[u * words_ + w] ^ mask_[e * words_ + w];
+          s.touched.push_back(v);
+          continue;
+        }
+        bool crosses = false;
+        for (std::size_t w = 0; w < words_ && !crosses; ++w)
+          crosses = (s.face_mask[u * words_ + w] ^ s.face_mask[v * words_ + w] ^ mask_[e * words_ + w]) != 0;
+        if (crosses) {
+          if (closing != nullptr) *closing = e;
+          return {s.depth[u] + s.depth[v] + 1, s.depth[u]};
         }
       }
-      return 0;
-    };
-    for (std::uint32_t root = 0; root < faces_; ++root) {
-      const std::size_t length = search(root, best_length, nullptr);
-      if (length != 0 && length < best_length) best_length = length, best_root = root;
-      if ((root & 0x3ff) == 0) check_interrupt(interrupter_, 40.0);
     }
-    if (best_root == kNone) return {};
-    std::uint32_t closing = kNone;
-    search(best_root, 2 * kMaxDepth + 2, &closing); // deterministic: the same first crossing
+    return {};
+  }
+
+  /// A search from every face beside an edge on a generator (every non-separating cycle
+  /// crosses one: its masks do not cancel); the shortest cycle found (in edges crossed), from
+  /// the first root that finds it, is returned as its edges. Each root's search is bounded
+  /// by the shortest cycle found before it. The roots are searched in parallel rounds under the
+  /// limit at the round's start, and the round's results are then taken in root order: a
+  /// search under a larger limit runs the same way until it stops, so each root's result
+  /// under the serial limit follows from its crossing's depth, and the cycle chosen is the
+  /// serial search's.
+  std::vector<std::uint32_t> shortest_nonseparating_cycle() {
+    const int workers = std::max(1, thread_count());
+    std::vector<SearchScratch> scratches;
+    for (int w = 0; w < workers; ++w) scratches.push_back(scratch());
+    std::size_t best_length = 2 * kMaxDepth + 2;
+    std::uint32_t best_root = kNoFace;
+    std::vector<std::uint8_t> is_root(faces_, 0);
+    for (std::uint32_t e = 0; e < edges_.size(); ++e)
+      for (std::size_t w = 0; w < words_; ++w)
+        if (mask_[e * words_ + w] != 0) is_root[edges_[e].fa] = is_root[edges_[e].fb] = 1;
+    std::vector<std::uint32_t> roots;
+    for (std::uint32_t f = 0; f < faces_; ++f)
+      if (is_root[f]) roots.push_back(f);
+    std::vector<Crossing> found(kRootsPerRound);
+    for (std::size_t begin = 0; begin < roots.size(); begin += kRootsPerRound) {
+      check_interrupt(interrupter_, 40.0);
+      const std::size_t end = std::min(roots.size(), begin + kRootsPerRound);
+      const std::size_t limit = best_length;
+      parallel_for(0, workers, 1, [&](std::int64_t w) {
+        for (std::size_t k = begin + std::size_t(w); k < end; k += std::size_t(workers))
+          found[k - begin] = search(roots[k], limit, scratches[std::size_t(w)], nullptr);
+      });
+      for (std::size_t k = begin; k < end; ++k) {
+        const Crossing c = found[k - begin];
+        if (c.length != 0 && 2 * std::size_t(c.depth) + 1 < best_length && c.length < best_length)
+          best_length = c.length, best_root = roots[k];
+      }
+    }
+    if (best_root == kNoFace) return {};
+    SearchScratch& s = scratches.front();
+    std::uint32_t closing = kNoFace;
+    search(best_root, 2 * kMaxDepth + 2, s, &closing); // deterministic: the same first crossing
     // The edges crossed: the closing one and both tree paths back to their common face.
     std::vector<std::uint32_t> cycle{closing};
     std::uint32_t u = edges_[closing].fa, v = edges_[closing].fb;
     while (u != v) {
-      std::uint32_t& deeper = depth[u] >= depth[v] ? u : v;
-      const std::uint32_t e = parent[deeper];
+      std::uint32_t& deeper = s.depth[u] >= s.depth[v] ? u : v;
+      const std::uint32_t e = s.parent[deeper];
       cycle.push_back(e);
       deeper = edges_[e].fa == deeper ? edges_[e].fb : edges_[e].fa;
     }
