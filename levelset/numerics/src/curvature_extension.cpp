@@ -1,5 +1,7 @@
 #include "curvature_extension.h"
 
+#include "stage_output.h"
+
 #include "levelset/base/parallel.h"
 #include "levelset/numerics/schemes.h"
 #include "levelset/numerics/stencils.h"
@@ -130,7 +132,8 @@ std::optional<double> interpolate_front_curvature(const SparseGrid<Real>& grid, 
 template <typename Real>
 void curvature_extension_substep(const SparseGrid<Real>& grid, double b, double dt, const Real* in,
                                  const Real* phi0, double alpha, double beta, Real* out,
-                                 std::vector<Real>& front_curvature, SubstepReport* report, bool last_stage) {
+                                 std::vector<Real>& front_curvature, SubstepReport* report, bool last_stage,
+                                 BlockBandStats* band) {
   front_curvatures(grid, in, front_curvature, report);
   const GridGeometry& g = grid.geometry();
   const double h = g.spacing;
@@ -174,21 +177,16 @@ void curvature_extension_substep(const SparseGrid<Real>& grid, double b, double 
           const Real clamped = std::clamp(combined, -bg, bg);
           o[i] = std::abs(clamped) > bg - snap ? std::copysign(bg, clamped) : clamped;
         }
-    const Index3 dims = g.dims;
-    if (origin.x + kBlockSize > dims.x || origin.y + kBlockSize > dims.y || origin.z + kBlockSize > dims.z)
-      for (int z = 0; z < kBlockSize; ++z)
-        for (int y = 0; y < kBlockSize; ++y)
-          for (int x = 0; x < kBlockSize; ++x)
-            if (origin.x + x >= dims.x || origin.y + y >= dims.y || origin.z + z >= dims.z)
-              o[local_index(x, y, z)] = bg;
+    finish_stage_block(grid, blk, p0, o, report, band);
     if (report != nullptr) report[blk].thin = thin;
   });
 }
 
 template void curvature_extension_substep<float>(const SparseGrid<float>&, double, double, const float*, const float*,
-                                                 double, double, float*, std::vector<float>&, SubstepReport*, bool);
+                                                 double, double, float*, std::vector<float>&, SubstepReport*, bool,
+                                                 BlockBandStats*);
 template void curvature_extension_substep<double>(const SparseGrid<double>&, double, double, const double*,
                                                   const double*, double, double, double*, std::vector<double>&,
-                                                  SubstepReport*, bool);
+                                                  SubstepReport*, bool, BlockBandStats*);
 
 } // namespace levelset::numerics::detail

@@ -27,10 +27,11 @@ inline constexpr double kExtensionAutoHalfWidth = 5.0;
 /// One Euler substep out = alpha * phi0 + beta * (in + dt * b * kappa(cp)) of the extension
 /// scheme over every block (alpha = 0: out = in + dt * ...), clamped to the band; fills
 /// report[b] like euler_substep. `front_curvature` is scratch (resized here).
-/// last_stage: snap values within 1e-2 h of the band edge to it.
+/// last_stage: snap values within 1e-2 h of the band edge to it. `band`: as in euler_substep.
 template <typename Real>
 void curvature_extension_substep(const SparseGrid<Real>& grid, double b, double dt, const Real* in,
                                  const Real* phi0, double alpha, double beta, Real* out,
-                                 std::vector<Real>& front_curvature, SubstepReport* report, bool last_stage);
+                                 std::vector<Real>& front_curvature, SubstepReport* report, bool last_stage,
+                                 BlockBandStats* band);
 
 } // namespace levelset::numerics::detail

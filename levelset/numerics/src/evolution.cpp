@@ -2,6 +2,7 @@
 #include "levelset/base/error.h"
 
 #include "curvature_extension.h"
+#include "stage_output.h"
 #include "levelset/base/parallel.h"
 #include "levelset/numerics/reinitialize.h"
 #include "levelset/numerics/stencils.h"
@@ -93,10 +94,29 @@ struct SubstepParams {
   Real h, snap;
 };
 
-/// The per-block kernel. Conv/Normal/Curv switch the three terms at compile time.
-template <typename Real, SpatialScheme S, bool Conv, bool Normal, bool Curv>
+/// Whether every node of the tile row starting at `row` is far field: the row, the nodes
+/// beyond its ends and its four neighbour rows (+-y, +-z) are all clamped to +-bg.
+template <typename Real>
+bool far_row(const Real* row, Real bg) {
+  int clamped = 0;
+  for (int x = 0; x < kBlockSize; ++x) {
+    const Real nearest = std::min(std::min(std::abs(row[x]), std::min(std::abs(row[x + kTileStrideY]),
+                                                                       std::abs(row[x - kTileStrideY]))),
+                                  std::min(std::abs(row[x + kTileStrideZ]), std::abs(row[x - kTileStrideZ])));
+    clamped += nearest >= bg ? 1 : 0;
+  }
+  return clamped == kBlockSize && std::abs(row[-1]) >= bg && std::abs(row[kBlockSize]) >= bg;
+}
+
+/// The per-block kernel. Conv/Normal/Curv switch the three terms at compile time;
+/// Combine says whether the stage combines with phi^n (alpha != 0). The loop over a row of
+/// the block has no branch, so it vectorises: far-field nodes (the node and its 6
+/// neighbours clamped: grad phi = 0, nothing moves) are computed like the others and
+/// selected at the end.
+template <typename Real, SpatialScheme S, bool Conv, bool Normal, bool Curv, bool Combine>
 void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const SubstepParams<Real>& p,
-                   const Real* in, const Real* phi0, Real* out, std::int64_t b, SubstepReport* report) {
+                   const Real* in, const Real* phi0, Real* out, std::int64_t b, SubstepReport* report,
+                   BlockBandStats* band) {
   alignas(64) Real tile[kTileVoxels];
   // The curvature term reads +-1 node, the thin-band check +-2, the one-sided schemes +-3.
   if constexpr (Conv || Normal) gather_tile<kHalo>(grid, in, b, tile);
@@ -109,28 +129,33 @@ void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const Sub
   const Real half_inv_h = Real(0.5) * p.inv_h, inv_h2 = p.inv_h * p.inv_h, quarter_inv_h2 = Real(0.25) * inv_h2;
   const Real tiny = Real(1e-12);
   const bool positive_speed = p.a > Real(0);
-  const Real half_h = Real(0.5) * p.h;
-  Real front_kappa = Real(0);
+  const Real half_h = Real(0.5) * p.h, bg = p.bg;
+  Real front_kappa2 = Real(0);
   bool thin = false;
   for (int z = 0; z < kBlockSize; ++z)
     for (int y = 0; y < kBlockSize; ++y) {
       const Real* row = tile + tile_index(0, y, z);
       const int base = local_index(0, y, z);
+      if (far_row(row, bg)) {
+        // nothing moves here: only the RK combination applies (most rows of a block beside the band)
+        for (int x = 0; x < kBlockSize; ++x)
+          o[base + x] = Combine ? std::clamp(p.alpha * p0[base + x] + p.beta * row[x], -bg, bg) : row[x];
+        continue;
+      }
+      Real row_kappa2[kBlockSize], row_thin[kBlockSize];
+#pragma GCC unroll 1
       for (int x = 0; x < kBlockSize; ++x) {
         const Real* c = row + x;
-        if (!(std::abs(c[0]) < p.bg) && !(std::abs(c[sx]) < p.bg) && !(std::abs(c[-sx]) < p.bg) &&
-            !(std::abs(c[sy]) < p.bg) && !(std::abs(c[-sy]) < p.bg) && !(std::abs(c[sz]) < p.bg) &&
-            !(std::abs(c[-sz]) < p.bg)) {
-          // Far field: the node and its 6 neighbours are clamped, so grad phi = 0 (central) and
-          // nothing moves here; only the RK combination applies.
-          o[base + x] = p.alpha == Real(0) ? c[0] : std::clamp(p.alpha * p0[base + x] + p.beta * c[0], -p.bg, p.bg);
-          continue;
-        }
-        Real rhs = Real(0);
+        const Real c0 = c[0];
+        const Real nearest_of_six = std::min(std::min(std::min(std::abs(c[sx]), std::abs(c[-sx])),
+                                                      std::min(std::abs(c[sy]), std::abs(c[-sy]))),
+                                             std::min(std::abs(c[sz]), std::abs(c[-sz])));
+        const bool far = std::min(std::abs(c0), nearest_of_six) >= bg;
+        Real rhs = Real(0), kappa2 = Real(0);
         if constexpr (Curv) {
           const Real px = (c[sx] - c[-sx]) * half_inv_h, py = (c[sy] - c[-sy]) * half_inv_h,
                      pz = (c[sz] - c[-sz]) * half_inv_h;
-          const Real c2 = Real(2) * c[0];
+          const Real c2 = Real(2) * c0;
           const Real pxx = (c[sx] - c2 + c[-sx]) * inv_h2, pyy = (c[sy] - c2 + c[-sy]) * inv_h2,
                      pzz = (c[sz] - c2 + c[-sz]) * inv_h2;
           const Real pxy = (c[sx + sy] - c[sx - sy] - c[-sx + sy] + c[-sx - sy]) * quarter_inv_h2;
@@ -138,16 +163,16 @@ void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const Sub
           const Real pyz = (c[sy + sz] - c[sy - sz] - c[-sy + sz] + c[-sy - sz]) * quarter_inv_h2;
           const Real kg = curvature_times_gradient(px, py, pz, pxx, pyy, pzz, pxy, pxz, pyz, tiny);
           rhs += p.b * kg;
-          if (std::abs(c[0]) < p.h) {
-            const Real g = std::sqrt(px * px + py * py + pz * pz);
-            front_kappa = std::max(front_kappa, std::min(std::abs(kg) / (g + Real(1e-6)), p.inv_h));
-          }
+          // kappa^2 = (kappa |grad phi|)^2 / |grad phi|^2 (no square root in the loop: it
+          // would keep the loop from vectorising)
+          kappa2 = std::min(kg * kg / (px * px + py * py + pz * pz + tiny), inv_h2);
         }
-        if (std::abs(c[0]) < half_h) {
-          constexpr std::ptrdiff_t s2x = 2 * sx, s2y = 2 * sy, s2z = 2 * sz;
-          thin = thin || !(std::abs(c[s2x]) < p.bg) || !(std::abs(c[-s2x]) < p.bg) || !(std::abs(c[s2y]) < p.bg) ||
-                 !(std::abs(c[-s2y]) < p.bg) || !(std::abs(c[s2z]) < p.bg) || !(std::abs(c[-s2z]) < p.bg);
-        }
+        // the curvature of the nodes next to the front bounds its speed (reinitialisation trigger)
+        row_kappa2[x] = !far && std::abs(c0) < p.h ? kappa2 : Real(0);
+        const Real farthest_two_away = std::max(std::max(std::max(std::abs(c[2 * sx]), std::abs(c[-2 * sx])),
+                                                         std::max(std::abs(c[2 * sy]), std::abs(c[-2 * sy]))),
+                                                std::max(std::abs(c[2 * sz]), std::abs(c[-2 * sz])));
+        row_thin[x] = !far && std::abs(c0) < half_h && farthest_two_away >= bg ? Real(1) : Real(0);
         if constexpr (Conv || Normal) {
           Real v[7], dmx, dpx, dmy, dpy, dmz, dpz;
           for (int k = 0; k < 7; ++k) v[k] = c[(k - 3) * sx];
@@ -162,55 +187,67 @@ void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const Sub
             rhs -= p.a * std::sqrt(g2);
           }
           if constexpr (Conv) {
-            const Vec3 vel = motion.velocity(g.node_to_world(origin + Index3(x, y, z)), p.t);
-            const Real u = Real(vel.x), w = Real(vel.y), s = Real(vel.z);
-            rhs -= u * upwind_select(u, dmx, dpx) + w * upwind_select(w, dmy, dpy) + s * upwind_select(s, dmz, dpz);
+            if (!far) {
+              const Vec3 vel = motion.velocity(g.node_to_world(origin + Index3(x, y, z)), p.t);
+              const Real u = Real(vel.x), w = Real(vel.y), s = Real(vel.z);
+              rhs -= u * upwind_select(u, dmx, dpx) + w * upwind_select(w, dmy, dpy) + s * upwind_select(s, dmz, dpz);
+            }
           }
         }
-        const Real stepped = c[0] + p.dt * rhs;
-        const Real combined = p.alpha == Real(0) ? stepped : p.alpha * p0[base + x] + p.beta * stepped;
+        const Real stepped = c0 + p.dt * rhs;
+        Real combined = stepped, far_value = c0;
+        if constexpr (Combine) {
+          combined = p.alpha * p0[base + x] + p.beta * stepped;
+          far_value = std::clamp(p.alpha * p0[base + x] + p.beta * c0, -bg, bg);
+        }
         // Values within snap of the band edge count as far field: otherwise the curvature
         // term, which is not zero across the clamp's kink, would creep the band outwards by
         // a node per step with ever tinier departures from +-bg. Only the last RK stage
         // snaps: a snap in an intermediate stage is a perturbation the stage combination
         // does not cancel (it made RK2 / RK3 less accurate than Euler, docs/numerics.md).
-        const Real clamped = std::clamp(combined, -p.bg, p.bg);
-        o[base + x] = std::abs(clamped) > p.bg - p.snap ? std::copysign(p.bg, clamped) : clamped;
+        const Real clamped = std::clamp(combined, -bg, bg);
+        const Real snapped = std::abs(clamped) > bg - p.snap ? std::copysign(bg, clamped) : clamped;
+        o[base + x] = far ? far_value : snapped;
+      }
+      for (int x = 0; x < kBlockSize; ++x) {
+        front_kappa2 = std::max(front_kappa2, row_kappa2[x]);
+        thin = thin || row_thin[x] > Real(0);
       }
     }
-  const Index3 dims = g.dims;
-  if (origin.x + kBlockSize > dims.x || origin.y + kBlockSize > dims.y || origin.z + kBlockSize > dims.z) {
-    for (int z = 0; z < kBlockSize; ++z)
-      for (int y = 0; y < kBlockSize; ++y)
-        for (int x = 0; x < kBlockSize; ++x)
-          if (origin.x + x >= dims.x || origin.y + y >= dims.y || origin.z + z >= dims.z)
-            o[local_index(x, y, z)] = p.bg;
+  detail::finish_stage_block(grid, b, p0, o, report, band);
+  if (report != nullptr) {
+    report[b].front_curvature = std::sqrt(double(front_kappa2));
+    report[b].thin = thin;
   }
-  if (report != nullptr) report[b] = SubstepReport{double(front_kappa), thin};
 }
 
 template <typename Real, SpatialScheme S, bool Conv, bool Normal, bool Curv>
 void run_substep(const SparseGrid<Real>& grid, const Motion& motion, const SubstepParams<Real>& p, const Real* in,
-                 const Real* phi0, Real* out, SubstepReport* report) {
-  parallel_for(0, grid.block_count(), 16, [&](std::int64_t b) {
-    substep_block<Real, S, Conv, Normal, Curv>(grid, motion, p, in, phi0, out, b, report);
-  });
+                 const Real* phi0, Real* out, SubstepReport* report, BlockBandStats* band) {
+  if (p.alpha == Real(0))
+    parallel_for(0, grid.block_count(), 16, [&](std::int64_t b) {
+      substep_block<Real, S, Conv, Normal, Curv, false>(grid, motion, p, in, phi0, out, b, report, band);
+    });
+  else
+    parallel_for(0, grid.block_count(), 16, [&](std::int64_t b) {
+      substep_block<Real, S, Conv, Normal, Curv, true>(grid, motion, p, in, phi0, out, b, report, band);
+    });
 }
 
 template <typename Real, SpatialScheme S>
 void dispatch_terms(const SparseGrid<Real>& grid, const Motion& motion, const SubstepParams<Real>& p, const Real* in,
-                    const Real* phi0, Real* out, SubstepReport* r) {
+                    const Real* phi0, Real* out, SubstepReport* r, BlockBandStats* band) {
   const bool conv = motion.has_convection(), normal = p.a != Real(0), curv = p.b != Real(0);
   const int key = (conv ? 4 : 0) | (normal ? 2 : 0) | (curv ? 1 : 0);
   switch (key) {
-  case 0: run_substep<Real, S, false, false, false>(grid, motion, p, in, phi0, out, r); break;
-  case 1: run_substep<Real, S, false, false, true>(grid, motion, p, in, phi0, out, r); break;
-  case 2: run_substep<Real, S, false, true, false>(grid, motion, p, in, phi0, out, r); break;
-  case 3: run_substep<Real, S, false, true, true>(grid, motion, p, in, phi0, out, r); break;
-  case 4: run_substep<Real, S, true, false, false>(grid, motion, p, in, phi0, out, r); break;
-  case 5: run_substep<Real, S, true, false, true>(grid, motion, p, in, phi0, out, r); break;
-  case 6: run_substep<Real, S, true, true, false>(grid, motion, p, in, phi0, out, r); break;
-  default: run_substep<Real, S, true, true, true>(grid, motion, p, in, phi0, out, r); break;
+  case 0: run_substep<Real, S, false, false, false>(grid, motion, p, in, phi0, out, r, band); break;
+  case 1: run_substep<Real, S, false, false, true>(grid, motion, p, in, phi0, out, r, band); break;
+  case 2: run_substep<Real, S, false, true, false>(grid, motion, p, in, phi0, out, r, band); break;
+  case 3: run_substep<Real, S, false, true, true>(grid, motion, p, in, phi0, out, r, band); break;
+  case 4: run_substep<Real, S, true, false, false>(grid, motion, p, in, phi0, out, r, band); break;
+  case 5: run_substep<Real, S, true, false, true>(grid, motion, p, in, phi0, out, r, band); break;
+  case 6: run_substep<Real, S, true, true, false>(grid, motion, p, in, phi0, out, r, band); break;
+  default: run_substep<Real, S, true, true, true>(grid, motion, p, in, phi0, out, r, band); break;
   }
 }
 
@@ -219,13 +256,13 @@ void dispatch_terms(const SparseGrid<Real>& grid, const Motion& motion, const Su
 template <typename Real>
 void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialScheme scheme, double t, double dt,
                    const Real* in, const Real* phi0, double alpha, double beta, Real* out) {
-  euler_substep(grid, motion, scheme, t, dt, in, phi0, alpha, beta, out, nullptr, true);
+  euler_substep(grid, motion, scheme, t, dt, in, phi0, alpha, beta, out, nullptr, true, nullptr);
 }
 
 template <typename Real>
 void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialScheme scheme, double t, double dt,
                    const Real* in, const Real* phi0, double alpha, double beta, Real* out, SubstepReport* r,
-                   bool last_stage) {
+                   bool last_stage, BlockBandStats* band) {
   SubstepParams<Real> p{Real(dt),
                         Real(alpha),
                         Real(beta),
@@ -242,10 +279,10 @@ void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialSc
   const bool hyperbolic = motion.has_convection() || p.a != Real(0);
   if (!hyperbolic) scheme = SpatialScheme::Upwind1; // curvature only: the scheme is irrelevant
   switch (scheme) {
-  case SpatialScheme::Upwind1: dispatch_terms<Real, SpatialScheme::Upwind1>(grid, motion, p, in, phi0, out, r); break;
-  case SpatialScheme::Eno2: dispatch_terms<Real, SpatialScheme::Eno2>(grid, motion, p, in, phi0, out, r); break;
-  case SpatialScheme::Eno3: dispatch_terms<Real, SpatialScheme::Eno3>(grid, motion, p, in, phi0, out, r); break;
-  case SpatialScheme::Weno5: dispatch_terms<Real, SpatialScheme::Weno5>(grid, motion, p, in, phi0, out, r); break;
+  case SpatialScheme::Upwind1: dispatch_terms<Real, SpatialScheme::Upwind1>(grid, motion, p, in, phi0, out, r, band); break;
+  case SpatialScheme::Eno2: dispatch_terms<Real, SpatialScheme::Eno2>(grid, motion, p, in, phi0, out, r, band); break;
+  case SpatialScheme::Eno3: dispatch_terms<Real, SpatialScheme::Eno3>(grid, motion, p, in, phi0, out, r, band); break;
+  case SpatialScheme::Weno5: dispatch_terms<Real, SpatialScheme::Weno5>(grid, motion, p, in, phi0, out, r, band); break;
   }
 }
 
@@ -361,15 +398,21 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
   const SpatialScheme ss = spatial_scheme(options_.accuracy);
   const int stages = stage_count(ts);
   std::vector<Real>& values = grid.values();
-  start_ = values; // phi^n
+  // Buffers: phi^n stays in `values` while the stages run; the last stage writes next_,
+  // which then becomes the values, and next_ holds phi^n (the topology constraint reads it).
+  next_.resize(values.size());
   if (stages > 1) stage_a_.resize(values.size());
   if (stages > 2) stage_b_.resize(values.size());
-  const Real* in = start_.data();
-  reports_.assign(std::size_t(grid.block_count()), SubstepReport{});
-  std::vector<SubstepReport> stage_reports(reports_.size());
+  const std::size_t nblocks = std::size_t(grid.block_count());
+  const Real* start = values.data();
+  const Real* in = start;
+  reports_.assign(nblocks, SubstepReport{});
+  stage_reports_.resize(nblocks);
+  band_stats_.resize(nblocks);
   for (int s = 0; s < stages; ++s) {
     const RkStage rk = rk_stage(ts, s);
     const double t_stage = stats_.time + rk.time_offset * dt;
+    const bool last = s == stages - 1;
     if (observer != nullptr) {
       // Stage 0 reads phi^n, whose fields the previous step's end (or sampler()) may hold.
       if (s > 0 || !fields_valid_) compute_node_fields(grid, in, fields_);
@@ -378,29 +421,39 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
       observer->on_stage(field, dt, s, stages);
     }
     fields_valid_ = false;
-    Real* out = s == stages - 1 ? values.data() : (s == 0 ? stage_a_.data() : stage_b_.data());
+    Real* out = last ? next_.data() : (s == 0 ? stage_a_.data() : stage_b_.data());
+    BlockBandStats* band = last ? band_stats_.data() : nullptr;
     if (options_.curvature_speed == CurvatureSpeed::Extension)
-      detail::curvature_extension_substep(grid, options_.motion.curvature_coefficient, dt, in, start_.data(), rk.alpha,
-                                          rk.beta, out, front_curvature_, stage_reports.data(), s == stages - 1);
+      detail::curvature_extension_substep(grid, options_.motion.curvature_coefficient, dt, in, start, rk.alpha,
+                                          rk.beta, out, front_curvature_, stage_reports_.data(), last, band);
     else
-      euler_substep(grid, options_.motion, ss, t_stage, dt, in, start_.data(), rk.alpha, rk.beta, out,
-                    stage_reports.data(), s == stages - 1);
-    for (std::size_t b = 0; b < reports_.size(); ++b) {
-      reports_[b].front_curvature = std::max(reports_[b].front_curvature, stage_reports[b].front_curvature);
-      reports_[b].thin = reports_[b].thin || stage_reports[b].thin;
+      euler_substep(grid, options_.motion, ss, t_stage, dt, in, start, rk.alpha, rk.beta, out, stage_reports_.data(),
+                    last, band);
+    for (std::size_t b = 0; b < nblocks; ++b) {
+      reports_[b].front_curvature = std::max(reports_[b].front_curvature, stage_reports_[b].front_curvature);
+      reports_[b].thin = reports_[b].thin || stage_reports_[b].thin;
+      if (last) reports_[b].sign_changed = stage_reports_[b].sign_changed;
     }
     in = out;
   }
+  values.swap(next_);
+  const std::vector<Real>& previous = next_; // phi^n
   double front_curvature = 0.0;
   bool thin = false;
-  for (const SubstepReport& r : reports_) {
+  changed_blocks_.clear();
+  for (std::size_t b = 0; b < nblocks; ++b) {
+    const SubstepReport& r = reports_[b];
     front_curvature = std::max(front_curvature, r.front_curvature);
     thin = thin || r.thin;
+    if (r.sign_changed) changed_blocks_.push_back(std::int64_t(b));
   }
   if (options_.preserve_topology) {
     const Real eps = Real(1e-3 * grid.geometry().spacing);
     refused_.clear();
-    stats_.topology_rejections += preserve_topology(grid, start_.data(), values.data(), eps, &refused_);
+    // Refused nodes keep their old sign at +-eps: inside the band, so the band statistics
+    // of the kernel stay valid.
+    stats_.topology_rejections +=
+        preserve_topology(grid, previous.data(), values.data(), eps, &refused_, &changed_blocks_);
   }
   stats_.steps += 1;
   stats_.time += dt;
@@ -412,7 +465,8 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
   const bool by_distance = options_.reinit_distance > 0.0 && moved_since_reinit_ >= options_.reinit_distance;
   const bool by_thinning = options_.reinit_when_thin && thin;
   if (by_thinning && !by_count && !by_distance) stats_.thin_band_reinitializations += 1;
-  if (by_count || by_distance || by_thinning) {
+  const bool reinitialised = by_count || by_distance || by_thinning;
+  if (reinitialised) {
     moved_since_reinit_ = 0.0;
     ReinitOptions ro;
     // One on demand repairs a drifted band, so it sweeps the whole band: fewer iterations
@@ -423,8 +477,17 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
     reinitialize(*ls_, ro);
     stats_.reinitializations += 1;
   }
-  stats_.band_changes += ls_->update_band();
-  stats_.active_voxels = ls_->active_voxel_count();
+  if (reinitialised) {
+    stats_.band_changes += ls_->update_band();
+    stats_.active_voxels = ls_->active_voxel_count();
+  } else {
+    // Band upkeep adds far-field blocks and frees blocks without band nodes: the count of
+    // band nodes is the kernel's.
+    std::int64_t active = 0;
+    for (const BlockBandStats& st : band_stats_) active += st.active;
+    stats_.band_changes += ls_->update_band(band_stats_);
+    stats_.active_voxels = active;
+  }
   stats_.blocks = ls_->block_count();
   update_mean_curvature();
   if (observer != nullptr) observer->on_step_end(sampler(), stats_.time, int(stats_.steps));
@@ -465,8 +528,10 @@ template void euler_substep<float>(const SparseGrid<float>&, const Motion&, Spat
 template void euler_substep<double>(const SparseGrid<double>&, const Motion&, SpatialScheme, double, double,
                                     const double*, const double*, double, double, double*);
 template void euler_substep<float>(const SparseGrid<float>&, const Motion&, SpatialScheme, double, double,
-                                   const float*, const float*, double, double, float*, SubstepReport*, bool);
+                                   const float*, const float*, double, double, float*, SubstepReport*, bool,
+                                   BlockBandStats*);
 template void euler_substep<double>(const SparseGrid<double>&, const Motion&, SpatialScheme, double, double,
-                                    const double*, const double*, double, double, double*, SubstepReport*, bool);
+                                    const double*, const double*, double, double, double*, SubstepReport*, bool,
+                                    BlockBandStats*);
 
 } // namespace levelset::numerics

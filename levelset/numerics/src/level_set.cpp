@@ -151,19 +151,8 @@ template <typename Real>
 std::int64_t LevelSetT<Real>::active_voxel_count() const {
   const std::int64_t n = grid_.block_count();
   std::vector<std::int64_t> counts(std::size_t(n), 0);
-  const Real bg = grid_.background();
-  const Index3 dims = geometry().dims;
   parallel_for(0, n, 16, [&](std::int64_t b) {
-    const Index3 o = grid_.block_origin(b);
-    const Real* v = grid_.block_values(b);
-    std::int64_t c = 0;
-    for (int z = 0; z < kBlockSize; ++z)
-      for (int y = 0; y < kBlockSize; ++y)
-        for (int x = 0; x < kBlockSize; ++x) {
-          if (o.x + x >= dims.x || o.y + y >= dims.y || o.z + z >= dims.z) continue;
-          if (std::abs(v[local_index(x, y, z)]) < bg) ++c;
-        }
-    counts[std::size_t(b)] = c;
+    counts[std::size_t(b)] = block_band_stats(grid_, b, grid_.block_values(b)).active;
   });
   std::int64_t total = 0;
   for (std::int64_t c : counts) total += c;
@@ -213,40 +202,26 @@ void fill_from_source(SparseGrid<Real>& grid, std::int64_t b, const SdfSource& s
 
 template <typename Real>
 std::int64_t LevelSetT<Real>::update_band(const SdfSource* source) {
-  const std::int64_t n = grid_.block_count();
-  const Real bg = grid_.background();
-  const Index3 dims = geometry().dims;
-  std::vector<char> has_band(std::size_t(n), 0), inside(std::size_t(n), 0);
-  std::vector<std::uint32_t> faces(std::size_t(n), 0); // bit neighbor_index(d): band node on the side facing d
-  parallel_for(0, n, 8, [&](std::int64_t b) {
-    const Index3 o = grid_.block_origin(b);
-    const Real* v = grid_.block_values(b);
-    std::uint32_t bits = 0;
-    int negatives = 0;
-    bool band = false;
-    for (int z = 0; z < kBlockSize; ++z)
-      for (int y = 0; y < kBlockSize; ++y)
-        for (int x = 0; x < kBlockSize; ++x) {
-          const Real val = v[local_index(x, y, z)];
-          if (val < Real(0)) ++negatives;
-          if (!(std::abs(val) < bg)) continue;
-          if (o.x + x >= dims.x || o.y + y >= dims.y || o.z + z >= dims.z) continue;
-          band = true;
-          const int xs[2] = {0, x == 0 ? -1 : (x == kBlockSize - 1 ? 1 : 0)};
-          const int ys[2] = {0, y == 0 ? -1 : (y == kBlockSize - 1 ? 1 : 0)};
-          const int zs[2] = {0, z == 0 ? -1 : (z == kBlockSize - 1 ? 1 : 0)};
-          for (int c = 1; c < 8; ++c) {
-            const int dx = xs[c & 1], dy = ys[(c >> 1) & 1], dz = zs[(c >> 2) & 1];
-            if (dx != 0 || dy != 0 || dz != 0) bits |= 1u << neighbor_index(dx, dy, dz);
-          }
-        }
-    has_band[std::size_t(b)] = band;
-    inside[std::size_t(b)] = negatives * 2 > kBlockVoxels;
-    faces[std::size_t(b)] = bits;
+  std::vector<BlockBandStats> stats(std::size_t(grid_.block_count()));
+  parallel_for(0, grid_.block_count(), 8, [&](std::int64_t b) {
+    stats[std::size_t(b)] = block_band_stats(grid_, b, grid_.block_values(b));
   });
+  return update_band(stats, source);
+}
 
+template <typename Real>
+std::int64_t LevelSetT<Real>::update_band(const std::vector<BlockBandStats>& stats, const SdfSource* source) {
+  const std::int64_t n = grid_.block_count();
+  if (std::int64_t(stats.size()) != n) throw std::invalid_argument("update_band: one statistic per block expected");
+  std::vector<char> keep(std::size_t(n), 0), inside(std::size_t(n), 0);
+  std::vector<std::uint32_t> faces(std::size_t(n), 0);
+  for (std::int64_t b = 0; b < n; ++b) {
+    const BlockBandStats& s = stats[std::size_t(b)];
+    keep[std::size_t(b)] = s.active > 0;
+    inside[std::size_t(b)] = s.negative * 2 > kBlockVoxels;
+    faces[std::size_t(b)] = s.faces;
+  }
   // Keep blocks with band nodes, and blocks a neighbour's band touches.
-  std::vector<char> keep(has_band);
   std::vector<std::size_t> to_add;
   for (std::int64_t b = 0; b < n; ++b) {
     const std::uint32_t bits = faces[std::size_t(b)];

@@ -97,30 +97,39 @@ bool is_simple_point(Neighborhood27 n) {
 
 template <typename Real>
 std::int64_t preserve_topology(const SparseGrid<Real>& grid, const Real* old_values, Real* new_values, Real epsilon,
-                               std::vector<Index3>* refused) {
-  const std::int64_t nblocks = grid.block_count();
-  std::vector<std::vector<int>> candidates;
-  candidates.resize(std::size_t(nblocks));
-  parallel_for(0, nblocks, 8, [&](std::int64_t b) {
+                               std::vector<Index3>* refused, const std::vector<std::int64_t>* blocks) {
+  std::vector<std::int64_t> every;
+  if (blocks == nullptr) {
+    every.resize(std::size_t(grid.block_count()));
+    std::iota(every.begin(), every.end(), std::int64_t(0));
+    blocks = &every;
+  }
+  const std::int64_t nscan = std::int64_t(blocks->size());
+  std::vector<std::vector<int>> candidates(static_cast<std::size_t>(nscan));
+  parallel_for(0, nscan, 8, [&](std::int64_t j) {
+    const std::int64_t b = (*blocks)[std::size_t(j)];
     const Real* o = old_values + b * kBlockVoxels;
     const Real* v = new_values + b * kBlockVoxels;
     for (int i = 0; i < kBlockVoxels; ++i)
-      if ((o[i] < Real(0)) != (v[i] < Real(0))) candidates[std::size_t(b)].push_back(i);
+      if ((o[i] < Real(0)) != (v[i] < Real(0))) candidates[std::size_t(j)].push_back(i);
   });
   // Put every candidate back to its old sign, then accept the flips one by one.
   std::vector<Real> wanted;
-  for (std::int64_t b = 0; b < nblocks; ++b)
-    for (int i : candidates[std::size_t(b)]) {
+  for (std::int64_t j = 0; j < nscan; ++j) {
+    const std::int64_t b = (*blocks)[std::size_t(j)];
+    for (int i : candidates[std::size_t(j)]) {
       const std::int64_t k = b * kBlockVoxels + i;
       wanted.push_back(new_values[k]);
       new_values[k] = old_values[k];
     }
+  }
   std::int64_t rejected = 0;
   std::size_t w = 0;
   const Offsets& off = offsets();
-  for (std::int64_t b = 0; b < nblocks; ++b) {
+  for (std::int64_t j = 0; j < nscan; ++j) {
+    const std::int64_t b = (*blocks)[std::size_t(j)];
     const Index3 origin = grid.block_origin(b);
-    for (int i : candidates[std::size_t(b)]) {
+    for (int i : candidates[std::size_t(j)]) {
       const std::int64_t k = b * kBlockVoxels + i;
       const Index3 n = origin + Index3(i % kBlockSize, (i / kBlockSize) % kBlockSize, i / (kBlockSize * kBlockSize));
       Neighborhood27 bits = 0;
@@ -248,9 +257,9 @@ int count_components(const LevelSetT<Real>& phi, bool inside) {
 }
 
 template std::int64_t preserve_topology<float>(const SparseGrid<float>&, const float*, float*, float,
-                                               std::vector<Index3>*);
+                                               std::vector<Index3>*, const std::vector<std::int64_t>*);
 template std::int64_t preserve_topology<double>(const SparseGrid<double>&, const double*, double*, double,
-                                                std::vector<Index3>*);
+                                                std::vector<Index3>*, const std::vector<std::int64_t>*);
 template int count_components<float>(const LevelSetT<float>&, bool);
 template int count_components<double>(const LevelSetT<double>&, bool);
 

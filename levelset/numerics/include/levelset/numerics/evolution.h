@@ -114,6 +114,7 @@ struct EvolutionStats {
 struct SubstepReport {
   double front_curvature = 0.0; ///< max |kappa| over nodes with |phi| < h
   bool thin = false;            ///< a node with |phi| < h/2 has a clamped node 2 nodes away along an axis
+  bool sign_changed = false;    ///< a node's sign differs from phi^n's (filled with the band statistics)
 };
 
 /// Time stepping of a LevelSetT<Real>; the level set is borrowed and must outlive this.
@@ -160,12 +161,14 @@ private:
   LevelSetT<Real>* ls_;
   EvolutionOptions options_;
   EvolutionStats stats_;
-  std::vector<Real> stage_a_, stage_b_, start_;
+  std::vector<Real> stage_a_, stage_b_, next_; ///< RK stage outputs; next_ = phi^n after a step
   std::vector<Real> front_curvature_; ///< scratch of CurvatureSpeed::Extension
   mutable NodeFields fields_;        ///< node gradients / curvatures of one time level
   mutable bool fields_valid_ = false; ///< fields_ match the current values
   double moved_since_reinit_ = 0.0; ///< voxels the front may have moved since the last reinitialisation
-  std::vector<SubstepReport> reports_; ///< per block, from the update kernel
+  std::vector<SubstepReport> reports_, stage_reports_; ///< per block, from the update kernel
+  std::vector<BlockBandStats> band_stats_;             ///< per block, of the last stage's output
+  std::vector<std::int64_t> changed_blocks_;           ///< blocks with a sign change in the last step
   std::vector<Index3> refused_;        ///< nodes refused by the topology constraint in the last step
   mutable double hyperbolic_speed_ = 0.0; ///< max |V|_1 + |a_eff| from the last stable_dt()
 };
@@ -184,10 +187,13 @@ void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialSc
                    const Real* in, const Real* phi0, double alpha, double beta, Real* out);
 /// The same, also filling report[b] for every block b (report has block_count() entries).
 /// last_stage: snap values within 1e-2 h of the band edge to it (the overload above does);
-/// false for the intermediate stages of a Runge–Kutta step.
+/// false for the intermediate stages of a Runge–Kutta step. With `band` (block_count()
+/// entries) every block's block_band_stats() of `out` is stored there and
+/// report[b].sign_changed says whether a node of out has another sign than in phi0 (phi0 is
+/// phi^n in the last stage; alpha == 0 reads `in` instead).
 template <typename Real>
 void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialScheme scheme, double t, double dt,
                    const Real* in, const Real* phi0, double alpha, double beta, Real* out, SubstepReport* report,
-                   bool last_stage);
+                   bool last_stage, BlockBandStats* band = nullptr);
 
 } // namespace levelset::numerics

@@ -22,6 +22,8 @@
 
 #include "levelset/base/error.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
@@ -104,6 +106,65 @@ private:
   const NodeFields* fields_;
 };
 
+/// What band upkeep needs to know of one block's values (LevelSetT::update_band()).
+struct BlockBandStats {
+  std::int32_t active = 0;   ///< nodes inside the domain with |phi| < background (band nodes)
+  std::int32_t negative = 0; ///< nodes with phi < 0: a freed block keeps the majority's sign
+  std::uint32_t faces = 0;   ///< bit neighbor_index(d) set: a band node on the block's side facing d
+};
+
+/// The band statistics of the 512 values `v` of slot b (laid out like a block of grid.values()).
+/// Cheap on values still in cache: the update kernels call it on the block they just wrote.
+template <typename Real>
+[[nodiscard]] BlockBandStats block_band_stats(const SparseGrid<Real>& grid, std::int64_t b, const Real* v) {
+  const Real bg = grid.background();
+  const Index3 o = grid.block_origin(b), dims = grid.geometry().dims;
+  const int nx = std::min(kBlockSize, dims.x - o.x), ny = std::min(kBlockSize, dims.y - o.y),
+            nz = std::min(kBlockSize, dims.z - o.z);
+  constexpr int last = kBlockSize - 1;
+  // rows[y class][z class]: bit 0 a band node in such a row, bit 1 one at x = 0, bit 2 at x = 7
+  // (class 0: the first layer, 1: inner layers, 2: the last layer).
+  std::uint32_t rows[3][3] = {};
+  BlockBandStats s;
+  const bool whole = nx == kBlockSize && ny == kBlockSize && nz == kBlockSize;
+  for (int z = 0; z < kBlockSize; ++z)
+    for (int y = 0; y < kBlockSize; ++y) {
+      const Real* r = v + local_index(0, y, z);
+      int band = 0, negative = 0;
+      if (whole) {
+        for (int x = 0; x < kBlockSize; ++x) {
+          band += std::abs(r[x]) < bg ? 1 : 0;
+          negative += r[x] < Real(0) ? 1 : 0;
+        }
+      } else {
+        for (int x = 0; x < kBlockSize; ++x) {
+          band += y < ny && z < nz && x < nx && std::abs(r[x]) < bg ? 1 : 0;
+          negative += r[x] < Real(0) ? 1 : 0;
+        }
+      }
+      s.negative += negative;
+      if (band == 0) continue;
+      s.active += band;
+      const bool first = std::abs(r[0]) < bg, end = nx == kBlockSize && std::abs(r[last]) < bg;
+      const int yc = y == 0 ? 0 : (y == last ? 2 : 1), zc = z == 0 ? 0 : (z == last ? 2 : 1);
+      rows[yc][zc] |= 1u | (first ? 2u : 0u) | (end ? 4u : 0u);
+    }
+  // Side d needs a band node whose coordinate is 0 (d < 0) or 7 (d > 0) on every axis where d != 0.
+  const auto classes = [](int d) { return d < 0 ? 1u : (d > 0 ? 4u : 7u); }; // y/z classes allowed
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (dx == 0 && dy == 0 && dz == 0) continue;
+        const std::uint32_t xbit = dx < 0 ? 2u : (dx > 0 ? 4u : 1u);
+        bool found = false;
+        for (int zc = 0; zc < 3; ++zc)
+          for (int yc = 0; yc < 3; ++yc)
+            found = found || ((classes(dy) >> yc & 1u) && (classes(dz) >> zc & 1u) && (rows[yc][zc] & xbit));
+        if (found) s.faces |= 1u << neighbor_index(dx, dy, dz);
+      }
+  return s;
+}
+
 /// Band half-widths (voxels) a level set accepts, and its state files hold.
 inline constexpr double kMinBandHalfWidth = 2.0;
 inline constexpr double kMaxBandHalfWidth = 64.0;
@@ -146,6 +207,9 @@ public:
   /// (filled with the far-field value, or from `source` when given) and frees the blocks
   /// with no band node left. Returns the number of blocks added + removed.
   std::int64_t update_band(const SdfSource* source = nullptr);
+  /// The same from the band statistics of every slot (block_band_stats() of the current
+  /// values, one per block in slot order), which the update kernels collect as they write.
+  std::int64_t update_band(const std::vector<BlockBandStats>& stats, const SdfSource* source = nullptr);
 
   /// Sets nodes beyond the domain (in partially covered boundary blocks) to +background
   /// and clamps all values to [-background, background].

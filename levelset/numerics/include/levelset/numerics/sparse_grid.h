@@ -126,25 +126,30 @@ public:
   }
 
   /// Removes every slot b with keep[b] == 0; a removed block's position reads as
-  /// -background if inside[b] != 0, else +background. Slots are compacted in order
-  /// (deterministic); neighbour tables are rebuilt.
+  /// -background if inside[b] != 0, else +background. The kept blocks beyond the new block
+  /// count move into the freed slots below it, in increasing order of both (deterministic;
+  /// only as many blocks are copied as were removed); neighbour tables are rebuilt.
   void remove_blocks(const std::vector<char>& keep, const std::vector<char>& inside) {
-    std::int64_t out = 0;
-    for (std::int64_t b = 0; b < block_count(); ++b) {
-      const Index3 bc = coords_[std::size_t(b)];
-      if (!keep[std::size_t(b)]) {
-        table_[table_index(bc)] = inside[std::size_t(b)] ? kInside : kOutside;
+    const std::int64_t n = block_count();
+    std::int64_t kept = 0;
+    for (std::int64_t b = 0; b < n; ++b) {
+      if (keep[std::size_t(b)]) {
+        ++kept;
         continue;
       }
-      if (out != b) {
-        std::copy(block_values(b), block_values(b) + kBlockVoxels, block_values(out));
-        coords_[std::size_t(out)] = bc;
-      }
-      table_[table_index(bc)] = std::int32_t(out);
-      ++out;
+      table_[table_index(coords_[std::size_t(b)])] = inside[std::size_t(b)] ? kInside : kOutside;
     }
-    coords_.resize(std::size_t(out));
-    values_.resize(std::size_t(out) * kBlockVoxels);
+    std::int64_t hole = 0;
+    for (std::int64_t b = kept; b < n; ++b) {
+      if (!keep[std::size_t(b)]) continue;
+      while (keep[std::size_t(hole)]) ++hole; // a hole below `kept` for every kept block above it
+      std::copy(block_values(b), block_values(b) + kBlockVoxels, block_values(hole));
+      coords_[std::size_t(hole)] = coords_[std::size_t(b)];
+      table_[table_index(coords_[std::size_t(hole)])] = std::int32_t(hole);
+      ++hole;
+    }
+    coords_.resize(std::size_t(kept));
+    values_.resize(std::size_t(kept) * kBlockVoxels);
     update_neighbors();
   }
 

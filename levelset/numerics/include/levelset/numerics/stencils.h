@@ -11,6 +11,7 @@
 #include "levelset/numerics/sparse_grid.h"
 
 #include <cstddef>
+#include <type_traits>
 
 namespace levelset::numerics {
 
@@ -32,33 +33,33 @@ template <int Halo = kHalo, typename Real>
 void gather_tile(const SparseGrid<Real>& grid, const Real* data, std::int64_t b, Real* tile) {
   static_assert(Halo >= 1 && Halo <= kHalo, "gather_tile: halo out of range");
   const auto& nb = grid.neighbors(b);
-  // Per axis, the three source ranges: halo from the previous block, the block, halo from the next.
-  constexpr int tile_begin[3] = {kHalo - Halo, kHalo, kHalo + kBlockSize};
-  constexpr int src_begin[3] = {kBlockSize - Halo, 0, 0};
-  constexpr int length[3] = {Halo, kBlockSize, Halo};
-  for (int dz = 0; dz < 3; ++dz)
-    for (int dy = 0; dy < 3; ++dy)
-      for (int dx = 0; dx < 3; ++dx) {
-        const std::int32_t e = nb[std::size_t(neighbor_index(dx - 1, dy - 1, dz - 1))];
-        if (e < 0) {
-          const Real v = grid.background_of(e);
-          for (int z = 0; z < length[dz]; ++z)
-            for (int y = 0; y < length[dy]; ++y) {
-              Real* dst = tile + (std::ptrdiff_t(tile_begin[dz] + z) * kTileSize + tile_begin[dy] + y) * kTileSize +
-                          tile_begin[dx];
-              for (int x = 0; x < length[dx]; ++x) dst[x] = v;
-            }
-          continue;
-        }
-        const Real* src_block = data + std::int64_t(e) * kBlockVoxels;
-        for (int z = 0; z < length[dz]; ++z)
-          for (int y = 0; y < length[dy]; ++y) {
-            Real* dst = tile + (std::ptrdiff_t(tile_begin[dz] + z) * kTileSize + tile_begin[dy] + y) * kTileSize +
-                        tile_begin[dx];
-            const Real* src = src_block + local_index(src_begin[dx], src_begin[dy] + y, src_begin[dz] + z);
-            for (int x = 0; x < length[dx]; ++x) dst[x] = src[x];
-          }
-      }
+  constexpr int m = kBlockSize - 1;
+  // Row by row: each tile row along x is three runs of constant length (the halo from the
+  // previous block, the block's own row, the halo from the next block), so every copy has a
+  // compile-time length; an unallocated neighbour contributes its background value.
+  const auto run = [&](std::int32_t e, int src_x, int ly, int lz, Real* dst, auto length) {
+    constexpr int n = decltype(length)::value;
+    if (e < 0) {
+      const Real v = grid.background_of(e);
+      for (int x = 0; x < n; ++x) dst[x] = v;
+      return;
+    }
+    const Real* src = data + std::int64_t(e) * kBlockVoxels + local_index(src_x, ly, lz);
+    for (int x = 0; x < n; ++x) dst[x] = src[x];
+  };
+  for (int z = -Halo; z < kBlockSize + Halo; ++z) {
+    const int dz = z < 0 ? -1 : (z > m ? 1 : 0);
+    for (int y = -Halo; y < kBlockSize + Halo; ++y) {
+      const int dy = y < 0 ? -1 : (y > m ? 1 : 0);
+      Real* dst = tile + tile_index(-Halo, y, z);
+      run(nb[std::size_t(neighbor_index(-1, dy, dz))], kBlockSize - Halo, y & m, z & m, dst,
+          std::integral_constant<int, Halo>{});
+      run(nb[std::size_t(neighbor_index(0, dy, dz))], 0, y & m, z & m, dst + Halo,
+          std::integral_constant<int, kBlockSize>{});
+      run(nb[std::size_t(neighbor_index(1, dy, dz))], 0, y & m, z & m, dst + Halo + kBlockSize,
+          std::integral_constant<int, Halo>{});
+    }
+  }
 }
 
 /// The 3x3x3 neighbourhood of node ijk, read through the grid's table (for point queries,

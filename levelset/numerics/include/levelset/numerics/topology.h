@@ -31,10 +31,12 @@ using Neighborhood27 = std::uint32_t;
 /// current sign configuration, visited in a fixed order (block slot, then node), so the
 /// result does not depend on the thread count; a refused node is set to
 /// epsilon * sign(old) and, if `refused` is given, its grid coordinates are appended there.
-/// Returns the number of refused nodes.
+/// Returns the number of refused nodes. `blocks`: the slots that may hold a sign change, in
+/// increasing order (null: every block); the others are not scanned.
 template <typename Real>
 std::int64_t preserve_topology(const SparseGrid<Real>& grid, const Real* old_values, Real* new_values, Real epsilon,
-                               std::vector<Index3>* refused = nullptr);
+                               std::vector<Index3>* refused = nullptr,
+                               const std::vector<std::int64_t>* blocks = nullptr);
 
 /// Number of connected components of the inside (26-connected) or of the outside
 /// (6-connected, including the unallocated far field) of a level set.
@@ -42,9 +44,9 @@ template <typename Real>
 [[nodiscard]] int count_components(const LevelSetT<Real>& phi, bool inside);
 
 extern template std::int64_t preserve_topology<float>(const SparseGrid<float>&, const float*, float*, float,
-                                                      std::vector<Index3>*);
+                                                      std::vector<Index3>*, const std::vector<std::int64_t>*);
 extern template std::int64_t preserve_topology<double>(const SparseGrid<double>&, const double*, double*, double,
-                                                       std::vector<Index3>*);
+                                                       std::vector<Index3>*, const std::vector<std::int64_t>*);
 extern template int count_components<float>(const LevelSetT<float>&, bool);
 extern template int count_components<double>(const LevelSetT<double>&, bool);
 
