@@ -126,6 +126,7 @@ nlohmann::json stats_json(const levelset::numerics::EvolveStats& s, const Evolve
   nlohmann::json j = levelset::texturemap::to_json(s);
   j["input"] = c.input;
   j["output"] = c.output;
+  j["cpu_seconds_evolve"] = s.cpu_seconds_evolve;
   j["curvature_speed"] = levelset::numerics::to_string(curvature_speed);
   j["resumed_from_state"] = resumed;
   j["threads"] = levelset::thread_count();
@@ -247,11 +248,12 @@ Runner setup(CLI::App& app) {
   vs->excludes(res);
   app.add_option("--cfl", c->cfl, "CFL number [0.5]")->check(CLI::Range(1e-3, 1.0));
   app.add_option("--reinit-every", c->reinit_every,
-                 "Reinitialise every N steps (0: only once the front may have moved a voxel) [5]")
+                 "Reinitialise the whole band every N steps (0: only the blocks whose front may have moved a "
+                 "voxel, when it has) [0]")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--band", c->band,
-                 "Band half-width in voxels [3; 5 with the extension]. With 6 and a reinitialisation every 5 "
-                 "steps (the default) the node scheme is second order, on twice the voxels (docs/numerics.md)")
+                 "Band half-width in voxels [3; 5 with the extension]. With 6 and --reinit-every 5 the node scheme "
+                 "is second order, on twice the voxels (docs/numerics.md)")
       ->check(CLI::Range(levelset::numerics::kMinBandHalfWidth, levelset::numerics::kMaxBandHalfWidth));
   app.add_option("--curvature-speed", c->curvature_speed,
                  "auto (extension for curvature motion alone with --no-topology, else node) | node (each band "

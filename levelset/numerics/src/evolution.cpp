@@ -94,20 +94,6 @@ struct SubstepParams {
   Real h, snap;
 };
 
-/// Whether every node of the tile row starting at `row` is far field: the row, the nodes
-/// beyond its ends and its four neighbour rows (+-y, +-z) are all clamped to +-bg.
-template <typename Real>
-bool far_row(const Real* row, Real bg) {
-  int clamped = 0;
-  for (int x = 0; x < kBlockSize; ++x) {
-    const Real nearest = std::min(std::min(std::abs(row[x]), std::min(std::abs(row[x + kTileStrideY]),
-                                                                       std::abs(row[x - kTileStrideY]))),
-                                  std::min(std::abs(row[x + kTileStrideZ]), std::abs(row[x - kTileStrideZ])));
-    clamped += nearest >= bg ? 1 : 0;
-  }
-  return clamped == kBlockSize && std::abs(row[-1]) >= bg && std::abs(row[kBlockSize]) >= bg;
-}
-
 /// The per-block kernel. Conv/Normal/Curv switch the three terms at compile time;
 /// Combine says whether the stage combines with phi^n (alpha != 0). The loop over a row of
 /// the block has no branch, so it vectorises: far-field nodes (the node and its 6
@@ -130,19 +116,19 @@ void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const Sub
   const Real tiny = Real(1e-12);
   const bool positive_speed = p.a > Real(0);
   const Real half_h = Real(0.5) * p.h, bg = p.bg;
-  Real front_kappa2 = Real(0);
+  Real front_kappa2 = Real(0), gradient_error = Real(0);
   bool thin = false;
   for (int z = 0; z < kBlockSize; ++z)
     for (int y = 0; y < kBlockSize; ++y) {
       const Real* row = tile + tile_index(0, y, z);
       const int base = local_index(0, y, z);
-      if (far_row(row, bg)) {
+      if (row_is_far_field(row, bg)) {
         // nothing moves here: only the RK combination applies (most rows of a block beside the band)
         for (int x = 0; x < kBlockSize; ++x)
           o[base + x] = Combine ? std::clamp(p.alpha * p0[base + x] + p.beta * row[x], -bg, bg) : row[x];
         continue;
       }
-      Real row_kappa2[kBlockSize], row_thin[kBlockSize];
+      Real row_kappa2[kBlockSize], row_thin[kBlockSize], row_drift[kBlockSize];
 #pragma GCC unroll 1
       for (int x = 0; x < kBlockSize; ++x) {
         const Real* c = row + x;
@@ -152,9 +138,22 @@ void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const Sub
                                              std::min(std::abs(c[sz]), std::abs(c[-sz])));
         const bool far = std::min(std::abs(c0), nearest_of_six) >= bg;
         Real rhs = Real(0), kappa2 = Real(0);
+        const Real gx = (c[sx] - c[-sx]) * half_inv_h, gy = (c[sy] - c[-sy]) * half_inv_h,
+                   gz = (c[sz] - c[-sz]) * half_inv_h;
+        // Drift from a distance function at the nodes next to the front (those the front's
+        // stencils read), where no difference reads the clamp: | |grad phi|^2 - 1 | with the
+        // first-order Godunov gradient, which is 1 across the kinks of a distance function (a
+        // thin part's axis), where a central one is not.
+        const Real farthest_of_six = std::max(std::max(std::max(std::abs(c[sx]), std::abs(c[-sx])),
+                                                       std::max(std::abs(c[sy]), std::abs(c[-sy]))),
+                                              std::max(std::abs(c[sz]), std::abs(c[-sz])));
+        const bool outside = c0 > Real(0);
+        const Real upwind2 = godunov_axis_sqr(outside, (c0 - c[-sx]) * p.inv_h, (c[sx] - c0) * p.inv_h) +
+                             godunov_axis_sqr(outside, (c0 - c[-sy]) * p.inv_h, (c[sy] - c0) * p.inv_h) +
+                             godunov_axis_sqr(outside, (c0 - c[-sz]) * p.inv_h, (c[sz] - c0) * p.inv_h);
+        row_drift[x] = std::abs(c0) < p.h && farthest_of_six < bg ? std::abs(upwind2 - Real(1)) : Real(0);
         if constexpr (Curv) {
-          const Real px = (c[sx] - c[-sx]) * half_inv_h, py = (c[sy] - c[-sy]) * half_inv_h,
-                     pz = (c[sz] - c[-sz]) * half_inv_h;
+          const Real px = gx, py = gy, pz = gz;
           const Real c2 = Real(2) * c0;
           const Real pxx = (c[sx] - c2 + c[-sx]) * inv_h2, pyy = (c[sy] - c2 + c[-sy]) * inv_h2,
                      pzz = (c[sz] - c2 + c[-sz]) * inv_h2;
@@ -212,12 +211,14 @@ void substep_block(const SparseGrid<Real>& grid, const Motion& motion, const Sub
       for (int x = 0; x < kBlockSize; ++x) {
         front_kappa2 = std::max(front_kappa2, row_kappa2[x]);
         thin = thin || row_thin[x] > Real(0);
+        gradient_error = std::max(gradient_error, row_drift[x]);
       }
     }
   detail::finish_stage_block(grid, b, p0, o, report, band);
   if (report != nullptr) {
     report[b].front_curvature = std::sqrt(double(front_kappa2));
     report[b].thin = thin;
+    report[b].gradient_error = double(gradient_error);
   }
 }
 
@@ -256,7 +257,7 @@ void dispatch_terms(const SparseGrid<Real>& grid, const Motion& motion, const Su
 template <typename Real>
 void euler_substep(const SparseGrid<Real>& grid, const Motion& motion, SpatialScheme scheme, double t, double dt,
                    const Real* in, const Real* phi0, double alpha, double beta, Real* out) {
-  euler_substep(grid, motion, scheme, t, dt, in, phi0, alpha, beta, out, nullptr, true, nullptr);
+  euler_substep<Real>(grid, motion, scheme, t, dt, in, phi0, alpha, beta, out, nullptr, true, nullptr);
 }
 
 template <typename Real>
@@ -294,6 +295,8 @@ EvolutionT<Real>::EvolutionT(LevelSetT<Real>& level_set, EvolutionOptions option
     : ls_(&level_set), options_(std::move(options)) {
   if (!(options_.cfl > 0.0) || options_.cfl > 1.0) throw usage_error("evolution: cfl must be in (0, 1]");
   if (options_.reinit_every < 0) throw usage_error("evolution: reinit_every must be >= 0");
+  if (!(options_.reinit_gradient_tolerance >= 0.0) || options_.reinit_gradient_interval < 0)
+    throw usage_error("evolution: reinit_gradient_tolerance and reinit_gradient_interval must be >= 0");
   if (options_.motion.curvature_coefficient < 0.0)
     throw usage_error("evolution: curvature coefficient b must be >= 0");
   if (options_.reinit_distance < 0.0) throw usage_error("evolution: reinit_distance must be >= 0");
@@ -420,7 +423,6 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
       const LevelSetSampler<Real> field(grid, in, &options_.motion, t_stage, &fields_);
       observer->on_stage(field, dt, s, stages);
     }
-    fields_valid_ = false;
     Real* out = last ? next_.data() : (s == 0 ? stage_a_.data() : stage_b_.data());
     BlockBandStats* band = last ? band_stats_.data() : nullptr;
     if (options_.curvature_speed == CurvatureSpeed::Extension)
@@ -429,24 +431,20 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
     else
       euler_substep(grid, options_.motion, ss, t_stage, dt, in, start, rk.alpha, rk.beta, out, stage_reports_.data(),
                     last, band);
+    fields_valid_ = false;
     for (std::size_t b = 0; b < nblocks; ++b) {
       reports_[b].front_curvature = std::max(reports_[b].front_curvature, stage_reports_[b].front_curvature);
       reports_[b].thin = reports_[b].thin || stage_reports_[b].thin;
+      if (s == 0) reports_[b].gradient_error = stage_reports_[b].gradient_error; // of phi^n
       if (last) reports_[b].sign_changed = stage_reports_[b].sign_changed;
     }
     in = out;
   }
   values.swap(next_);
   const std::vector<Real>& previous = next_; // phi^n
-  double front_curvature = 0.0;
-  bool thin = false;
   changed_blocks_.clear();
-  for (std::size_t b = 0; b < nblocks; ++b) {
-    const SubstepReport& r = reports_[b];
-    front_curvature = std::max(front_curvature, r.front_curvature);
-    thin = thin || r.thin;
-    if (r.sign_changed) changed_blocks_.push_back(std::int64_t(b));
-  }
+  for (std::size_t b = 0; b < nblocks; ++b)
+    if (reports_[b].sign_changed) changed_blocks_.push_back(std::int64_t(b));
   if (options_.preserve_topology) {
     const Real eps = Real(1e-3 * grid.geometry().spacing);
     refused_.clear();
@@ -458,26 +456,9 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
   stats_.steps += 1;
   stats_.time += dt;
   stats_.last_dt = dt;
-  // The front moves at most |V|_1 + |a_eff| + b max|kappa| (kappa over the nodes next to it).
-  const double front_speed = hyperbolic_speed_ + options_.motion.curvature_coefficient * front_curvature;
-  moved_since_reinit_ += dt * front_speed / grid.geometry().spacing;
-  const bool by_count = options_.reinit_every > 0 && stats_.steps % options_.reinit_every == 0;
-  const bool by_distance = options_.reinit_distance > 0.0 && moved_since_reinit_ >= options_.reinit_distance;
-  const bool by_thinning = options_.reinit_when_thin && thin;
-  if (by_thinning && !by_count && !by_distance) stats_.thin_band_reinitializations += 1;
-  const bool reinitialised = by_count || by_distance || by_thinning;
-  if (reinitialised) {
-    moved_since_reinit_ = 0.0;
-    ReinitOptions ro;
-    // One on demand repairs a drifted band, so it sweeps the whole band: fewer iterations
-    // leave a radius error per call (docs/numerics.md).
-    const int sweep = by_count ? periodic_reinit_iterations(ls_->half_width())
-                               : int(std::ceil(2.0 * ls_->half_width())) + 2;
-    ro.iterations = options_.reinit_iterations > 0 ? options_.reinit_iterations : sweep;
-    reinitialize(*ls_, ro);
-    stats_.reinitializations += 1;
-  }
-  if (reinitialised) {
+  const bool periodic = options_.reinit_every > 0 && stats_.steps % options_.reinit_every == 0;
+  const std::int64_t band_changes_before = stats_.band_changes;
+  if (reinitialize_on_demand(dt, periodic)) {
     stats_.band_changes += ls_->update_band();
     stats_.active_voxels = ls_->active_voxel_count();
   } else {
@@ -488,10 +469,99 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
     stats_.band_changes += ls_->update_band(band_stats_);
     stats_.active_voxels = active;
   }
+  if (stats_.band_changes != band_changes_before && !block_clock_.empty()) {
+    // a block position allocated anew starts counting from zero
+    const std::vector<std::int32_t>& table = grid.table();
+    for (std::size_t t = 0; t < table.size(); ++t)
+      if (table[t] < 0) block_clock_[t] = BlockClock{};
+  }
   stats_.blocks = ls_->block_count();
   update_mean_curvature();
   if (observer != nullptr) observer->on_step_end(sampler(), stats_.time, int(stats_.steps));
   return dt;
+}
+
+template <typename Real>
+bool EvolutionT<Real>::reinitialize_on_demand(double dt, bool periodic) {
+  const SparseGrid<Real>& grid = ls_->grid();
+  const double h = grid.geometry().spacing, b_coef = options_.motion.curvature_coefficient;
+  const std::size_t nblocks = reports_.size();
+  const double tolerance = options_.reinit_gradient_tolerance;
+  // One on demand repairs a drifted band, so it sweeps the whole band (measured: 4
+  // iterations there left a 1e-5 R radius error per call on the h = 1/64 sphere, 8 about
+  // 3e-6, docs/numerics.md); a periodic one finds a band still nearly a distance.
+  const int sweep = options_.reinit_iterations > 0 ? options_.reinit_iterations
+                    : periodic                      ? periodic_reinit_iterations(ls_->half_width())
+                                                    : int(std::ceil(2.0 * ls_->half_width())) + 2;
+  ReinitOptions ro;
+  ro.iterations = sweep;
+  const auto run = [&](const std::vector<std::int64_t>* blocks, bool thin) {
+    ro.blocks = blocks;
+    reinitialize(*ls_, ro);
+    stats_.reinitializations += 1;
+    stats_.reinitialized_blocks += blocks != nullptr ? std::int64_t(blocks->size()) : std::int64_t(nblocks);
+    if (thin) stats_.thin_band_reinitializations += 1;
+    return true;
+  };
+  double front_curvature = 0.0, drift = 0.0;
+  bool thin = false;
+  for (const SubstepReport& r : reports_) {
+    front_curvature = std::max(front_curvature, r.front_curvature);
+    drift = std::max(drift, r.gradient_error);
+    thin = thin || r.thin;
+  }
+  thin = thin && options_.reinit_when_thin;
+  const bool drifted = tolerance > 0.0 && drift > tolerance;
+  // The front moves at most |V|_1 + |a_eff| + b max|kappa| (kappa over the nodes next to it).
+  moved_since_reinit_ += dt * (hyperbolic_speed_ + b_coef * front_curvature) / h;
+  const bool moved = options_.reinit_distance > 0.0 && moved_since_reinit_ >= options_.reinit_distance;
+  if (periodic || !options_.reinit_local) {
+    if (!(periodic || moved || thin || drifted)) return false;
+    moved_since_reinit_ = 0.0;
+    block_clock_.assign(grid.table().size(), BlockClock{});
+    return run(nullptr, thin && !periodic && !moved);
+  }
+  // Local: per block position, the distance its front may have moved (the curvature of the
+  // front in the block and its neighbours: the front may enter from there).
+  if (block_clock_.empty()) // nothing was reinitialised yet: the drift trigger may fire at once
+    block_clock_.assign(grid.table().size(), BlockClock{0.0f, options_.reinit_gradient_interval});
+  std::vector<char> asks(nblocks, 0);
+  bool any = false, any_thin = false;
+  for (std::size_t b = 0; b < nblocks; ++b) {
+    double kappa = reports_[b].front_curvature;
+    for (const std::int32_t e : grid.neighbors(std::int64_t(b)))
+      if (e >= 0) kappa = std::max(kappa, reports_[std::size_t(e)].front_curvature);
+    BlockClock& clock = block_clock_[grid.table_index(grid.block_coord(std::int64_t(b)))];
+    clock.moved += float(dt * (hyperbolic_speed_ + b_coef * kappa) / h);
+    clock.steps += 1;
+    const bool block_thin = options_.reinit_when_thin && reports_[b].thin;
+    const bool block_drifted = tolerance > 0.0 && reports_[b].gradient_error > tolerance &&
+                               clock.steps >= options_.reinit_gradient_interval;
+    asks[b] = (options_.reinit_distance > 0.0 && clock.moved >= options_.reinit_distance) || block_thin ||
+              block_drifted;
+    any = any || asks[b];
+    any_thin = any_thin || block_thin;
+  }
+  if (!any) return false;
+  // The blocks that ask, their neighbours, and the blocks more than halfway to asking by
+  // distance (so that a front moving alike everywhere is reinitialised in one call, not block
+  // by block over the following steps); in slot order.
+  std::vector<char> covered(nblocks, 0);
+  for (std::size_t b = 0; b < nblocks; ++b) {
+    const BlockClock& clock = block_clock_[grid.table_index(grid.block_coord(std::int64_t(b)))];
+    if (options_.reinit_distance > 0.0 && clock.moved >= 0.5 * options_.reinit_distance) covered[b] = 1;
+    if (asks[b])
+      for (const std::int32_t e : grid.neighbors(std::int64_t(b)))
+        if (e >= 0) covered[std::size_t(e)] = 1;
+  }
+  reinit_blocks_.clear();
+  for (std::size_t b = 0; b < nblocks; ++b)
+    if (covered[b]) {
+      reinit_blocks_.push_back(std::int64_t(b));
+      block_clock_[grid.table_index(grid.block_coord(std::int64_t(b)))] = BlockClock{};
+    }
+  moved_since_reinit_ = 0.0;
+  return run(&reinit_blocks_, any_thin);
 }
 
 template <typename Real>

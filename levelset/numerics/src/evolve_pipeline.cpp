@@ -6,6 +6,7 @@
 #include <glm/geometric.hpp>
 
 #include <sys/resource.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -43,10 +44,9 @@ EvolutionOptions EvolveOptions::default_evolution_options() {
   // Off here: with topology preservation on, the thin-band reinitialisations can keep a
   // model with thin parts from ever becoming star-shaped (docs/numerics.md).
   o.reinit_when_thin = false;
-  // Every 5 steps, not the library's on-demand default: thin parts under topology
-  // preservation need the band restored regularly, or their tracked surfels cross more
-  // (docs/numerics.md).
-  o.reinit_every = 5;
+  // Reinitialised on demand (the library's default): a block once its front may have moved a
+  // voxel, with its neighbours. On the analytic sphere that is 3x more accurate than every 5
+  // steps, and the reference models map with the same flipped triangles (docs/numerics.md).
   return o;
 }
 
@@ -57,7 +57,8 @@ double peak_rss_mb() {
 }
 
 SurfaceCheck check_surface(const FieldSampler& field, const std::vector<TrackedSurfel>& surfels,
-                           const std::optional<Vec3>& star_center, double curvature_threshold) {
+                           const std::optional<Vec3>& star_center, double curvature_threshold,
+                           std::span<const std::uint32_t> order) {
   SurfaceCheck check;
   if (surfels.empty()) return check;
   Vec3 c{0.0};
@@ -70,11 +71,14 @@ SurfaceCheck check_surface(const FieldSampler& field, const std::vector<TrackedS
   const double h = field.geometry().spacing;
   std::vector<double> curvature(surfels.size()), residual(surfels.size());
   std::vector<char> star(surfels.size());
-  parallel_for(0, std::int64_t(surfels.size()), 256, [&](std::int64_t ii) {
-    const auto i = std::size_t(ii);
+  if (!order.empty() && order.size() != surfels.size())
+    throw usage_error("check_surface: the order must list every surfel");
+  parallel_for(0, std::int64_t(surfels.size()), 256, [&](std::int64_t k) {
+    const std::size_t i = order.empty() ? std::size_t(k) : std::size_t(order[std::size_t(k)]);
     const Vec3& x = surfels[i].position;
-    curvature[i] = field.curvature(x);
-    residual[i] = std::abs(field.value(x)) / h;
+    const FieldSample f = field.sample(x);
+    curvature[i] = f.curvature;
+    residual[i] = std::abs(f.value) / h;
     star[i] = glm::dot(surfels[i].normal, x - c) > 0.0 ? 1 : 0;
   });
   const auto lowest = std::min_element(curvature.begin(), curvature.end());
@@ -93,6 +97,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// CPU time of the process, all threads (a figure independent of other jobs on the machine).
+double process_cpu_seconds() {
+  timespec t{};
+  if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t) != 0) return 0.0;
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
 
 void validate(const EvolveOptions& o) {
   if (o.check_every < 1) throw usage_error("evolve: check_every must be >= 1");
@@ -121,6 +132,7 @@ void run(LevelSet& level_set, SurfelTracker& tracker, std::int64_t steps_done, d
   const double h = level_set.geometry().spacing;
   Interrupter* interrupter = options.interrupter;
   const auto t0 = Clock::now();
+  const double cpu0 = process_cpu_seconds();
   if (interrupter != nullptr) interrupter->start("evolution");
 
   std::int64_t steps = 0;
@@ -158,7 +170,7 @@ void run(LevelSet& level_set, SurfelTracker& tracker, std::int64_t steps_done, d
     case StopCriterion::Time: return time >= options.stop_time - 1e-12 * std::max(1.0, options.stop_time);
     default: {
       const SurfaceCheck check =
-          check_surface(evolution.sampler(), tracker.surfels(), options.star_center, threshold);
+          check_surface(evolution.sampler(), tracker.surfels(), options.star_center, threshold, tracker.spatial_order());
       if (criterion_holds(options, check, h)) return true;
       if (!watch_pins) return false;
       if (check.min_curvature > best_min + 1e-3 / h || check.below_threshold < best_below) {
@@ -210,9 +222,11 @@ void run(LevelSet& level_set, SurfelTracker& tracker, std::int64_t steps_done, d
   }
   if (interrupter != nullptr) interrupter->end();
   result.stats.seconds_evolve = seconds_since(t0);
+  result.stats.cpu_seconds_evolve = process_cpu_seconds() - cpu0;
 
   const auto field = evolution.sampler(); // node fields of the final level, shared with the last check
-  const SurfaceCheck check = check_surface(field, tracker.surfels(), options.star_center, threshold);
+  const SurfaceCheck check =
+      check_surface(field, tracker.surfels(), options.star_center, threshold, tracker.spatial_order());
   EvolveStats& st = result.stats;
   st.steps = steps_done + evolution.steps();
   st.time = time;

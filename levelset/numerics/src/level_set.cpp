@@ -1,6 +1,8 @@
 #include "levelset/numerics/level_set.h"
 #include "levelset/base/error.h"
 
+#include "node_field.h"
+
 #include "levelset/base/parallel.h"
 #include "levelset/numerics/schemes.h"
 #include "levelset/numerics/stencils.h"
@@ -24,97 +26,91 @@ namespace levelset::numerics {
 // LevelSetSampler
 
 template <typename Real>
+std::array<Real, 4> LevelSetSampler<Real>::node_field(const Index3& n) const {
+  const std::int64_t o = grid_->node_offset(n);
+  if (o < 0) return {}; // unallocated: far field, every difference zero
+  if (fields_ != nullptr) return fields_->nodes[std::size_t(o)];
+  Real box[27];
+  gather_box(*grid_, values_, n, box);
+  return detail::central_node_field(box + neighbor_index(0, 0, 0), 3, 9, Real(1.0 / grid_->geometry().spacing));
+}
+
+template <typename Real>
+Vec3 LevelSetSampler<Real>::node_gradient(const Index3& n) const {
+  const std::array<Real, 4> f = node_field(n);
+  return Vec3(double(f[0]), double(f[1]), double(f[2]));
+}
+
+template <typename Real>
+double LevelSetSampler<Real>::node_curvature(const Index3& n) const {
+  return double(node_field(n)[3]);
+}
+
+template <typename Real>
+FieldSample LevelSetSampler<Real>::sample(const Vec3& p, bool with_curvature) const {
+  const Vec3 q = grid_->geometry().world_to_index(p);
+  const Vec3 fl = glm::floor(q);
+  const Index3 i0(fl);
+  const Vec3 f = q - fl;
+  FieldSample out;
+  // The 8 corners lie in one allocated block unless the cell straddles a block face.
+  constexpr int m = kBlockSize - 1;
+  std::int64_t base = -1;
+  if ((i0.x & m) < m && (i0.y & m) < m && (i0.z & m) < m) base = grid_->node_offset(i0);
+  for (int c = 0; c < 8; ++c) {
+    const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
+    const double w = (dx ? f.x : 1.0 - f.x) * (dy ? f.y : 1.0 - f.y) * (dz ? f.z : 1.0 - f.z);
+    if (w == 0.0) continue; // not read: q may lie on the grid's upper face
+    const Index3 n = i0 + Index3(dx, dy, dz);
+    const std::int64_t o = base >= 0 ? base + local_index(dx, dy, dz) : grid_->node_offset(n);
+    if (o < 0) {
+      out.value += double(grid_->value(values_, n)) * w; // the far field: no gradient, no curvature
+      continue;
+    }
+    out.value += double(values_[o]) * w;
+    std::array<Real, 4> nf;
+    if (fields_ != nullptr) {
+      nf = fields_->nodes[std::size_t(o)];
+    } else {
+      Real box[27];
+      gather_box(*grid_, values_, n, box);
+      nf = detail::central_node_field(box + neighbor_index(0, 0, 0), 3, 9, Real(1.0 / grid_->geometry().spacing));
+    }
+    out.gradient += Vec3(double(nf[0]), double(nf[1]), double(nf[2])) * w;
+    if (with_curvature) out.curvature += double(nf[3]) * w;
+  }
+  return out;
+}
+
+template <typename Real>
 double LevelSetSampler<Real>::value(const Vec3& p) const {
   const Vec3 q = grid_->geometry().world_to_index(p);
   return trilinear<double>(q, [this](const Index3& n) { return node_value(n); });
 }
 
 template <typename Real>
-Vec3 LevelSetSampler<Real>::node_gradient(const Index3& n) const {
-  if (fields_ != nullptr) {
-    const std::int64_t o = grid_->node_offset(n);
-    return o < 0 ? Vec3(0.0) : fields_->gradient[std::size_t(o)];
-  }
-  const double s = 0.5 / grid_->geometry().spacing;
-  return Vec3(node_value(n + Index3(1, 0, 0)) - node_value(n - Index3(1, 0, 0)),
-              node_value(n + Index3(0, 1, 0)) - node_value(n - Index3(0, 1, 0)),
-              node_value(n + Index3(0, 0, 1)) - node_value(n - Index3(0, 0, 1))) *
-         s;
-}
-
-template <typename Real>
 Vec3 LevelSetSampler<Real>::gradient(const Vec3& p) const {
-  const Vec3 q = grid_->geometry().world_to_index(p);
-  return trilinear<Vec3>(q, [this](const Index3& n) { return node_gradient(n); });
-}
-
-namespace {
-
-/// Mean curvature of node n from its 3x3x3 neighbourhood (node_fn: Index3 -> double),
-/// clamped to |kappa| <= 1/h.
-template <typename NodeFn>
-double clamped_box_curvature(NodeFn&& node_fn, const Index3& n, double inv_h) {
-  double box[27];
-  for (int dz = -1; dz <= 1; ++dz)
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) box[neighbor_index(dx, dy, dz)] = node_fn(n + Index3(dx, dy, dz));
-  return std::clamp(box_curvature(box, inv_h), -inv_h, inv_h);
-}
-
-} // namespace
-
-template <typename Real>
-double LevelSetSampler<Real>::node_curvature(const Index3& n) const {
-  if (fields_ != nullptr) {
-    const std::int64_t o = grid_->node_offset(n);
-    return o < 0 ? 0.0 : fields_->curvature[std::size_t(o)];
-  }
-  return clamped_box_curvature([this](const Index3& m) { return node_value(m); }, n,
-                               1.0 / grid_->geometry().spacing);
+  return sample(p, false).gradient;
 }
 
 template <typename Real>
 double LevelSetSampler<Real>::curvature(const Vec3& p) const {
-  const Vec3 q = grid_->geometry().world_to_index(p);
-  return trilinear<double>(q, [this](const Index3& n) { return node_curvature(n); });
+  return sample(p, true).curvature;
 }
 
 template <typename Real>
-void compute_node_fields(const SparseGrid<Real>& grid, const Real* values, NodeFields& out) {
-  const std::size_t nodes = std::size_t(grid.block_count()) * kBlockVoxels;
-  out.gradient.resize(nodes);
-  out.curvature.resize(nodes);
-  const double inv_h = 1.0 / grid.geometry().spacing, s = 0.5 * inv_h;
+void compute_node_fields(const SparseGrid<Real>& grid, const Real* values, NodeFieldsT<Real>& out) {
+  out.nodes.resize(std::size_t(grid.block_count()) * kBlockVoxels);
+  const Real inv_h = Real(1.0 / grid.geometry().spacing), bg = grid.background();
   parallel_for(0, grid.block_count(), 4, [&](std::int64_t b) {
     alignas(64) Real tile[kTileVoxels];
     gather_tile<1>(grid, values, b, tile);
-    const Real bg = grid.background();
-    Vec3* g = out.gradient.data() + b * kBlockVoxels;
-    double* k = out.curvature.data() + b * kBlockVoxels;
+    std::array<Real, 4>* f = out.nodes.data() + b * kBlockVoxels;
     for (int z = 0; z < kBlockSize; ++z)
-      for (int y = 0; y < kBlockSize; ++y)
-        for (int x = 0; x < kBlockSize; ++x) {
-          const Real* c = tile + tile_index(x, y, z);
-          const int i = local_index(x, y, z);
-          // Far field: the node and its 6 neighbours clamped, opposite neighbours equal, so the
-          // central gradient is exactly 0 and so is the curvature (what the stencils give).
-          if (!(std::abs(c[0]) < bg) && c[1] == c[-1] && c[kTileStrideY] == c[-kTileStrideY] &&
-              c[kTileStrideZ] == c[-kTileStrideZ] && !(std::abs(c[1]) < bg) && !(std::abs(c[kTileStrideY]) < bg) &&
-              !(std::abs(c[kTileStrideZ]) < bg)) {
-            g[i] = Vec3(0.0);
-            k[i] = 0.0;
-            continue;
-          }
-          g[i] = Vec3(double(c[1]) - double(c[-1]), double(c[kTileStrideY]) - double(c[-kTileStrideY]),
-                      double(c[kTileStrideZ]) - double(c[-kTileStrideZ])) *
-                 s;
-          const Index3 at(x, y, z);
-          k[i] = clamped_box_curvature(
-              [c, &at](const Index3& m) {
-                return double(c[(m.x - at.x) + (m.y - at.y) * kTileStrideY + (m.z - at.z) * kTileStrideZ]);
-              },
-              at, inv_h);
-        }
+      for (int y = 0; y < kBlockSize; ++y) {
+        const Real* row = tile + tile_index(0, y, z);
+        detail::node_fields_of_row(row, bg, inv_h, f + local_index(0, y, z));
+      }
   });
 }
 
@@ -124,10 +120,11 @@ Vec3 LevelSetSampler<Real>::velocity(const Vec3& p) const {
   Vec3 v(0.0);
   if (motion_->has_convection()) v = motion_->velocity(p, time_);
   if (motion_->normal_speed != 0.0 || motion_->curvature_coefficient != 0.0) {
-    const Vec3 g = gradient(p);
+    const FieldSample s = sample(p, motion_->curvature_coefficient != 0.0);
+    const Vec3& g = s.gradient;
     const double len = glm::length(g);
     if (len > 0.0) {
-      double kappa = motion_->curvature_coefficient != 0.0 ? curvature(p) : 0.0;
+      double kappa = s.curvature;
       if (motion_->volume_preserving) kappa -= motion_->mean_curvature;
       const double speed = motion_->normal_speed - motion_->curvature_coefficient * kappa;
       v += (speed / len) * g;
@@ -494,8 +491,8 @@ void LevelSetT<Real>::write_slice_csv(std::ostream& out, int axis, int index) co
 
 template class LevelSetSampler<float>;
 template class LevelSetSampler<double>;
-template void compute_node_fields<float>(const SparseGrid<float>&, const float*, NodeFields&);
-template void compute_node_fields<double>(const SparseGrid<double>&, const double*, NodeFields&);
+template void compute_node_fields<float>(const SparseGrid<float>&, const float*, NodeFieldsT<float>&);
+template void compute_node_fields<double>(const SparseGrid<double>&, const double*, NodeFieldsT<double>&);
 template class LevelSetT<float>;
 template class LevelSetT<double>;
 

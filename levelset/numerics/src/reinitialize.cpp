@@ -14,8 +14,9 @@ namespace levelset::numerics {
 
 namespace {
 
-/// Per-node data of phi0: the sign used in the PDE and, for nodes next to the interface,
-/// the Russo–Smereka distance estimate D = phi0 / |grad phi0| (NaN elsewhere).
+/// Per-node data of block b of phi0, written to sign[0..512) and dist[0..512): the sign used
+/// in the PDE and, for nodes next to the interface, the Russo–Smereka distance estimate
+/// D = phi0 / |grad phi0| (NaN elsewhere).
 template <typename Real>
 void prepare_block(const SparseGrid<Real>& grid, const Real* phi0, std::int64_t b, bool subcell_fix,
                    bool second_order, Real keep_tolerance, Real* sign, Real* dist) {
@@ -23,8 +24,8 @@ void prepare_block(const SparseGrid<Real>& grid, const Real* phi0, std::int64_t 
   gather_tile<2>(grid, phi0, b, tile); // reads +-2 nodes (fourth-order gradient)
   const Real h = Real(grid.geometry().spacing), bg = grid.background();
   const std::ptrdiff_t strides[3] = {1, kTileStrideY, kTileStrideZ};
-  Real* s = sign + b * kBlockVoxels;
-  Real* d = dist + b * kBlockVoxels;
+  Real* s = sign;
+  Real* d = dist;
   for (int z = 0; z < kBlockSize; ++z)
     for (int y = 0; y < kBlockSize; ++y)
       for (int x = 0; x < kBlockSize; ++x) {
@@ -83,58 +84,99 @@ void prepare_block(const SparseGrid<Real>& grid, const Real* phi0, std::int64_t 
       }
 }
 
+/// One forward-Euler pseudo-time step of the 8 nodes of a tile row (written to o[0..8)): the
+/// Godunov upwind step of the PDE with scheme S, or at the nodes next to the interface (d
+/// not NaN) the relaxation towards the subcell distance. The loop has no branch, so it
+/// vectorises.
+template <typename Real, SpatialScheme S>
+void iterate_row(const Real* row, const Real* s, const Real* d, Real dtau, Real inv_h, Real bg, Real* o) {
+  for (int x = 0; x < kBlockSize; ++x) {
+    const Real* c = row + x;
+    const Real c0 = c[0];
+    // Far field (the node and its 6 neighbours clamped): its distance is >= the band, keep it.
+    const Real nearest = std::min(std::min(std::abs(c0), std::min(std::abs(c[1]), std::abs(c[-1]))),
+                                  std::min(std::min(std::abs(c[kTileStrideY]), std::abs(c[-kTileStrideY])),
+                                           std::min(std::abs(c[kTileStrideZ]), std::abs(c[-kTileStrideZ]))));
+    const bool outside = s[x] > Real(0);
+    const auto axis = [&](std::ptrdiff_t st) {
+      Real v[7], dm, dp;
+      for (int k = 0; k < 7; ++k) v[k] = c[(k - 3) * st];
+      one_sided_derivatives<S>(v, inv_h, dm, dp);
+      return godunov_axis_sqr(outside, dm, dp);
+    };
+    const Real g2 = axis(1) + axis(kTileStrideY) + axis(kTileStrideZ);
+    const Real upwinded = c0 - dtau * s[x] * (std::sqrt(g2) - Real(1));
+    // subcell fix: relax towards the distance estimated from phi0
+    const Real relaxed = c0 - dtau * inv_h * (s[x] * std::abs(c0) - d[x]);
+    const Real next = d[x] == d[x] ? relaxed : upwinded; // d is NaN away from the interface
+    const Real clamped = std::clamp(next, -bg, bg); // computed before the select: the loop vectorises
+    o[x] = nearest >= bg ? c0 : clamped;
+  }
+}
+
+/// One forward-Euler pseudo-time step of block b (written to o[0..512)); `sign` and `dist`
+/// are block b's 512 values from prepare_block(). Rows that are far field keep their
+/// values; rows all of whose nodes lie `coarse_from` or more from the front take first-order
+/// upwinding instead of S (what the front's stencils read lies closer).
 template <typename Real, SpatialScheme S>
 void iterate_block(const SparseGrid<Real>& grid, const Real* in, const Real* sign, const Real* dist, Real dtau,
-                   std::int64_t b, Real* out) {
+                   Real coarse_from, std::int64_t b, Real* o) {
   alignas(64) Real tile[kTileVoxels];
   gather_tile(grid, in, b, tile);
   const Real h = Real(grid.geometry().spacing), inv_h = Real(1) / h, bg = grid.background();
-  const Real* s = sign + b * kBlockVoxels;
-  const Real* d = dist + b * kBlockVoxels;
-  Real* o = out + b * kBlockVoxels;
-  const std::ptrdiff_t strides[3] = {1, kTileStrideY, kTileStrideZ};
   for (int z = 0; z < kBlockSize; ++z)
-    for (int y = 0; y < kBlockSize; ++y)
-      for (int x = 0; x < kBlockSize; ++x) {
-        const Real* c = tile + tile_index(x, y, z);
-        const int i = local_index(x, y, z);
-        // Far field (the node and its 6 neighbours clamped): its distance is >= the band, keep it.
-        if (!(std::abs(c[0]) < bg) && !(std::abs(c[1]) < bg) && !(std::abs(c[-1]) < bg) &&
-            !(std::abs(c[kTileStrideY]) < bg) && !(std::abs(c[-kTileStrideY]) < bg) &&
-            !(std::abs(c[kTileStrideZ]) < bg) && !(std::abs(c[-kTileStrideZ]) < bg)) {
-          o[i] = c[0];
-          continue;
-        }
-        Real next;
-        if (!std::isnan(d[i])) {
-          // subcell fix: relax towards the distance estimated from phi0
-          next = c[0] - dtau * inv_h * (s[i] * std::abs(c[0]) - d[i]);
-        } else {
-          Real g2 = Real(0);
-          for (const std::ptrdiff_t st : strides) {
-            Real v[7], dm, dp;
-            for (int k = 0; k < 7; ++k) v[k] = c[(k - 3) * st];
-            one_sided_derivatives<S>(v, inv_h, dm, dp);
-            g2 += godunov_axis_sqr(s[i] > Real(0), dm, dp);
-          }
-          next = c[0] - dtau * s[i] * (std::sqrt(g2) - Real(1));
-        }
-        o[i] = std::clamp(next, -bg, bg);
+    for (int y = 0; y < kBlockSize; ++y) {
+      const Real* row = tile + tile_index(0, y, z);
+      const int i = local_index(0, y, z);
+      if (row_is_far_field(row, bg)) {
+        std::copy(row, row + kBlockSize, o + i);
+        continue;
       }
+      Real closest = bg;
+      for (int x = 0; x < kBlockSize; ++x) closest = std::min(closest, std::abs(row[x]));
+      if (closest >= coarse_from)
+        iterate_row<Real, SpatialScheme::Upwind1>(row, sign + i, dist + i, dtau, inv_h, bg, o + i);
+      else
+        iterate_row<Real, S>(row, sign + i, dist + i, dtau, inv_h, bg, o + i);
+    }
+}
+
+/// The blocks to reinitialise: every slot, or `listed`.
+std::vector<std::int64_t> block_list(std::int64_t count, const std::vector<std::int64_t>* listed) {
+  if (listed != nullptr) return *listed;
+  std::vector<std::int64_t> all(static_cast<std::size_t>(count));
+  for (std::int64_t b = 0; b < count; ++b) all[std::size_t(b)] = b;
+  return all;
 }
 
 template <typename Real, SpatialScheme S>
 void run(LevelSetT<Real>& phi, const ReinitOptions& options, int iterations) {
   SparseGrid<Real>& grid = phi.grid();
   std::vector<Real>& values = grid.values();
-  const std::vector<Real> phi0 = values;
-  std::vector<Real> sign(values.size()), dist(values.size()), stage1(values.size()), stage2(values.size()),
-      stepped(values.size());
-  const std::int64_t n = grid.block_count();
-  parallel_for(0, n, 16, [&](std::int64_t b) {
-    prepare_block(grid, phi0.data(), b, options.subcell_fix, options.second_order, Real(options.keep_tolerance), sign.data(), dist.data());
+  const std::vector<std::int64_t> blocks = block_list(grid.block_count(), options.blocks);
+  const std::int64_t nb = std::int64_t(blocks.size());
+  const bool every_block = nb == grid.block_count();
+  // Per listed block j (compact): phi0, the sign, the subcell distance and an Euler step.
+  std::vector<Real> phi0(std::size_t(nb) * kBlockVoxels), sign(phi0.size()), dist(phi0.size()), stepped(phi0.size());
+  parallel_for(0, nb, 16, [&](std::int64_t j) {
+    const std::int64_t b = blocks[std::size_t(j)];
+    std::copy(grid.block_values(b), grid.block_values(b) + kBlockVoxels, phi0.data() + j * kBlockVoxels);
+    prepare_block(grid, values.data(), b, options.subcell_fix, options.second_order, Real(options.keep_tolerance),
+                  sign.data() + j * kBlockVoxels, dist.data() + j * kBlockVoxels);
   });
+  // Stage buffers over every slot: the blocks not listed keep their values and are read as
+  // boundary data, so the buffers start as copies of them.
+  std::vector<Real> stage1, stage2;
+  if (every_block) {
+    stage1.resize(values.size());
+    stage2.resize(values.size());
+  } else {
+    stage1 = values;
+    stage2 = values;
+  }
   const Real dtau = Real(options.cfl * grid.geometry().spacing);
+  const Real coarse_from =
+      options.fine_distance > 0.0 ? Real(options.fine_distance * grid.geometry().spacing) : grid.background();
   // TVD-RK3 in pseudo-time (Shu–Osher). Forward Euler with WENO5 is unstable for this
   // Hamilton–Jacobi equation: every call roughened an exact distance function further (rms
   // of the front 1.2e-7, 4.5e-6, 9.9e-6 after 1, 4, 8 calls at h = 1/32; with TVD-RK3
@@ -146,24 +188,39 @@ void run(LevelSetT<Real>& phi, const ReinitOptions& options, int iterations) {
     for (int s = 0; s < stage_count(scheme); ++s) {
       const RkStage rk = rk_stage(scheme, s);
       Real* out = s == 1 ? stage2.data() : stage1.data(); // stage 2 reads stage1, stage 3 reads stage2
-      parallel_for(0, n, 16, [&](std::int64_t b) {
-        iterate_block<Real, S>(grid, in, sign.data(), dist.data(), dtau, b, stepped.data());
-        const std::size_t first = std::size_t(b) * kBlockVoxels;
-        for (std::size_t k = first; k < first + kBlockVoxels; ++k)
-          out[k] = Real(rk.alpha) * values[k] + Real(rk.beta) * stepped[k];
+      parallel_for(0, nb, 16, [&](std::int64_t j) {
+        const std::int64_t b = blocks[std::size_t(j)];
+        Real* step = stepped.data() + j * kBlockVoxels;
+        iterate_block<Real, S>(grid, in, sign.data() + j * kBlockVoxels, dist.data() + j * kBlockVoxels, dtau,
+                               coarse_from, b, step);
+        const Real* u = values.data() + b * kBlockVoxels;
+        Real* o = out + b * kBlockVoxels;
+        for (int k = 0; k < kBlockVoxels; ++k) o[k] = Real(rk.alpha) * u[k] + Real(rk.beta) * step[k];
       });
       in = out;
     }
     values.swap(stage1);
   }
   // Never change a sign: the caller's topology and interface position depend on it.
-  const Real eps = Real(1e-3 * grid.geometry().spacing);
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    const bool was_inside = phi0[i] < Real(0);
-    if (was_inside != (values[i] < Real(0))) values[i] = was_inside ? -eps : eps;
-    if (phi0[i] == Real(0)) values[i] = Real(0);
-  }
-  phi.clamp_values();
+  const Real eps = Real(1e-3 * grid.geometry().spacing), bg = grid.background();
+  const Index3 dims = grid.geometry().dims;
+  parallel_for(0, nb, 16, [&](std::int64_t j) {
+    const std::int64_t b = blocks[std::size_t(j)];
+    Real* v = grid.block_values(b);
+    const Real* v0 = phi0.data() + j * kBlockVoxels;
+    for (int k = 0; k < kBlockVoxels; ++k) {
+      const bool was_inside = v0[k] < Real(0);
+      Real next = std::clamp(v[k], -bg, bg);
+      if (was_inside != (next < Real(0))) next = was_inside ? -eps : eps;
+      v[k] = v0[k] == Real(0) ? Real(0) : next;
+    }
+    const Index3 o = grid.block_origin(b);
+    if (o.x + kBlockSize > dims.x || o.y + kBlockSize > dims.y || o.z + kBlockSize > dims.z)
+      for (int z = 0; z < kBlockSize; ++z)
+        for (int y = 0; y < kBlockSize; ++y)
+          for (int x = 0; x < kBlockSize; ++x)
+            if (o.x + x >= dims.x || o.y + y >= dims.y || o.z + z >= dims.z) v[local_index(x, y, z)] = bg;
+  });
 }
 
 } // namespace

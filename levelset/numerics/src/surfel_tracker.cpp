@@ -1,8 +1,10 @@
 #include "levelset/numerics/surfel_tracker.h"
 #include "levelset/base/error.h"
 
-#include "levelset/surfels/neighbor_query.h"
+#include "close_pairs.h"
+
 #include "levelset/base/parallel.h"
+#include "levelset/surfels/neighbor_query.h"
 
 #include <glm/geometric.hpp>
 
@@ -42,6 +44,24 @@ SurfelTracker::SurfelTracker(std::span<const Vec3> positions, std::span<const Ve
   }
 }
 
+template <typename Fn>
+void SurfelTracker::for_each_surfel(std::int64_t n, Fn&& fn) const {
+  const std::span<const std::uint32_t> order = spatial_order();
+  if (order.empty())
+    parallel_for(0, n, options_.grain, [&](std::int64_t i) { fn(std::size_t(i)); });
+  else
+    parallel_for(0, n, options_.grain, [&](std::int64_t k) { fn(std::size_t(order[std::size_t(k)])); });
+}
+
+std::span<const std::uint32_t> SurfelTracker::spatial_order() const {
+  if (!close_ || close_->order().size() != surfels_.size()) return {};
+  return close_->order();
+}
+
+SurfelTracker::~SurfelTracker() = default;
+SurfelTracker::SurfelTracker(SurfelTracker&&) noexcept = default;
+SurfelTracker& SurfelTracker::operator=(SurfelTracker&&) noexcept = default;
+
 void SurfelTracker::set_surfels(std::vector<TrackedSurfel> surfels) {
   if (surfels.size() != surfels_.size())
     throw usage_error("surfel tracker: set_surfels with a different surfel count");
@@ -52,16 +72,14 @@ void SurfelTracker::on_stage(const FieldSampler& field, double dt, int stage, in
   if (stages < 1 || stages > 3 || stage < 0 || stage >= stages)
     throw usage_error("surfel tracker: unsupported Runge-Kutta stage " +
                                 std::to_string(stage) + " of " + std::to_string(stages));
-  if (stage == 0) {
-    step_start_.resize(surfels_.size());
-    for (std::size_t i = 0; i < surfels_.size(); ++i) step_start_[i] = surfels_[i].position;
-  }
+  if (stage == 0) step_start_.resize(surfels_.size());
   const auto n = std::int64_t(surfels_.size());
-  parallel_for(0, n, options_.grain, [&](std::int64_t i) {
-    Vec3& x = surfels_[std::size_t(i)].position; // the stage's input
+  for_each_surfel(n, [&](std::size_t i) {
+    Vec3& x = surfels_[i].position; // the stage's input
+    if (stage == 0) step_start_[i] = x;
     const Vec3 v = field.velocity(x);
     const Vec3 euler = x + dt * (finite(v) ? v : Vec3(0.0));
-    const Vec3& x0 = step_start_[std::size_t(i)];
+    const Vec3& x0 = step_start_[i];
     // Convex combinations of the TVD-RK schemes (Shu–Osher form).
     if (stage == 0) {
       x = euler;
@@ -91,9 +109,8 @@ void SurfelTracker::reseat_lost(const FieldSampler& field) {
   const double h = field.geometry().spacing, limit = options_.reseat_distance * h;
   const double tol = options_.projection_tolerance * h;
   std::vector<double> residual(surfels_.size());
-  parallel_for(0, std::int64_t(surfels_.size()), options_.grain, [&](std::int64_t i) {
-    residual[std::size_t(i)] = std::abs(field.value(surfels_[std::size_t(i)].position));
-  });
+  for_each_surfel(std::int64_t(surfels_.size()),
+                  [&](std::size_t i) { residual[i] = std::abs(field.value(surfels_[i].position)); });
   // Anchors: the surfels the projection put on the surface (those merely near it if none).
   std::vector<std::size_t> lost, anchor_index;
   for (std::size_t i = 0; i < surfels_.size(); ++i) {
@@ -144,23 +161,32 @@ void SurfelTracker::reseat_lost(const FieldSampler& field) {
 
 std::size_t SurfelTracker::separate(const FieldSampler& field) {
   if (!(options_.min_separation > 0.0) || surfels_.size() < 2) return 0;
-  const double s = options_.min_separation * field.geometry().spacing;
+  const GridGeometry& geometry = field.geometry();
+  const double s = options_.min_separation * geometry.spacing;
   std::size_t separated = 0;
+  points_.resize(surfels_.size());
+  parallel_for(0, std::int64_t(surfels_.size()), options_.grain,
+               [&](std::int64_t i) { points_[std::size_t(i)] = surfels_[std::size_t(i)].position; });
+  if (!close_) close_ = std::make_unique<detail::CellSortedPoints>();
+  close_->update(points_, geometry);
+  std::vector<CoincidentPair> pairs;
+  std::vector<char> moved_flag;
+  std::vector<std::size_t> moved;
   // A few Jacobi sweeps: each close pair moves apart by the missing distance, half each,
   // in the tangent plane of the pair's mean normal; then the moved surfels are re-projected.
+  // After the first sweep only pairs with a moved surfel can be close.
   for (int sweep = 0; sweep < 4; ++sweep) {
-    const std::vector<Vec3> points = positions();
-    const auto pairs = find_coincident(points, s);
+    close_->pairs_closer_than(points_, s, pairs, sweep == 0 ? nullptr : &moved_flag);
     if (pairs.empty()) break;
     separated += pairs.size();
-    std::vector<Vec3> shift(points.size(), Vec3(0.0));
-    std::vector<std::size_t> moved;
+    std::vector<Vec3> shift(points_.size(), Vec3(0.0));
+    moved.clear();
     for (const CoincidentPair& pair : pairs) {
       const std::size_t i = pair.first, j = pair.second;
       Vec3 n = surfels_[i].normal + surfels_[j].normal;
       const double n_len = glm::length(n);
       n = n_len > 0.0 ? n / n_len : Vec3(0.0, 0.0, 1.0);
-      Vec3 d = points[j] - points[i];
+      Vec3 d = points_[j] - points_[i];
       d -= glm::dot(d, n) * n;
       double len = glm::length(d);
       if (!(len > 0.0)) { // exactly on top of each other: a fixed tangent direction
@@ -178,6 +204,12 @@ std::size_t SurfelTracker::separate(const FieldSampler& field) {
     moved.erase(std::unique(moved.begin(), moved.end()), moved.end());
     for (std::size_t i : moved) surfels_[i].position += shift[i];
     project_subset(field, &moved);
+    moved_flag.assign(surfels_.size(), 0);
+    for (std::size_t i : moved) {
+      points_[i] = surfels_[i].position;
+      moved_flag[i] = 1;
+    }
+    close_->update(points_, geometry, &moved);
   }
   separated_total_ += separated;
   return separated;
@@ -190,31 +222,35 @@ std::size_t SurfelTracker::project_subset(const FieldSampler& field, const std::
   const double max_move = options_.max_projection_move * h;
   std::atomic<std::size_t> unconverged{0};
   const auto n = std::int64_t(subset != nullptr ? subset->size() : surfels_.size());
-  parallel_for(0, n, options_.grain, [&](std::int64_t k) {
-    const std::size_t i = subset != nullptr ? (*subset)[std::size_t(k)] : std::size_t(k);
+  const auto project_one = [&](std::size_t i) {
     TrackedSurfel& s = surfels_[i];
     Vec3 x = s.position;
-    double phi = field.value(x);
+    // value and gradient from one pass over the 8 corners, per Newton step
+    FieldSample at = field.sample(x, false);
+    double phi = at.value;
     for (int it = 0; it < options_.projection_iterations && std::abs(phi) >= tol; ++it) {
-      const Vec3 grad = field.gradient(x);
-      const double g2 = glm::dot(grad, grad);
+      const double g2 = glm::dot(at.gradient, at.gradient);
       if (!(g2 > 1e-12) || !std::isfinite(g2)) break;
-      Vec3 step = (phi / g2) * grad;
+      Vec3 step = (phi / g2) * at.gradient;
       const double len = glm::length(step);
       if (len > max_move) step *= max_move / len;
       const Vec3 candidate = x - step;
-      const double phi_candidate = field.value(candidate);
-      if (!std::isfinite(phi_candidate)) break;
+      const FieldSample next = field.sample(candidate, false);
+      if (!std::isfinite(next.value)) break;
       x = candidate;
-      phi = phi_candidate;
+      at = next;
+      phi = next.value;
     }
     if (!(std::abs(phi) < tol)) unconverged.fetch_add(1, std::memory_order_relaxed);
     s.position = x;
     s.cell = cell_of(g, x);
-    const Vec3 grad = field.gradient(x);
-    const double len = glm::length(grad);
-    if (len > 1e-12 && std::isfinite(len)) s.normal = grad / len;
-  });
+    const double len = glm::length(at.gradient);
+    if (len > 1e-12 && std::isfinite(len)) s.normal = at.gradient / len;
+  };
+  if (subset != nullptr)
+    parallel_for(0, n, options_.grain, [&](std::int64_t k) { project_one((*subset)[std::size_t(k)]); });
+  else
+    for_each_surfel(n, project_one);
   return unconverged.load();
 }
 
@@ -232,17 +268,14 @@ std::vector<Vec3> SurfelTracker::normals() const {
 
 std::vector<double> SurfelTracker::curvatures(const FieldSampler& field) const {
   std::vector<double> out(surfels_.size());
-  parallel_for(0, std::int64_t(surfels_.size()), options_.grain, [&](std::int64_t i) {
-    out[std::size_t(i)] = field.curvature(surfels_[std::size_t(i)].position);
-  });
+  for_each_surfel(std::int64_t(surfels_.size()),
+                  [&](std::size_t i) { out[i] = field.curvature(surfels_[i].position); });
   return out;
 }
 
 std::vector<double> SurfelTracker::residuals(const FieldSampler& field) const {
   std::vector<double> out(surfels_.size());
-  parallel_for(0, std::int64_t(surfels_.size()), options_.grain, [&](std::int64_t i) {
-    out[std::size_t(i)] = field.value(surfels_[std::size_t(i)].position);
-  });
+  for_each_surfel(std::int64_t(surfels_.size()), [&](std::size_t i) { out[i] = field.value(surfels_[i].position); });
   return out;
 }
 

@@ -396,22 +396,45 @@ TEST(Evolution, CurvatureFlowReinitialisesOnlyWhenTheFrontHasMovedAVoxel) {
               every5.error, never.error);
 }
 
+namespace {
+/// Curvature flow by forward Euler with every reinitialisation trigger off.
+EvolutionOptions flow_without_triggers() {
+  EvolutionOptions opt;
+  opt.motion.curvature_coefficient = 1.0;
+  opt.accuracy = Accuracy::Low;
+  opt.reinit_every = 0;
+  opt.reinit_distance = 0.0;
+  opt.reinit_when_thin = false;
+  opt.reinit_gradient_tolerance = 0.0;
+  return opt;
+}
+
+/// The sphere R = 0.4 at h = 1/32 with every node's value multiplied by factor(position).
+template <typename Factor>
+LevelSet scaled_sphere(Factor&& factor) {
+  const double h = 1.0 / 32;
+  const SphereShape sphere(Vec3(0.0), 0.4, h);
+  auto phi = LevelSet::from_source(centred_grid(h, 0.75), 3.0, sphere);
+  SparseGrid<float>& grid = phi.grid();
+  for (std::int64_t b = 0; b < grid.block_count(); ++b)
+    for (int i = 0; i < kBlockVoxels; ++i) {
+      const Index3 n = grid.block_origin(b) + Index3(i % 8, (i / 8) % 8, i / 64);
+      grid.block_values(b)[i] *= float(factor(grid.geometry().node_to_world(n)));
+    }
+  phi.clamp_values();
+  phi.update_band();
+  return phi;
+}
+} // namespace
+
 TEST(Evolution, ThinBandTriggersAReinitialisation) {
   // phi = 2.5 x the distance to a sphere: the band (|phi| < 3h) is 1.2 voxels wide on each
   // side, too thin for the stencils. With the count and distance triggers off, the thin-band
   // check must reinitialise at the first step and restore |grad phi| = 1 around the front.
-  const double h = 1.0 / 32, r0 = 0.4;
+  const double h = 1.0 / 32;
   auto run = [&](bool when_thin, DemandRun& r) {
-    const SphereShape sphere(Vec3(0.0), r0, h);
-    auto phi = LevelSet::from_source(centred_grid(h, 0.75), 3.0, sphere);
-    for (float& v : phi.grid().values()) v *= 2.5f;
-    phi.clamp_values();
-    phi.update_band();
-    EvolutionOptions opt;
-    opt.motion.curvature_coefficient = 1.0;
-    opt.accuracy = Accuracy::Low;
-    opt.reinit_every = 0;
-    opt.reinit_distance = 0.0;
+    auto phi = scaled_sphere([](const Vec3&) { return 2.5; });
+    EvolutionOptions opt = flow_without_triggers(); // the drift trigger would fire too (next test)
     opt.reinit_when_thin = when_thin;
     Evolution evo(phi, opt);
     for (int i = 0; i < 3; ++i) evo.step();
@@ -431,6 +454,62 @@ TEST(Evolution, ThinBandTriggersAReinitialisation) {
   EXPECT_GT(off_gradient_error, 1.0);
   std::printf("thin-band trigger: %lld reinitialisations, max ||grad phi| - 1| %.3f; without: %.3f\n",
               static_cast<long long>(thin.reinits), thin_gradient_error, off_gradient_error);
+}
+
+TEST(Evolution, DriftedLevelSetsAreReinitialisedWhereTheyDrifted) {
+  // phi = 1.6 x the distance to a sphere on the side x > 0.25, the distance elsewhere: next
+  // to the front there | |grad phi|^2 - 1 | = 1.56. With every other trigger off, the drift
+  // trigger reinitialises at the first step the blocks that drifted and their neighbours,
+  // restores |grad phi| = 1 there, and leaves the far side as one step without any
+  // reinitialisation leaves it.
+  const double h = 1.0 / 32;
+  struct Run {
+    LevelSet phi;
+    EvolutionStats stats;
+  };
+  auto run = [&](double tolerance) {
+    auto phi = scaled_sphere([](const Vec3& x) { return x.x > 0.25 ? 1.6 : 1.0; });
+    EvolutionOptions opt = flow_without_triggers();
+    opt.reinit_gradient_tolerance = tolerance;
+    Evolution evo(phi, opt);
+    evo.step();
+    return Run{std::move(phi), evo.stats()};
+  };
+  const Run fixed = run(0.5), left = run(0.0);
+  EXPECT_EQ(left.stats.reinitializations, 0);
+  ASSERT_EQ(fixed.stats.reinitializations, 1);
+  EXPECT_LT(fixed.stats.reinitialized_blocks, fixed.phi.block_count() * 3 / 4); // only where it drifted
+  EXPECT_EQ(check_level_set(fixed.phi), "");
+  const GridGeometry& g = fixed.phi.geometry();
+  double worst_fixed = 0.0, worst_left = 0.0;
+  int far_side = 0;
+  for (int k = 1; k + 1 < g.dims.z; ++k)
+    for (int j = 1; j + 1 < g.dims.y; ++j)
+      for (int i = 1; i + 1 < g.dims.x; ++i) {
+        const Index3 n(i, j, k);
+        const Vec3 x = g.node_to_world(n);
+        const auto grad_error = [&](const LevelSet& phi) {
+          const double gx = phi.value(n + Index3(1, 0, 0)) - phi.value(n - Index3(1, 0, 0));
+          const double gy = phi.value(n + Index3(0, 1, 0)) - phi.value(n - Index3(0, 1, 0));
+          const double gz = phi.value(n + Index3(0, 0, 1)) - phi.value(n - Index3(0, 0, 1));
+          return std::abs(std::sqrt(gx * gx + gy * gy + gz * gz) / (2 * h) - 1.0);
+        };
+        if (x.x > 0.28 && std::abs(fixed.phi.value(n)) < h && std::abs(left.phi.value(n)) < h) {
+          worst_fixed = std::max(worst_fixed, grad_error(fixed.phi));
+          worst_left = std::max(worst_left, grad_error(left.phi));
+        }
+        if (x.x < -0.1) { // two blocks away from the drift: no reinitialisation reached them
+          ++far_side;
+          EXPECT_EQ(fixed.phi.value(n), left.phi.value(n)) << i << " " << j << " " << k;
+        }
+      }
+  EXPECT_GT(far_side, 1000);
+  EXPECT_GT(worst_left, 0.5);
+  EXPECT_LT(worst_fixed, 0.1);
+  std::printf("drift trigger: %lld of %lld blocks reinitialised; max ||grad phi| - 1| at the front %.3f, "
+              "without %.3f\n",
+              static_cast<long long>(fixed.stats.reinitialized_blocks), static_cast<long long>(fixed.phi.block_count()),
+              worst_fixed, worst_left);
 }
 
 namespace {

@@ -94,9 +94,9 @@ TYPED_TEST(LevelSetTyped, PrecomputedNodeFieldsGiveTheSameQueriesAsTheStencils) 
   const double h = 1.0 / 16;
   const StarShape star(Vec3(0.02, -0.01, 0.0), 0.35, 0.12, 0.7, h);
   const auto phi = LevelSetT<TypeParam>::from_source(unit_grid(h, 1.0), 3.0, star);
-  NodeFields fields;
+  NodeFieldsT<TypeParam> fields;
   compute_node_fields(phi.grid(), phi.grid().values().data(), fields);
-  ASSERT_EQ(fields.curvature.size(), phi.grid().values().size());
+  ASSERT_EQ(fields.nodes.size(), phi.grid().values().size());
   Motion motion;
   motion.normal_speed = 0.2;
   motion.curvature_coefficient = 1.0;

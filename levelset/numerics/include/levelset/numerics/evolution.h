@@ -89,6 +89,20 @@ struct EvolutionOptions {
   /// the update kernel itself, so it costs no extra pass; independent of the thread count.
   /// With reinit_every = 0 the level set is reinitialised only when needed.
   bool reinit_when_thin = true;
+  /// Also reinitialise a block once its level sets have drifted from a distance function next
+  /// to the front: | |grad phi|^2 - 1 | above this at a node of phi^n with |phi| < h whose 6
+  /// neighbours lie in the band (first-order Godunov gradient, 1 across the kinks of a
+  /// distance function; measured by the update kernel, so it costs no extra pass). 0 = off.
+  double reinit_gradient_tolerance = 0.0;
+  /// A block the drift trigger would reinitialise waits until this many steps have passed
+  /// since its last reinitialisation: where phi cannot be a distance (a thin part the flow
+  /// is collapsing), a call every step would hold the collapse back.
+  int reinit_gradient_interval = 5;
+  /// On-demand reinitialisations (distance, thin band, gradient) cover only the blocks that
+  /// asked for one and their 26 neighbours; false = the whole band. The distance is then
+  /// counted per block, from the curvature next to the front in that block and its
+  /// neighbours. Periodic ones (reinit_every) always cover the whole band.
+  bool reinit_local = true;
   int reinit_iterations = 0;       ///< pseudo-time iterations per reinitialisation; 0 = auto (2 x band)
   CurvatureSpeed curvature_speed = CurvatureSpeed::Auto;
   bool preserve_topology = false;  ///< Han–Xu–Prince simple-point constraint on sign changes
@@ -108,6 +122,7 @@ struct EvolutionStats {
   std::int64_t topology_rejections = 0; ///< sign changes refused as non-simple (total)
   std::int64_t band_changes = 0;        ///< blocks added + removed (total)
   std::int64_t thin_band_reinitializations = 0; ///< of which triggered by reinit_when_thin
+  std::int64_t reinitialized_blocks = 0; ///< blocks covered by the reinitialisations (total)
 };
 
 /// What the update kernel saw in one block's input (for the reinitialisation triggers).
@@ -115,6 +130,9 @@ struct SubstepReport {
   double front_curvature = 0.0; ///< max |kappa| over nodes with |phi| < h
   bool thin = false;            ///< a node with |phi| < h/2 has a clamped node 2 nodes away along an axis
   bool sign_changed = false;    ///< a node's sign differs from phi^n's (filled with the band statistics)
+  /// max | |grad phi|^2 - 1 | (Godunov gradient) over the nodes with |phi| < h whose 6
+  /// neighbours lie in the band
+  double gradient_error = 0.0;
 };
 
 /// Time stepping of a LevelSetT<Real>; the level set is borrowed and must outlive this.
@@ -156,6 +174,9 @@ public:
 
 private:
   double take_step(double dt, StepObserver* observer);
+  /// The on-demand reinitialisation after a step: which blocks ask for one, and running it.
+  /// @return whether one ran.
+  bool reinitialize_on_demand(double dt, bool periodic);
   void update_mean_curvature();
 
   LevelSetT<Real>* ls_;
@@ -163,9 +184,17 @@ private:
   EvolutionStats stats_;
   std::vector<Real> stage_a_, stage_b_, next_; ///< RK stage outputs; next_ = phi^n after a step
   std::vector<Real> front_curvature_; ///< scratch of CurvatureSpeed::Extension
-  mutable NodeFields fields_;        ///< node gradients / curvatures of one time level
+  mutable NodeFieldsT<Real> fields_; ///< node gradients / curvatures of one time level
   mutable bool fields_valid_ = false; ///< fields_ match the current values
   double moved_since_reinit_ = 0.0; ///< voxels the front may have moved since the last reinitialisation
+  /// Per block position (coarse table index), for local reinitialisations: the voxels its
+  /// front may have moved and the steps since its last reinitialisation.
+  struct BlockClock {
+    float moved = 0.0f;
+    std::int32_t steps = 0;
+  };
+  std::vector<BlockClock> block_clock_;
+  std::vector<std::int64_t> reinit_blocks_; ///< scratch: the slots of a local reinitialisation
   std::vector<SubstepReport> reports_, stage_reports_; ///< per block, from the update kernel
   std::vector<BlockBandStats> band_stats_;             ///< per block, of the last stage's output
   std::vector<std::int64_t> changed_blocks_;           ///< blocks with a sign change in the last step

@@ -88,6 +88,7 @@ struct EvolveStats {
   double seconds_sdf = 0.0;       ///< bounds + SurfelSdf + LevelSet::from_source
   double seconds_evolve = 0.0;    ///< evolution + tracking + stop checks
   double ns_per_voxel_step = 0.0; ///< seconds_evolve / sum over steps of active voxels
+  double cpu_seconds_evolve = 0.0; ///< CPU time of the process (all threads) during the evolution
   std::size_t surfels_in = 0;
   std::size_t surfels_out = 0;
   double peak_rss_mb = 0.0;       ///< peak resident set size of the process
@@ -143,9 +144,12 @@ struct SurfaceCheck {
   std::size_t min_index = 0;       ///< the surfel of min_curvature (the first of equals)
   std::size_t below_threshold = 0; ///< surfels with curvature < curvature_threshold
 };
+/// `order`: the surfels in the order to visit them (SurfelTracker::spatial_order(), for
+/// cache locality; empty = index order); the results do not depend on it.
 [[nodiscard]] SurfaceCheck check_surface(const FieldSampler& field, const std::vector<TrackedSurfel>& surfels,
                                          const std::optional<Vec3>& star_center = std::nullopt,
-                                         double curvature_threshold = -std::numeric_limits<double>::infinity());
+                                         double curvature_threshold = -std::numeric_limits<double>::infinity(),
+                                         std::span<const std::uint32_t> order = {});
 
 /// Peak resident set size of this process in MiB (0 if unknown).
 [[nodiscard]] double peak_rss_mb();

@@ -11,6 +11,13 @@
 
 namespace levelset::numerics {
 
+/// Value, gradient and mean curvature of a field at one point (FieldSampler::sample()).
+struct FieldSample {
+  double value = 0.0;
+  Vec3 gradient{0.0};
+  double curvature = 0.0; ///< 0 when not asked for
+};
+
 class FieldSampler {
 public:
   virtual ~FieldSampler() = default;
@@ -23,6 +30,11 @@ public:
   /// Velocity with which the interface point p moves in this time level:
   /// V_ext(p) + F(p) * n(p), with F the normal speed (a - b*kappa) and n the unit normal.
   [[nodiscard]] virtual Vec3 velocity(const Vec3& p) const = 0;
+  /// value(p), gradient(p) and, with `with_curvature`, curvature(p) at once; implementations
+  /// share the work between them (the tracker asks for value and gradient per Newton step).
+  [[nodiscard]] virtual FieldSample sample(const Vec3& p, bool with_curvature = true) const {
+    return FieldSample{value(p), gradient(p), with_curvature ? curvature(p) : 0.0};
+  }
   /// The grid the values live on.
   [[nodiscard]] virtual const GridGeometry& geometry() const = 0;
 };

@@ -23,6 +23,7 @@
 #include "levelset/base/error.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -56,20 +57,21 @@ public:
 };
 
 /// Node quantities of one time level, laid out like SparseGrid::values() (slot * 512 +
-/// local index): the central-difference gradient and the mean curvature (clamped to
-/// |kappa| <= 1/h) of every node of every allocated block. Computed once per time level
+/// local index): per node the central-difference gradient (x, y, z) and the mean curvature
+/// (clamped to |kappa| <= 1/h), in the level set's value type. Computed once per time level
 /// by compute_node_fields() so that point queries interpolate 8 stored nodes instead of
 /// evaluating a 27-point stencil at each of the 8 corners; the values are exactly those
 /// LevelSetSampler::node_gradient() / node_curvature() compute on the fly.
-struct NodeFields {
-  std::vector<Vec3> gradient;
-  std::vector<double> curvature;
+template <typename Real>
+struct NodeFieldsT {
+  std::vector<std::array<Real, 4>> nodes;
 };
+using NodeFields = NodeFieldsT<float>;
 
 /// Fills `out` (resized to the grid's node count) from `values` (laid out like grid.values()),
 /// block by block in parallel.
 template <typename Real>
-void compute_node_fields(const SparseGrid<Real>& grid, const Real* values, NodeFields& out);
+void compute_node_fields(const SparseGrid<Real>& grid, const Real* values, NodeFieldsT<Real>& out);
 
 /// FieldSampler over one time level of a narrow-band level set: trilinear interpolation
 /// of node values, of central-difference node gradients and of node curvatures.
@@ -82,7 +84,7 @@ public:
   /// @param fields optional precomputed node gradients and curvatures of `values`
   ///        (compute_node_fields(); must outlive the sampler); null = computed per query
   LevelSetSampler(const SparseGrid<Real>& grid, const Real* values, const Motion* motion, double time,
-                  const NodeFields* fields = nullptr)
+                  const NodeFieldsT<Real>* fields = nullptr)
       : grid_(&grid), values_(values), motion_(motion), time_(time), fields_(fields) {}
 
   [[nodiscard]] double value(const Vec3& p) const override;
@@ -90,6 +92,9 @@ public:
   /// Interpolated node curvatures, each clamped to |kappa| <= 1/h.
   [[nodiscard]] double curvature(const Vec3& p) const override;
   [[nodiscard]] Vec3 velocity(const Vec3& p) const override;
+  /// value(), gradient() and, with `with_curvature`, curvature() at p in one pass over the 8
+  /// corners (each result exactly what the single query returns).
+  [[nodiscard]] FieldSample sample(const Vec3& p, bool with_curvature = true) const override;
   [[nodiscard]] const GridGeometry& geometry() const override { return grid_->geometry(); }
 
   /// Node-level quantities (index space), used by the interpolants and diagnostics.
@@ -99,11 +104,14 @@ public:
   [[nodiscard]] double time() const { return time_; }
 
 private:
+  /// Gradient x, y, z and curvature of node ijk: from the fields, or by the stencils.
+  [[nodiscard]] std::array<Real, 4> node_field(const Index3& ijk) const;
+
   const SparseGrid<Real>* grid_;
   const Real* values_;
   const Motion* motion_;
   double time_;
-  const NodeFields* fields_;
+  const NodeFieldsT<Real>* fields_;
 };
 
 /// What band upkeep needs to know of one block's values (LevelSetT::update_band()).

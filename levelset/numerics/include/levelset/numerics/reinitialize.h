@@ -12,6 +12,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 namespace levelset::numerics {
 
@@ -35,6 +37,15 @@ struct ReinitOptions {
   /// takes second differences of the reinitialised values, so their local error must be
   /// O(h^4) or better for a second-order interface (ENO2 gave first order, docs/numerics.md).
   SpatialScheme scheme = SpatialScheme::Weno5;
+  /// Rows of 8 nodes that all lie this many voxels or more from the front take first-order
+  /// upwinding instead of `scheme` (0, the default: `scheme` everywhere). With 2 a call costs
+  /// 12 % less on the h = 1/64 sphere, and curvature flow there ends 9 % (on demand) to 23 %
+  /// (every 5 steps) further off the exact radius (docs/numerics.md): the front's stencils
+  /// read the upwinded layers, so the default keeps WENO5 throughout.
+  double fine_distance = 0.0;
+  /// The slots to reinitialise, in increasing order (null: every block). The other blocks
+  /// keep their values; those next to a listed block are its boundary data.
+  const std::vector<std::int64_t>* blocks = nullptr;
   Interrupter* interrupter = nullptr;
 };
 

@@ -118,7 +118,7 @@ inline void weno5_derivatives(const R* v, R inv_h, R& dm, R& dp) {
   const R d0 = (v[1] - v[0]) * inv_h, d1 = (v[2] - v[1]) * inv_h, d2 = (v[3] - v[2]) * inv_h;
   const R d3 = (v[4] - v[3]) * inv_h, d4 = (v[5] - v[4]) * inv_h, d5 = (v[6] - v[5]) * inv_h;
   // eps as O-F suggest: 1e-6 * max(a_i^2) + tiny
-  const R mx = std::max({d0 * d0, d1 * d1, d2 * d2, d3 * d3, d4 * d4, d5 * d5});
+  const R mx = std::max(std::max(std::max(d0 * d0, d1 * d1), std::max(d2 * d2, d3 * d3)), std::max(d4 * d4, d5 * d5));
   const R eps = R(1e-6) * mx + R(1e-12); // floor keeps (s + eps)^2 normal in float
   dm = weno5(d0, d1, d2, d3, d4, eps);
   dp = weno5(d5, d4, d3, d2, d1, eps);
@@ -138,11 +138,11 @@ inline void one_sided_derivatives(const R* v, R inv_h, R& dm, R& dp) {
 /// for F < 0 max(min(D^-,0)^2, max(D^+,0)^2).
 template <typename R>
 inline R godunov_axis_sqr(bool positive_speed, R dm, R dp) {
-  if (positive_speed) {
-    const R a = std::max(dm, R(0)), b = std::min(dp, R(0));
-    return std::max(a * a, b * b);
-  }
-  const R a = std::min(dm, R(0)), b = std::max(dp, R(0));
+  // both sides computed, then selected: loops over nodes vectorise (a comparison made only
+  // on one branch could trap, so the compiler would keep the branch)
+  const R dm_plus = std::max(dm, R(0)), dm_minus = std::min(dm, R(0));
+  const R dp_plus = std::max(dp, R(0)), dp_minus = std::min(dp, R(0));
+  const R a = positive_speed ? dm_plus : dm_minus, b = positive_speed ? dp_minus : dp_plus;
   return std::max(a * a, b * b);
 }
 

@@ -10,6 +10,8 @@
 
 #include "levelset/numerics/sparse_grid.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <type_traits>
 
@@ -60,6 +62,21 @@ void gather_tile(const SparseGrid<Real>& grid, const Real* data, std::int64_t b,
           std::integral_constant<int, Halo>{});
     }
   }
+}
+
+/// Whether every node of the tile row starting at `row` (block-local x = 0..7) is far field:
+/// the row, the nodes beyond its ends and its four neighbour rows (+-y, +-z) are all clamped
+/// to +-bg, so no first or second central difference of the row sees the band.
+template <typename Real>
+bool row_is_far_field(const Real* row, Real bg) {
+  int clamped = 0;
+  for (int x = 0; x < kBlockSize; ++x) {
+    const Real nearest =
+        std::min(std::min(std::abs(row[x]), std::min(std::abs(row[x + kTileStrideY]), std::abs(row[x - kTileStrideY]))),
+                 std::min(std::abs(row[x + kTileStrideZ]), std::abs(row[x - kTileStrideZ])));
+    clamped += nearest >= bg ? 1 : 0;
+  }
+  return clamped == kBlockSize && std::abs(row[-1]) >= bg && std::abs(row[kBlockSize]) >= bg;
 }
 
 /// The 3x3x3 neighbourhood of node ijk, read through the grid's table (for point queries,

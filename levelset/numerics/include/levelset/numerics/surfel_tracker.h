@@ -14,6 +14,8 @@
 #include "levelset/numerics/step_observer.h"
 
 #include <cstddef>
+#include <cstdint>
+#include <memory>
 #include <span>
 #include <utility>
 #include <vector>
@@ -57,12 +59,19 @@ struct CoincidentPair {
   double distance = 0.0;
 };
 
+namespace detail {
+class CellSortedPoints;
+} // namespace detail
+
 class SurfelTracker final : public StepObserver {
 public:
   /// @param positions #N initial surfel positions; @param normals #N initial normals
   ///        (may be empty: then the first projection sets them).
   explicit SurfelTracker(std::span<const Vec3> positions, std::span<const Vec3> normals = {},
                          const SurfelTrackerOptions& options = {});
+  ~SurfelTracker() override;
+  SurfelTracker(SurfelTracker&&) noexcept;
+  SurfelTracker& operator=(SurfelTracker&&) noexcept;
 
   void on_stage(const FieldSampler& field, double dt, int stage, int stages) override;
   void on_step_end(const FieldSampler& field, double time, int step) override;
@@ -98,12 +107,22 @@ public:
   [[nodiscard]] std::size_t reseated_total() const { return reseated_total_; }
   /// Number of completed steps seen by on_step_end.
   [[nodiscard]] int steps() const { return steps_; }
+  /// The surfel indices sorted by grid cell, block by block, as of the last separation
+  /// (empty before it, or with min_separation = 0). Loops over the surfels in this order
+  /// read the grid's nodes one block after the other; the tracker's own loops use it.
+  [[nodiscard]] std::span<const std::uint32_t> spatial_order() const;
 
 private:
   std::vector<TrackedSurfel> surfels_;
   std::vector<Vec3> step_start_; ///< x at the start of the step (RK stage 0 input)
+  std::vector<Vec3> points_;     ///< the positions, for the pair separation
+  /// The pair separation's neighbour structure, kept sorted from step to step.
+  std::unique_ptr<detail::CellSortedPoints> close_;
   SurfelTrackerOptions options_;
   std::size_t project_subset(const FieldSampler& field, const std::vector<std::size_t>* subset);
+  /// fn(i) for every surfel i < n, in parallel, in spatial_order() when there is one.
+  template <typename Fn>
+  void for_each_surfel(std::int64_t n, Fn&& fn) const;
   void reseat_lost(const FieldSampler& field);
 
   std::size_t unconverged_last_ = 0;
