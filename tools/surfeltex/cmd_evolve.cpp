@@ -166,11 +166,23 @@ int run(const EvolveCli& c) {
           c.state + ": the state's band is " + std::to_string(int(state.level_set->half_width())) +
           " voxels wide, --curvature-speed extension needs " +
           std::to_string(int(options.band_half_width)) + "; delete it to evolve again");
-    result = levelset::numerics::continue_evolution(std::move(*state.level_set), std::move(state.surfels), state.steps,
-                                          state.time, options);
+    try {
+      result = levelset::numerics::continue_evolution(std::move(*state.level_set), std::move(state.surfels),
+                                                      state.steps, state.time, options);
+    } catch (const levelset::numerics::FrontAtBoundary& e) {
+      throw levelset::bad_input(e.message() + " (the grid of a state file does not grow)", {.file = c.state});
+    }
     resumed = true;
   } else {
-    result = levelset::numerics::evolve_surfels(surfels.positions, surfels.normals, surfels.radii, options);
+    try {
+      result = levelset::numerics::evolve_surfels(surfels.positions, surfels.normals, surfels.radii, options);
+    } catch (const levelset::numerics::FrontAtBoundary& e) {
+      // The grid is sized from --time or --steps; an --until run cannot know how far it goes.
+      using levelset::numerics::StopCriterion;
+      const bool sized = options.stop == StopCriterion::Time || options.stop == StopCriterion::Steps;
+      throw levelset::bad_input(e.message() + (sized ? "" : " (give --time or --steps: the grid is sized from them)"),
+                                {.file = c.input});
+    }
   }
   // A run that ends without its criterion still writes the output (the last state) and
   // exits 0; the warning and STATS.json (stop_reached, stop_reason) say why.

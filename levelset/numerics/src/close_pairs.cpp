@@ -1,5 +1,6 @@
 #include "close_pairs.h"
 
+#include "levelset/base/error.h"
 #include "levelset/base/parallel.h"
 #include "levelset/numerics/sparse_grid.h"
 
@@ -10,7 +11,7 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace levelset::detail {
+namespace levelset::numerics::detail {
 
 namespace {
 
@@ -116,7 +117,7 @@ void CellSortedPoints::update(std::span<const Vec3> points, const GridGeometry& 
 void CellSortedPoints::pairs_closer_than(std::span<const Vec3> points, double tolerance,
                                          std::vector<CoincidentPair>& out, const std::vector<char>* involving) const {
   out.clear();
-  if (!(tolerance < geometry_.spacing)) throw std::invalid_argument("close pairs: tolerance must be below the cell size");
+  if (!(tolerance < geometry_.spacing)) throw usage_error("close pairs: tolerance must be below the cell size");
   const std::int64_t ncells = std::int64_t(cells_.size()) - 1;
   if (ncells <= 0) return;
   // Cells in chunks, each chunk's pairs in its own list: concatenated in chunk order, the
@@ -171,4 +172,4 @@ void CellSortedPoints::pairs_closer_than(std::span<const Vec3> points, double to
   });
 }
 
-} // namespace levelset::detail
+} // namespace levelset::numerics::detail

@@ -12,7 +12,7 @@
 #include <span>
 #include <vector>
 
-namespace levelset::detail {
+namespace levelset::numerics::detail {
 
 class CellSortedPoints {
 public:
@@ -43,4 +43,4 @@ private:
   std::vector<std::size_t> cells_;         ///< start of each cell's run in order_, then order_.size()
 };
 
-} // namespace levelset::detail
+} // namespace levelset::numerics::detail

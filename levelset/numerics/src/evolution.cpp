@@ -476,9 +476,43 @@ double EvolutionT<Real>::take_step(double dt, StepObserver* observer) {
       if (table[t] < 0) block_clock_[t] = BlockClock{};
   }
   stats_.blocks = ls_->block_count();
+  check_band_inside();
   update_mean_curvature();
   if (observer != nullptr) observer->on_step_end(sampler(), stats_.time, int(stats_.steps));
   return dt;
+}
+
+template <typename Real>
+void EvolutionT<Real>::check_band_inside() const {
+  // Beyond the grid phi reads +background. Once the front (a node with |phi| < h) is within
+  // the stencils' reach (kHalo nodes) of the outer layer, the front's own update reads that
+  // far field where phi is still a distance: stop rather than go on with a wrong front.
+  const SparseGrid<Real>& grid = ls_->grid();
+  const GridGeometry& g = grid.geometry();
+  const Index3 dims = g.dims;
+  const int reach = kHalo;
+  const Real h = Real(g.spacing);
+  for (std::int64_t b = 0; b < grid.block_count(); ++b) {
+    const Index3 o = grid.block_origin(b);
+    if (o.x >= reach && o.y >= reach && o.z >= reach && o.x + kBlockSize + reach <= dims.x &&
+        o.y + kBlockSize + reach <= dims.y && o.z + kBlockSize + reach <= dims.z)
+      continue; // no node of the block within the band's width of the boundary
+    const Real* v = grid.block_values(b);
+    for (int z = 0; z < kBlockSize; ++z)
+      for (int y = 0; y < kBlockSize; ++y)
+        for (int x = 0; x < kBlockSize; ++x) {
+          const Index3 n = o + Index3(x, y, z);
+          const Index3 from_far_side = dims - Index3(1) - n;
+          const int to_boundary = std::min({n.x, n.y, n.z, from_far_side.x, from_far_side.y, from_far_side.z});
+          if (to_boundary >= reach || !g.contains(n) || !(std::abs(v[local_index(x, y, z)]) < h)) continue;
+          const Vec3 p = g.node_to_world(n);
+          throw FrontAtBoundary("evolution: the front came within " + std::to_string(reach) +
+                                " voxels of the grid's boundary at step " + std::to_string(stats_.steps) +
+                                " (t = " + std::to_string(stats_.time) + ") near (" + std::to_string(p.x) + ", " +
+                                std::to_string(p.y) + ", " + std::to_string(p.z) +
+                                "): the grid does not hold the motion's reach");
+        }
+  }
 }
 
 template <typename Real>

@@ -117,6 +117,26 @@ void validate(const EvolveOptions& o) {
     throw usage_error("evolve: stall_steps and pin_distance must be >= 0");
 }
 
+/// How far the surface may move outward during the run (GridBoundsOptions::reach) on a grid of
+/// spacing h. Under speed a - b kappa (plus convection V) a sphere about the surface grows at
+/// most at a + |V|, so the reach is that times the flow time; a step moves the front at most a
+/// CFL fraction of a voxel (the hyperbolic time step), so a step count reaches that far. For
+/// until-criteria the time is not known beforehand: nothing is added, and the evolution stops
+/// with FrontAtBoundary if the front gets to the boundary. |V| is taken at the surfels at t = 0.
+double motion_reach(const EvolveOptions& o, std::span<const Vec3> positions, double h) {
+  const Motion& m = o.evolution.motion;
+  double speed = std::max(m.normal_speed, 0.0);
+  if (m.has_convection()) {
+    double v = 0.0;
+    for (const Vec3& p : positions) v = std::max(v, glm::length(m.velocity(p, 0.0)));
+    speed += v;
+  }
+  if (!(speed > 0.0)) return 0.0;
+  if (o.stop == StopCriterion::Time) return speed * o.stop_time;
+  if (o.stop == StopCriterion::Steps) return double(o.stop_steps) * o.evolution.cfl * h;
+  return 0.0;
+}
+
 bool criterion_holds(const EvolveOptions& o, const SurfaceCheck& check, double h) {
   if (o.stop == StopCriterion::NonnegativeCurvature) return check.min_curvature >= -o.curvature_tolerance / h;
   if (o.stop == StopCriterion::StarShaped) return check.star_fraction >= 1.0;
@@ -271,7 +291,16 @@ EvolveResult evolve_surfels(std::span<const Vec3> positions, std::span<const Vec
 
   const auto t0 = Clock::now();
   if (options.interrupter != nullptr) options.interrupter->start("signed distance");
-  result.bounds = make_grid_bounds(positions, radii, options.grid);
+  // The grid holds the motion's reach, with the band's width to spare beyond it.
+  GridBoundsOptions grid_options = options.grid;
+  grid_options.margin_voxels = std::max(grid_options.margin_voxels, int(std::ceil(options.band_half_width)) + 1);
+  result.bounds = make_grid_bounds(positions, radii, grid_options);
+  for (int pass = 0; pass < 2; ++pass) { // a coarser grid (budgets) takes longer steps: reach again
+    const double reach = motion_reach(options, positions, result.bounds.geometry.spacing);
+    if (!(reach > grid_options.reach)) break;
+    grid_options.reach = reach;
+    result.bounds = make_grid_bounds(positions, radii, grid_options);
+  }
   const SurfelSdf sdf(positions, normals, radii, options.sdf);
   result.stats.repaired_normals = sdf.repaired_normals();
   result.stats.spacing_source = to_string(result.bounds.spacing_source);

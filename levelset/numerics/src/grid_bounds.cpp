@@ -60,6 +60,8 @@ GridBounds make_grid_bounds(std::span<const Vec3> positions, std::span<const dou
   if (options.margin_voxels < 1) throw usage_error("grid bounds: margin_voxels must be >= 1");
   if (options.voxel_size < 0.0 || options.resolution < 0 || options.max_nodes <= 0 || options.max_cells < 0)
     throw usage_error("grid bounds: negative voxel size, resolution or budget");
+  if (!(options.reach >= 0.0) || !std::isfinite(options.reach))
+    throw usage_error("grid bounds: the reach must be a finite distance >= 0");
 
   GridBounds out;
   out.box_min = Vec3(std::numeric_limits<double>::infinity());
@@ -111,9 +113,10 @@ GridBounds make_grid_bounds(std::span<const Vec3> positions, std::span<const dou
     may_coarsen = true;
   }
 
-  // The domain: bounding box united with the bounding sphere about the centroid.
-  const Vec3 lo = glm::min(out.box_min, out.centroid - Vec3(out.bounding_radius));
-  const Vec3 hi = glm::max(out.box_max, out.centroid + Vec3(out.bounding_radius));
+  // The domain: bounding box united with the bounding sphere about the centroid, grown by the reach.
+  const double radius = out.bounding_radius + options.reach;
+  const Vec3 lo = glm::min(out.box_min, out.centroid - Vec3(radius));
+  const Vec3 hi = glm::max(out.box_max, out.centroid + Vec3(radius));
   if (may_coarsen && options.max_cells > 0) {
     const Vec3 span = hi - lo;
     const double floor_h = std::max({span.x, span.y, span.z}) / double(options.max_cells);

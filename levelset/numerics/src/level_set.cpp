@@ -209,7 +209,7 @@ std::int64_t LevelSetT<Real>::update_band(const SdfSource* source) {
 template <typename Real>
 std::int64_t LevelSetT<Real>::update_band(const std::vector<BlockBandStats>& stats, const SdfSource* source) {
   const std::int64_t n = grid_.block_count();
-  if (std::int64_t(stats.size()) != n) throw std::invalid_argument("update_band: one statistic per block expected");
+  if (std::int64_t(stats.size()) != n) throw internal_error("update_band: one statistic per block expected");
   std::vector<char> keep(std::size_t(n), 0), inside(std::size_t(n), 0);
   std::vector<std::uint32_t> faces(std::size_t(n), 0);
   for (std::int64_t b = 0; b < n; ++b) {

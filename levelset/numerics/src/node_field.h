@@ -12,7 +12,7 @@
 #include <cmath>
 #include <cstddef>
 
-namespace levelset::detail {
+namespace levelset::numerics::detail {
 
 /// Central-difference gradient (x, y, z) and mean curvature (O-F eq. 1.8, clamped to
 /// |kappa| <= 1/h) of the node at c, whose +y / +z neighbours are sy / sz values away.
@@ -56,4 +56,4 @@ void node_fields_of_row(const Real* row, Real bg, Real inv_h, std::array<Real, 4
   for (int x = 0; x < kBlockSize; ++x) out[x] = central_node_field(row + x, kTileStrideY, kTileStrideZ, inv_h);
 }
 
-} // namespace levelset::detail
+} // namespace levelset::numerics::detail

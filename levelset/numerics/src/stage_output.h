@@ -8,7 +8,7 @@
 
 #include "levelset/numerics/evolution.h"
 
-namespace levelset::detail {
+namespace levelset::numerics::detail {
 
 /// @param phi_n block b's values at phi^n; @param o block b's output (512 values);
 /// @param band null in intermediate stages (then nothing is recorded).
@@ -30,4 +30,4 @@ void finish_stage_block(const SparseGrid<Real>& grid, std::int64_t b, const Real
   if (report != nullptr) report[b].sign_changed = changed > 0;
 }
 
-} // namespace levelset::detail
+} // namespace levelset::numerics::detail

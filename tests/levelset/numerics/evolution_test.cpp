@@ -333,6 +333,38 @@ TEST(Evolution, ResultsDoNotDependOnTheThreadCount) {
   expect_independent_of_the_thread_count([&] { return evolve_dumbbell(opt, 3.0); });
 }
 
+TEST(Evolution, LocalReinitialisationDoesNotDependOnTheThreadCount) {
+  // on demand, block by block (the front moves a voxel at different steps in different blocks)
+  EvolutionOptions opt;
+  opt.motion.curvature_coefficient = 1.0;
+  opt.preserve_topology = true;
+  opt.reinit_gradient_tolerance = 0.5;
+  expect_independent_of_the_thread_count([&] { return evolve_dumbbell(opt, 3.0); });
+}
+
+TEST(Evolution, AFrontAtTheGridsBoundaryStopsTheFlowWithAnError) {
+  // A growing sphere on a grid that does not hold it: the step after which the front is
+  // within the stencils' reach (3 nodes) of the boundary throws, naming where.
+  const double h = 1.0 / 32;
+  const SphereShape sphere(Vec3(0.0), 0.3, h);
+  auto phi = LevelSet::from_source(centred_grid(h, 0.5), 3.0, sphere);
+  EvolutionOptions opt;
+  opt.motion.normal_speed = 1.0;
+  Evolution evo(phi, opt);
+  double radius_before = 0.3;
+  try {
+    for (int s = 0; s < 200; ++s) {
+      evo.step();
+      radius_before = 0.3 + evo.time();
+    }
+    ADD_FAILURE() << "the front left the grid unnoticed";
+  } catch (const FrontAtBoundary& e) {
+    EXPECT_NE(std::string(e.what()).find("grid's boundary"), std::string::npos) << e.what();
+  }
+  EXPECT_GT(radius_before, 0.5 - 4.5 * h); // not before the front is about to come that close
+  EXPECT_LT(radius_before, 0.5 - 3 * h);
+}
+
 TEST(Evolution, CurvatureByExtensionDoesNotDependOnTheThreadCount) {
   EvolutionOptions opt;
   opt.motion.curvature_coefficient = 1.0;

@@ -1,6 +1,7 @@
 // The evolve pipeline end to end (SurfelSdf -> LevelSet -> Evolution + SurfelTracker):
 // analytic radius laws on a sphere, and the star / a dumbbell evolving to mean-convexity
 // without topology change, every surfel kept, on the surface and distinct.
+#include "levelset/base/parallel.h"
 #include "levelset/numerics/evolve_pipeline.h"
 #include "levelset/base/error.h"
 #include "support/analytic_shapes.h"
@@ -189,17 +190,64 @@ TEST(EvolvePipeline, TrackedSurfelsFollowTheShrinkingSphereAtSecondOrder) {
 }
 
 TEST(EvolvePipeline, NormalMotionFollowsLinearLaw) {
+  // The grid grows with the motion's reach (speed x time: R 1 -> 1.5, 5 voxels beyond the
+  // bounding sphere), with the band's width to spare beyond it.
   const Sample s = fibonacci_sphere(600, 1.0);
   EvolveOptions o;
   o.grid.voxel_size = 0.1;
-  o.grid.margin_voxels = 8; // room for growth
   o.evolution.motion.curvature_coefficient = 0.0;
   o.evolution.motion.normal_speed = 1.0;
   o.stop = StopCriterion::Time;
-  o.stop_time = 0.25;
+  o.stop_time = 0.5;
   const EvolveResult r = evolve_surfels(s.positions, s.normals, s.radii, o);
-  EXPECT_NEAR(mean_radius(r.positions), 1.25, 0.1 * o.grid.voxel_size);
+  EXPECT_NEAR(mean_radius(r.positions), 1.5, 0.1 * o.grid.voxel_size);
   expect_tracked_surface(r, s.positions.size());
+  const GridGeometry& g = r.stats.grid;
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_LE(g.origin[a], -1.5 - 4 * o.grid.voxel_size);
+    EXPECT_GE(g.max_corner()[a], 1.5 + 4 * o.grid.voxel_size);
+  }
+  // Without the time known beforehand the grid only holds the input, and the flow stops
+  // with an error once the front gets to the boundary, not with a wrong answer: here the
+  // sphere drifts along x, star-shaped about a far centre never.
+  o.evolution.motion.normal_speed = 0.0;
+  o.evolution.motion.velocity = [](const Vec3&, double) { return Vec3(1.0, 0.0, 0.0); };
+  o.stop = StopCriterion::StarShaped;
+  o.star_center = Vec3(0.0, 5.0, 0.0);
+  o.max_steps = 400;
+  try {
+    (void)evolve_surfels(s.positions, s.normals, s.radii, o);
+    ADD_FAILURE() << "the front left the grid unnoticed";
+  } catch (const FrontAtBoundary& e) {
+    EXPECT_NE(std::string(e.what()).find("grid's boundary"), std::string::npos) << e.what();
+  }
+}
+
+TEST(EvolvePipeline, ResultsDoNotDependOnTheThreadCount) {
+  // The star at a coarse grid: curvature flow with topology preservation, on-demand local
+  // reinitialisation, projection, reseating and pair separation (its surfels crowd at the
+  // tips) give the same bytes on 1 and on 2 threads.
+  const Sample model = testing::load_xyzn(testing::test_model("star"));
+  EvolveOptions o;
+  o.grid.voxel_size = 1.0 / 32;
+  o.stop = StopCriterion::Steps;
+  o.stop_steps = 60;
+  o.evolution.threads = 1;
+  const EvolveResult one = evolve_surfels(model.positions, model.normals, model.radii, o);
+  o.evolution.threads = 2;
+  const EvolveResult two = evolve_surfels(model.positions, model.normals, model.radii, o);
+  set_thread_count(0);
+  ASSERT_EQ(one.positions.size(), two.positions.size());
+  EXPECT_GT(one.stats.reinitializations, 0);
+  for (std::size_t i = 0; i < one.positions.size(); ++i) {
+    ASSERT_EQ(one.positions[i], two.positions[i]) << "surfel " << i;
+    ASSERT_EQ(one.normals[i], two.normals[i]) << "surfel " << i;
+  }
+  EXPECT_EQ(one.stats.separated_pairs, two.stats.separated_pairs);
+  EXPECT_EQ(one.stats.topology_rejections, two.stats.topology_rejections);
+  EXPECT_EQ(one.level_set->grid().values(), two.level_set->grid().values());
+  std::printf("1 and 2 threads alike: %zu surfels, %zu pairs separated, %lld reinitialisations\n",
+              one.positions.size(), one.stats.separated_pairs, static_cast<long long>(one.stats.reinitializations));
 }
 
 TEST(EvolvePipeline, StepsCriterionAndStarShapedCriterion) {

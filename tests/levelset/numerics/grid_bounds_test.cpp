@@ -133,6 +133,24 @@ TEST(GridBounds, StepBudgetCapsTheHeuristicCellsAlongTheLongestAxis) {
   EXPECT_THROW((void)make_grid_bounds(c.positions, c.radii, options), levelset::Error);
 }
 
+TEST(GridBounds, ReachGrowsTheDomainAroundTheBoundingSphere) {
+  const Cloud c = box_cloud();
+  GridBoundsOptions options;
+  options.voxel_size = 0.05;
+  const GridBounds plain = make_grid_bounds(c.positions, c.radii, options);
+  options.reach = 0.4;
+  const GridBounds grown = make_grid_bounds(c.positions, c.radii, options);
+  EXPECT_EQ(grown.geometry.spacing, plain.geometry.spacing);
+  const double r = grown.bounding_radius + options.reach + options.margin_voxels * options.voxel_size;
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_LE(grown.geometry.origin[a], grown.centroid[a] - r + 1e-9);
+    EXPECT_GE(grown.geometry.max_corner()[a], grown.centroid[a] + r - 1e-9);
+    EXPECT_LT(grown.geometry.origin[a], plain.geometry.origin[a]);
+  }
+  options.reach = -1.0;
+  EXPECT_THROW((void)make_grid_bounds(c.positions, c.radii, options), levelset::Error);
+}
+
 TEST(GridBounds, RejectsBadInput) {
   const Cloud c = box_cloud();
   EXPECT_THROW((void)make_grid_bounds({}, {}), levelset::Error);

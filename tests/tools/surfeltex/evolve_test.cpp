@@ -10,10 +10,13 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <string>
 
@@ -56,6 +59,49 @@ protected:
 
   fs::path dir_;
 };
+
+/// n surfels on the sphere of radius R about the origin (Fibonacci points, outward normals,
+/// radius 1.4 x the mean spacing), as an SFL file.
+void write_sphere(const std::string& path, std::size_t n, double R) {
+  sfl::Scene scene =
+      sfl::make_scene(sfl::PropertySet({sfl::Property::Position, sfl::Property::Normal, sfl::Property::Radius}), n);
+  sfl::Resolution& r = scene.sets[0].mutable_default_resolution();
+  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+  const double spacing = std::sqrt(4.0 * std::numbers::pi / double(n)) * R;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double z = 1.0 - 2.0 * (double(i) + 0.5) / double(n), s = std::sqrt(1.0 - z * z);
+    const double x = s * std::cos(golden * double(i)), y = s * std::sin(golden * double(i));
+    r.mutable_positions()[i] = {float(R * x), float(R * y), float(R * z)};
+    r.mutable_normals()[i] = {float(x), float(y), float(z)};
+    r.mutable_radii()[i] = float(1.4 * spacing);
+  }
+  sfl::write_file(path, scene);
+}
+
+/// Mean distance of the surfels from the origin and (max - min) of it.
+struct RadiusSpread {
+  double mean = 0.0, spread = 0.0;
+};
+RadiusSpread radius_spread(const sfl::Resolution& r) {
+  double sum = 0.0, lo = 1e300, hi = 0.0;
+  for (const sfl::Vec3f& p : r.positions()) {
+    const double d = std::sqrt(double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z);
+    sum += d;
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+  }
+  return {sum / double(r.size()), hi - lo};
+}
+
+// The spheres of the numerics' acceptance: 20 k surfels at --resolution 128 in the Release
+// build; under the sanitizers (about ten times slower) 5 k surfels at --resolution 64.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr std::size_t kSphereSurfels = 5000;
+constexpr const char* kSphereResolution = "64";
+#else
+constexpr std::size_t kSphereSurfels = 20000;
+constexpr const char* kSphereResolution = "128";
+#endif
 
 double mean_radius(const sfl::Resolution& r) {
   double sum = 0.0;
@@ -201,6 +247,67 @@ TEST_F(EvolveCli, BandSetsTheHalfWidthOfTheEvolvedState) {
   EXPECT_EQ(run("'" + kSphere + "'" + out + " --band 100").code, 2); // beyond what a level set holds
   EXPECT_EQ(run("'" + kSphere + "'" + out + " --band 3 --curvature-speed extension --no-topology").code, 2);
   EXPECT_FALSE(fs::exists(path("thin.sfl")));
+}
+
+TEST_F(EvolveCli, ShrinkingSphereFollowsTheCurvatureFlowLaw) {
+  // R^2 = R0^2 - 4 t (b = 1, mean curvature 2/R), the defaults otherwise: TVD-RK2, topology
+  // preserved, every surfel tracked. To t = 0.0025: R 0.5 -> 0.48990, 492 steps at 128.
+  write_sphere(path("sphere.sfl"), kSphereSurfels, 0.5);
+  const double t = 0.0025;
+  const Outcome r = run("'" + path("sphere.sfl") + "' -o '" + path("out.sfl") + "' --resolution " + kSphereResolution +
+                        " --time 0.0025 --stats '" + path("stats.json") + "' -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream stats_file(path("stats.json"));
+  const nlohmann::json stats = nlohmann::json::parse(stats_file);
+  EXPECT_EQ(stats["surfels_out"], kSphereSurfels);
+  EXPECT_EQ(stats["unconverged"], 0);
+  EXPECT_DOUBLE_EQ(double(stats["time"]), t);
+  const sfl::Scene out = sfl::read_file(path("out.sfl"));
+  const sfl::Resolution& b = out.sets[0].default_resolution();
+  ASSERT_EQ(b.size(), kSphereSurfels);
+  const double exact = std::sqrt(0.25 - 4.0 * t);
+  const RadiusSpread rs = radius_spread(b);
+  EXPECT_LT(std::abs(rs.mean - exact) / exact, 5e-4) << rs.mean << " vs " << exact; // 0.05 %
+  EXPECT_LT(rs.spread / exact, 2e-3) << rs.spread;                                 // 0.2 %
+  std::printf("shrinking sphere: %zu surfels, %d steps, mean radius error %.2e, spread %.2e (relative)\n",
+              kSphereSurfels, int(stats["steps"]), std::abs(rs.mean - exact) / exact, rs.spread / exact);
+}
+
+TEST_F(EvolveCli, ExpandingSphereStaysInsideItsGrid) {
+  // R = R0 + a t: R 0.5 -> 0.6 under speed 1, beyond the input's bounding box; the grid is
+  // sized from the motion's reach, so the front never meets the boundary.
+  write_sphere(path("sphere.sfl"), kSphereSurfels, 0.5);
+  const Outcome r = run("'" + path("sphere.sfl") + "' -o '" + path("out.sfl") + "' --motion normal --speed 1 --time 0.1 " +
+                        "--resolution " + kSphereResolution + " --stats '" + path("stats.json") + "' -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream stats_file(path("stats.json"));
+  const nlohmann::json stats = nlohmann::json::parse(stats_file);
+  EXPECT_EQ(stats["surfels_out"], kSphereSurfels);
+  EXPECT_EQ(stats["unconverged"], 0);
+  const double h = stats["grid"]["spacing"];
+  for (int a = 0; a < 3; ++a) EXPECT_LE(double(stats["grid"]["origin"][a]), -0.6 - 4 * h);
+  const sfl::Scene out = sfl::read_file(path("out.sfl"));
+  const sfl::Resolution& b = out.sets[0].default_resolution();
+  ASSERT_EQ(b.size(), kSphereSurfels);
+  const RadiusSpread rs = radius_spread(b);
+  EXPECT_LT(std::abs(rs.mean - 0.6) / 0.6, 5e-4) << rs.mean;
+  EXPECT_LT(rs.spread / 0.6, 2e-3) << rs.spread;
+  std::printf("expanding sphere: %zu surfels, %d steps, mean radius error %.2e, spread %.2e (relative)\n",
+              kSphereSurfels, int(stats["steps"]), std::abs(rs.mean - 0.6) / 0.6, rs.spread / 0.6);
+}
+
+TEST_F(EvolveCli, AFrontThatWouldLeaveTheGridIsAnError) {
+  // Camel drifting along x until star-shaped, which translation never makes it: the grid,
+  // sized without a stop time, cannot hold that, and the run stops with an error naming the
+  // input and the place, without writing the output.
+  const std::string camel = std::string(SURFELTEX_TEST_DATA_DIR) + "/models-sfl/camel.sfl";
+  const Outcome r = run("'" + camel + "' -o '" + path("out.sfl") + "' --motion convection --velocity 2 0 0 " +
+                        "--until star-shaped --voxel-size 0.03");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err.rfind("surfeltex: error: " + camel + ": evolution: the front came within 3 voxels of the grid's boundary", 0), 0u)
+      << r.err;
+  EXPECT_NE(r.err.find("give --time or --steps"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("out.sfl")));
 }
 
 TEST_F(EvolveCli, UsageErrorsExitTwo) {

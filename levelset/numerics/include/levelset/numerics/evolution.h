@@ -16,6 +16,7 @@
 ///   while (!done) evo.step(&tracker);         // tracker: a levelset::numerics::StepObserver
 /// @endcode
 
+#include "levelset/base/error.h"
 #include "levelset/numerics/level_set.h"
 #include "levelset/numerics/schemes.h"
 #include "levelset/numerics/step_observer.h"
@@ -125,6 +126,16 @@ struct EvolutionStats {
   std::int64_t reinitialized_blocks = 0; ///< blocks covered by the reinitialisations (total)
 };
 
+/// Thrown by EvolutionT::step() when the front has come so close to the grid's boundary
+/// (within the stencils' reach, kHalo = 3 nodes) that its update reads the far field beyond
+/// the grid where phi is still a distance: the flow would go on with a wrong front. The grid must hold the
+/// motion's reach (GridBoundsOptions::reach; the surfel pipeline sizes it from the stop time).
+/// A BadInput error: the input's motion does not fit the grid it was given.
+class FrontAtBoundary final : public Error {
+public:
+  explicit FrontAtBoundary(std::string message) : Error(ErrorKind::BadInput, std::move(message)) {}
+};
+
 /// What the update kernel saw in one block's input (for the reinitialisation triggers).
 struct SubstepReport {
   double front_curvature = 0.0; ///< max |kappa| over nodes with |phi| < h
@@ -144,6 +155,8 @@ public:
   /// One time step of size stable_dt() (capped by max_dt). Calls observer->on_stage for each
   /// RK stage with a sampler of that stage's input (before phi is advanced) and
   /// observer->on_step_end after reinitialisation / band upkeep. Returns dt.
+  /// @throw FrontAtBoundary if the front lies within kHalo nodes of the grid's boundary after
+  ///        the step.
   double step(StepObserver* observer = nullptr);
   /// Steps until time() == t (the last step is shortened). Returns the number of steps.
   std::int64_t advance_to(double t, StepObserver* observer = nullptr);
@@ -177,6 +190,9 @@ private:
   /// The on-demand reinitialisation after a step: which blocks ask for one, and running it.
   /// @return whether one ran.
   bool reinitialize_on_demand(double dt, bool periodic);
+  /// Throws FrontAtBoundary if a node next to the front (|phi| < h) lies within kHalo nodes
+  /// of the grid's boundary.
+  void check_band_inside() const;
   void update_mean_curvature();
 
   LevelSetT<Real>* ls_;

@@ -3,7 +3,8 @@
 /// @brief Choosing the computational grid for a surfel model: spacing and extent.
 ///
 /// The domain holds the model's bounding box and, because the evolved surface is later
-/// expanded to its bounding sphere, also the bounding sphere about the centroid, plus
+/// expanded to its bounding sphere, also the bounding sphere about the centroid grown by
+/// the motion's reach (`reach`: how far the surface may move outward), plus
 /// `margin_voxels` nodes on every side. The spacing is, in order of precedence: the
 /// user's voxel size; the user's resolution along the longest bounding-box axis; or the
 /// method's heuristic `spacing_factor x` a robust small surfel radius (the
@@ -35,8 +36,14 @@ struct GridBoundsOptions {
   double spacing_factor = 0.7;
   /// Quantile in [0, 1] used instead of the minimum radius (0 would be the minimum).
   double radius_percentile = 0.05;
-  /// Free nodes between the bounding sphere (and box) and the domain boundary.
+  /// Free nodes between the bounding sphere (and box), grown by `reach`, and the domain
+  /// boundary: at least the band's half-width + 1, so that the band never reaches the boundary.
   int margin_voxels = 4;
+  /// How far (world units) the surface may move outward beyond its bounding sphere during
+  /// the evolution, the motion's reach (EvolveOptions: outward speed x time): the domain
+  /// holds the bounding sphere grown by it. 0 for motions that do not grow the surface
+  /// (mean curvature flow keeps it inside its bounding sphere).
+  double reach = 0.0;
   /// Step budget: a heuristic spacing is coarsened so that the domain's longest axis has at
   /// most this many cells (0 = no cap). Explicit curvature flow needs a number of steps that
   /// grows as 1/h^2 (dt = h^2 / 12) at a cost per step that grows as 1/h^2 (the band), so the
