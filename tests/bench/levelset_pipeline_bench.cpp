@@ -3,7 +3,9 @@
 // alone on the same sphere and, with HAVE_OPENVDB, OpenVDB 10's LevelSetFilter::meanCurvature
 // at the same voxel size and time, all in one run:
 //   BM_EvolveShrinkingSphere    20 k surfels of a sphere R0 = 0.5, `--resolution N`, to
-//                               t = 0.005 (R^2 = R0^2 - 4 t) at N = 128, 100 steps at N = 256
+//                               t = 0.0025 (R^2 = R0^2 - 4 t) at N <= 128, 40 steps above
+//   BM_EvolveExpandingSphere    the same surfels under `--motion normal --speed 1 --time 0.1`
+//                               (R = R0 + t: 0.5 -> 0.6, beyond the input's bounding box)
 //   BM_LibraryShrinkingSphere   the same level set evolved by Evolution alone, with the
 //                               library's defaults (0) or the pipeline's options (1)
 //   BM_OpenVdbShrinkingSphere   OpenVDB's sphere of the same radius and voxel size, to the
@@ -15,7 +17,7 @@
 // which is how the OpenVDB run is measured too) and the relative spread (max - min) of the
 // surfel radii. Every case checks what it timed and fails if the result is wrong.
 //   build/tests/bench/levelset_pipeline_bench --benchmark_filter=...
-// scripts/results-levelset.sh runs it and writes docs/results/levelset.md.
+// scripts/bench-flow.sh runs the sphere cases and writes docs/results/levelset-flow.md.
 #include "levelset/base/parallel.h"
 #include "levelset/numerics/diagnostics.h"
 #include "levelset/numerics/evolve_pipeline.h"
@@ -47,9 +49,9 @@ using levelset::Vec3;
 using Model = levelset::testing::XyznModel;
 
 constexpr double kR0 = 0.5;           ///< sphere radius
-constexpr double kTime = 0.005;       ///< flow time of the full case (R 0.5 -> 0.4796)
+constexpr double kTime = 0.0025;      ///< flow time of the full case (R 0.5 -> 0.4899)
 constexpr std::size_t kSurfels = 20000;
-constexpr int kFineSteps = 100;       ///< steps of the cases at resolutions above 128
+constexpr int kFineSteps = 40;        ///< steps of the cases at resolutions above 128
 
 double cpu_seconds() {
   timespec t{};
@@ -83,14 +85,8 @@ void set_threads(benchmark::State& state, int threads) {
   state.counters["threads"] = threads;
 }
 
-void BM_EvolveShrinkingSphere(benchmark::State& state) {
-  const int resolution = int(state.range(0));
-  set_threads(state, int(state.range(1)));
-  const Model& m = sphere_surfels();
-  const levelset::numerics::EvolveOptions o = cli_options(resolution);
-  levelset::numerics::EvolveResult r;
-  for (auto _ : state) r = levelset::numerics::evolve_surfels(m.positions, m.normals, m.radii, o);
-  const double exact = exact_radius(r.stats.time);
+/// The pipeline's cost and the tracked surfels' radii against the exact radius.
+void report_tracked_sphere(benchmark::State& state, const levelset::numerics::EvolveResult& r, double exact) {
   double sum = 0.0, lo = 1e300, hi = 0.0;
   for (const Vec3& p : r.positions) {
     const double d = glm::length(p);
@@ -99,11 +95,6 @@ void BM_EvolveShrinkingSphere(benchmark::State& state) {
     hi = std::max(hi, d);
   }
   const double mean = sum / double(r.positions.size());
-  const levelset::numerics::RadiusStats crossings = levelset::numerics::radius_stats(levelset::numerics::zero_crossings(*r.level_set), Vec3(0.0));
-  if (r.positions.size() != m.positions.size() || r.stats.unconverged != 0 || r.stats.max_residual >= 0.1) {
-    state.SkipWithError("tracking failed its checks (a surfel lost, unconverged or off the surface)");
-    return;
-  }
   const double voxel_steps = r.stats.active_voxels_mean * double(r.stats.steps);
   state.counters["steps"] = double(r.stats.steps);
   state.counters["h"] = r.stats.grid.spacing;
@@ -113,15 +104,55 @@ void BM_EvolveShrinkingSphere(benchmark::State& state) {
   state.counters["seconds_evolve"] = r.stats.seconds_evolve;
   state.counters["surfel_radius_error"] = std::abs(mean - exact) / exact;
   state.counters["surfel_radius_spread"] = (hi - lo) / exact;
-  state.counters["crossing_radius_error"] = std::abs(crossings.mean - exact) / exact;
-  state.counters["crossing_rms_deviation"] = crossings.rms_deviation / exact;
   state.counters["unconverged"] = double(r.stats.unconverged);
   state.counters["reinitializations"] = double(r.stats.reinitializations);
   state.counters["surfels"] = double(r.positions.size());
 }
+
+void BM_EvolveShrinkingSphere(benchmark::State& state) {
+  const int resolution = int(state.range(0));
+  set_threads(state, int(state.range(1)));
+  const Model& m = sphere_surfels();
+  const levelset::numerics::EvolveOptions o = cli_options(resolution);
+  levelset::numerics::EvolveResult r;
+  for (auto _ : state) r = levelset::numerics::evolve_surfels(m.positions, m.normals, m.radii, o);
+  const double exact = exact_radius(r.stats.time);
+  const levelset::numerics::RadiusStats crossings = levelset::numerics::radius_stats(levelset::numerics::zero_crossings(*r.level_set), Vec3(0.0));
+  if (r.positions.size() != m.positions.size() || r.stats.unconverged != 0 || r.stats.max_residual >= 0.1) {
+    state.SkipWithError("tracking failed its checks (a surfel lost, unconverged or off the surface)");
+    return;
+  }
+  report_tracked_sphere(state, r, exact);
+  state.counters["crossing_radius_error"] = std::abs(crossings.mean - exact) / exact;
+  state.counters["crossing_rms_deviation"] = crossings.rms_deviation / exact;
+}
 BENCHMARK(BM_EvolveShrinkingSphere)
-    ->ArgsProduct({{128}, {1, 2}})
-    ->Args({256, 2})
+    ->ArgsProduct({{64, 128, 256}, {2}})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+
+/// `surfeltex evolve IN --motion normal --speed 1 --time 0.1 --resolution N`: R = R0 + t.
+void BM_EvolveExpandingSphere(benchmark::State& state) {
+  // args: cells per unit length (1/h), threads
+  set_threads(state, int(state.range(1)));
+  const Model& m = sphere_surfels();
+  levelset::numerics::EvolveOptions o;
+  o.grid.resolution = int(state.range(0));
+  o.evolution.motion = levelset::numerics::Motion{};
+  o.evolution.motion.normal_speed = 1.0;
+  o.stop = levelset::numerics::StopCriterion::Time;
+  o.stop_time = 0.1;
+  levelset::numerics::EvolveResult r;
+  for (auto _ : state) r = levelset::numerics::evolve_surfels(m.positions, m.normals, m.radii, o);
+  if (r.positions.size() != m.positions.size() || r.stats.unconverged != 0 || r.stats.max_residual >= 0.1) {
+    state.SkipWithError("tracking failed its checks (a surfel lost, unconverged or off the surface)");
+    return;
+  }
+  report_tracked_sphere(state, r, kR0 + r.stats.time);
+}
+BENCHMARK(BM_EvolveExpandingSphere)
+    ->Args({128, 2})
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();
@@ -170,8 +201,8 @@ void BM_LibraryShrinkingSphere(benchmark::State& state) {
   state.counters["crossing_radius_error"] = error;
 }
 BENCHMARK(BM_LibraryShrinkingSphere)
-    ->ArgsProduct({{128}, {1, 2}, {0, 1}})
-    ->ArgsProduct({{256}, {2}, {0, 1}})
+    ->ArgsProduct({{64, 128, 256, 512}, {2}, {0}})
+    ->Args({128, 2, 1})
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();
@@ -191,6 +222,7 @@ void BM_TrackMillionSurfels(benchmark::State& state) {
     return;
   }
   state.counters["seconds_per_step"] = r.stats.seconds_evolve / double(r.stats.steps);
+  state.counters["cpu_seconds_per_step"] = r.stats.cpu_seconds_evolve / double(r.stats.steps);
   state.counters["seconds_sdf"] = r.stats.seconds_sdf;
   state.counters["steps"] = double(r.stats.steps);
   state.counters["surfels"] = double(r.positions.size());
@@ -261,8 +293,7 @@ void BM_OpenVdbShrinkingSphere(benchmark::State& state) {
   state.counters["crossing_rms_deviation"] = shape;
 }
 BENCHMARK(BM_OpenVdbShrinkingSphere)
-    ->ArgsProduct({{128}, {1, 2}})
-    ->Args({256, 2})
+    ->ArgsProduct({{64, 128, 256}, {2}})
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();
