@@ -85,6 +85,13 @@ void set_threads(benchmark::State& state, int threads) {
   state.counters["threads"] = threads;
 }
 
+/// Verifies what was timed: every surfel kept, converged and on the surface.
+bool tracking_checks_pass(benchmark::State& state, const levelset::numerics::EvolveResult& r, const Model& m) {
+  if (r.positions.size() == m.positions.size() && r.stats.unconverged == 0 && r.stats.max_residual < 0.1) return true;
+  state.SkipWithError("tracking failed its checks (a surfel lost, unconverged or off the surface)");
+  return false;
+}
+
 /// The pipeline's cost and the tracked surfels' radii against the exact radius.
 void report_tracked_sphere(benchmark::State& state, const levelset::numerics::EvolveResult& r, double exact) {
   double sum = 0.0, lo = 1e300, hi = 0.0;
@@ -118,10 +125,7 @@ void BM_EvolveShrinkingSphere(benchmark::State& state) {
   for (auto _ : state) r = levelset::numerics::evolve_surfels(m.positions, m.normals, m.radii, o);
   const double exact = exact_radius(r.stats.time);
   const levelset::numerics::RadiusStats crossings = levelset::numerics::radius_stats(levelset::numerics::zero_crossings(*r.level_set), Vec3(0.0));
-  if (r.positions.size() != m.positions.size() || r.stats.unconverged != 0 || r.stats.max_residual >= 0.1) {
-    state.SkipWithError("tracking failed its checks (a surfel lost, unconverged or off the surface)");
-    return;
-  }
+  if (!tracking_checks_pass(state, r, m)) return;
   report_tracked_sphere(state, r, exact);
   state.counters["crossing_radius_error"] = std::abs(crossings.mean - exact) / exact;
   state.counters["crossing_rms_deviation"] = crossings.rms_deviation / exact;
@@ -145,10 +149,7 @@ void BM_EvolveExpandingSphere(benchmark::State& state) {
   o.stop_time = 0.1;
   levelset::numerics::EvolveResult r;
   for (auto _ : state) r = levelset::numerics::evolve_surfels(m.positions, m.normals, m.radii, o);
-  if (r.positions.size() != m.positions.size() || r.stats.unconverged != 0 || r.stats.max_residual >= 0.1) {
-    state.SkipWithError("tracking failed its checks (a surfel lost, unconverged or off the surface)");
-    return;
-  }
+  if (!tracking_checks_pass(state, r, m)) return;
   report_tracked_sphere(state, r, kR0 + r.stats.time);
 }
 BENCHMARK(BM_EvolveExpandingSphere)
@@ -217,10 +218,7 @@ void BM_TrackMillionSurfels(benchmark::State& state) {
   o.stop_steps = 10;
   levelset::numerics::EvolveResult r;
   for (auto _ : state) r = levelset::numerics::evolve_surfels(m.positions, m.normals, m.radii, o);
-  if (r.positions.size() != m.positions.size() || r.stats.unconverged != 0 || r.stats.max_residual >= 0.1) {
-    state.SkipWithError("tracking failed its checks");
-    return;
-  }
+  if (!tracking_checks_pass(state, r, m)) return;
   state.counters["seconds_per_step"] = r.stats.seconds_evolve / double(r.stats.steps);
   state.counters["cpu_seconds_per_step"] = r.stats.cpu_seconds_evolve / double(r.stats.steps);
   state.counters["seconds_sdf"] = r.stats.seconds_sdf;
