@@ -69,7 +69,7 @@ p("that other jobs disturb least). Commit: " + commit + ".")
 p("")
 p("Cases: a sphere R0 = 0.5 of 20 000 surfels; `surfeltex evolve --resolution N` with its defaults")
 p("(curvature flow b = 1, TVD-RK2, topology preserved, every surfel tracked, on-demand")
-p("reinitialisation) to t = 0.0025 at N <= 128 (R^2 = R0^2 - 4t) and 40 steps at N >= 256; the")
+p("reinitialisation) to t = 0.00125 at N <= 128 (R^2 = R0^2 - 4t) and 40 steps at N >= 256; the")
 p("library alone on the same level set (EvolutionOptions' defaults, b = 1); OpenVDB 10's")
 p("`LevelSetFilter::meanCurvature` on its own sphere of the same radius and voxel size to the")
 p("same time (OpenVDB runs half as many steps: its step is two of ours). Threads: 2 everywhere.")
@@ -103,7 +103,7 @@ p("## Tracked surfels (20 000, `--resolution 128`)")
 p("")
 p("| case | steps | mean radius error | spread (max - min) / R | unconverged | surfels kept |")
 p("|---|---|---|---|---|---|")
-spheres = [("shrinking, to t = 0.0025 (R = sqrt(R0^2 - 4t))", "BM_EvolveShrinkingSphere/128/2"),
+spheres = [("shrinking, to t = 0.00125 (R = sqrt(R0^2 - 4t))", "BM_EvolveShrinkingSphere/128/2"),
            ("expanding, `--motion normal --speed 1 --time 0.1` (R = R0 + t)", "BM_EvolveExpandingSphere/128/2")]
 for label, name in spheres:
     if name in cases:

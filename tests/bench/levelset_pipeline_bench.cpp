@@ -3,7 +3,7 @@
 // alone on the same sphere and, with HAVE_OPENVDB, OpenVDB 10's LevelSetFilter::meanCurvature
 // at the same voxel size and time, all in one run:
 //   BM_EvolveShrinkingSphere    20 k surfels of a sphere R0 = 0.5, `--resolution N`, to
-//                               t = 0.0025 (R^2 = R0^2 - 4 t) at N <= 128, 40 steps above
+//                               t = 0.00125 (R^2 = R0^2 - 4 t) at N <= 128, 40 steps above
 //   BM_EvolveExpandingSphere    the same surfels under `--motion normal --speed 1 --time 0.1`
 //                               (R = R0 + t: 0.5 -> 0.6, beyond the input's bounding box)
 //   BM_LibraryShrinkingSphere   the same level set evolved by Evolution alone, with the
@@ -49,7 +49,7 @@ using levelset::Vec3;
 using Model = levelset::testing::XyznModel;
 
 constexpr double kR0 = 0.5;           ///< sphere radius
-constexpr double kTime = 0.0025;      ///< flow time of the full case (R 0.5 -> 0.4899)
+constexpr double kTime = 0.00125;     ///< flow time of the full case (R 0.5 -> 0.4950)
 constexpr std::size_t kSurfels = 20000;
 constexpr int kFineSteps = 40;        ///< steps of the cases at resolutions above 128
 
@@ -75,6 +75,9 @@ levelset::numerics::EvolveOptions cli_options(int resolution) {
     o.stop = levelset::numerics::StopCriterion::Steps;
     o.stop_steps = kFineSteps;
   }
+  // The grid is sparse (only the band's blocks are stored): 1/512 over the sphere's domain is
+  // past the default budget of 512^3 nodes, not past the memory the band needs.
+  o.grid.max_nodes = std::max(o.grid.max_nodes, std::int64_t(2 * resolution + 64) * (2 * resolution + 64) * (2 * resolution + 64));
   return o;
 }
 
