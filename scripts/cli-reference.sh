@@ -22,11 +22,13 @@ for exe in "$surfeltex" "$sfl2text" "$text2sfl"; do
   [[ -x $exe ]] || { echo "cli-reference: $exe is not built" >&2; exit 1; }
 done
 
-# --help of a program, run under its bare name so the usage line reads as a user types it.
+# --help of a program, run under its bare name so the usage line reads as a user types it;
+# defaults inside the checkout (the data folder) are shown relative to it, so the page is the
+# same in every clone.
 help_of() { # NAME EXE [ARGS...]
   local name=$1 exe=$2
   shift 2
-  (exec -a "$name" "$exe" "$@" --help)
+  (exec -a "$name" "$exe" "$@" --help) | sed "s|$root/|<source>/|g"
 }
 
 page() {
