@@ -7,7 +7,8 @@
 # active voxel-step from h = 1/64 to 1/512, the radius errors of the shrinking and the
 # expanding sphere, seconds per step at 1 M tracked surfels. Prints a Markdown report and
 # writes it to docs/results/levelset-flow.md (RESULTS=path to write elsewhere, RESULTS=- to
-# only print; FILTER=regex to run only some cases, for a check of the script).
+# only print; FILTER=regex to run only some cases, for a check of the script; BENCH_JSON=file
+# to write the report of a run already made from its JSON output).
 # Usage: scripts/bench-flow.sh [BUILD_DIR]     (default build; Release with the bench)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,9 +21,25 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
 load_before=$(cut -d' ' -f1-3 /proc/loadavg)
-OMP_WAIT_POLICY=PASSIVE "$bench" --benchmark_filter="${FILTER:-Sphere|TrackMillionSurfels}" \
-  --benchmark_repetitions="$runs" --benchmark_report_aggregates_only=false \
-  --benchmark_out="$work/bench.json" --benchmark_out_format=json >"$work/bench.txt"
+if [[ -n ${BENCH_JSON:-} ]]; then
+  # The report of a run already made (its JSON output; a run stopped before its end lists the
+  # cases it finished, and the others show as "-").
+  python3 - "$BENCH_JSON" "$work/bench.json" <<'PY'
+import json, sys
+text = open(sys.argv[1]).read().rstrip()
+try:
+    json.loads(text)
+except json.JSONDecodeError:
+    text = text.rstrip(",").rsplit("}", 1)[0] + "}]}"  # close the list of a stopped run
+    open(sys.argv[2] + ".stopped", "w").close()
+open(sys.argv[2], "w").write(text)
+PY
+  load_before="unknown"
+else
+  OMP_WAIT_POLICY=PASSIVE "$bench" --benchmark_filter="${FILTER:-Sphere|TrackMillionSurfels}" \
+    --benchmark_repetitions="$runs" --benchmark_report_aggregates_only=false \
+    --benchmark_out="$work/bench.json" --benchmark_out_format=json >"$work/bench.txt"
+fi
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 
 report=$(python3 - "$work/bench.json" "$runs" "$load_before" "$load_after" \
@@ -144,6 +161,9 @@ if million in cases:
 print("\n".join(out))
 PY
 )
+if [[ -e $work/bench.json.stopped ]]; then
+  report+=$'\n\n'"The run was stopped before its end: the cases shown \"-\" or missing did not finish."
+fi
 echo "$report"
 if [[ $results != "-" ]]; then
   mkdir -p "$(dirname "$results")"
