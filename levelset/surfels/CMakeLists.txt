@@ -1,10 +1,12 @@
 find_package(assimp REQUIRED)
 levelset_add_module(surfels
   src/cloud.cpp
+  src/file_gate.cpp
   src/import.cpp
   src/mesh.cpp
   src/model.cpp
   src/neighbor_query.cpp
+  src/ply_counts.cpp
   src/sfl_bridge.cpp
   src/xyzn.cpp)
 target_link_libraries(levelset_surfels PUBLIC levelset::base sfl::sfl PRIVATE nanoflann::nanoflann assimp::assimp)

@@ -3,12 +3,15 @@
 
 #include "levelset/base/atomic_file.h"
 #include "levelset/base/error.h"
+#include "levelset/surfels/file_gate.h"
 #include "levelset/base/parallel.h"
 
 #include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <iostream>
+#include <map>
+#include <new>
 #include <mutex>
 #include <thread>
 
@@ -21,7 +24,9 @@ std::mutex& print_mutex() {
 } // namespace
 
 void BatchOptions::add_to(CLI::App& app, const std::string& output_help) {
-  app.add_option("inputs", inputs, "Input model(s)")->required()->check(CLI::ExistingFile);
+  // Not CLI::ExistingFile: every input goes through the input gate of its reader, so a missing
+  // file, a folder or a FIFO is bad input (exit 1) of that input only, named in the message.
+  app.add_option("inputs", inputs, "Input model(s)")->required();
   app.add_option("-o,--output", output, output_help);
   app.add_option("--out-dir", out_dir, "Folder for the outputs of several inputs (created if missing)");
   app.add_option("-j,--jobs", jobs, "Inputs processed at the same time")->check(CLI::PositiveNumber);
@@ -43,6 +48,33 @@ std::string BatchOptions::output_for(const std::string& input, const std::string
   std::filesystem::path dir = out_dir.empty() ? (default_beside_input ? in.parent_path() : std::filesystem::path("."))
                                               : std::filesystem::path(out_dir);
   return (dir / (in.stem().string() + suffix)).string();
+}
+
+void check_batch_files(const BatchOptions& options, const OutputsOf& outputs_of,
+                       const std::vector<std::string>& read_also) {
+  namespace fs = std::filesystem;
+  options.validate();
+  std::vector<fs::path> inputs(options.inputs.begin(), options.inputs.end());
+  for (const std::string& file : read_also) {
+    levelset::surfels::check_input_file(file); // a texture or mesh that is a FIFO fails now, not per input
+    inputs.emplace_back(file);
+  }
+  std::vector<fs::path> outputs;
+  std::map<fs::path, std::string> written_for; // resolved output -> the input it is written for
+  for (const std::string& input : options.inputs) {
+    for (const std::string& out : outputs_of(input)) {
+      std::error_code ec;
+      fs::path resolved = fs::weakly_canonical(fs::absolute(out), ec);
+      if (ec) resolved = fs::absolute(out).lexically_normal();
+      const auto [it, fresh] = written_for.emplace(resolved, input);
+      if (!fresh && it->second != input)
+        throw levelset::usage_error("the inputs " + it->second + " and " + input + " would both write " + out +
+                                    "; rename one or run them with different --out-dir");
+      outputs.emplace_back(out);
+    }
+  }
+  if (!options.stats_path.empty()) outputs.emplace_back(options.stats_path);
+  levelset::surfels::check_outputs(inputs, outputs);
 }
 
 std::string error_line(const std::string& input, const std::string& what) {
@@ -104,10 +136,13 @@ int run_batch(const std::string& command, const BatchOptions& options, const Job
         stats["ok"] = true;
         ok[i] = 1;
       } catch (const std::exception& e) {
+        const std::string what = dynamic_cast<const std::bad_alloc*>(&e) != nullptr
+                                     ? std::string("out of memory (") + e.what() + ")"
+                                     : std::string(e.what());
         stats["ok"] = false;
-        stats["error"] = e.what();
+        stats["error"] = what;
         const std::lock_guard lock(print_mutex());
-        std::cerr << "surfeltex: error: " << error_line(input, e.what()) << "\n";
+        std::cerr << "surfeltex: error: " << error_line(input, what) << "\n";
       }
       nlohmann::json stages = nlohmann::json::object();
       for (const StageTime& s : bar.stages()) stages[s.name] = stages.value(s.name, 0.0) + s.seconds;

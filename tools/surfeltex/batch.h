@@ -34,6 +34,17 @@ struct BatchOptions {
   void validate() const;
 };
 
+/// The files a run writes for one input.
+using OutputsOf = std::function<std::vector<std::string>(const std::string& input)>;
+
+/// The output gate of a batch, called before any work (levelset/surfels/file_gate.h). Refuses
+/// (Error of kind Usage) two inputs whose outputs would be the same file, naming both (a
+/// batch never renames outputs: `d1/m.sfl d2/m.sfl --out-dir od` is refused), and any output
+/// (of `outputs_of` or --stats) that is an input, one of `read_also` (textures, anchors, a
+/// mesh), another output of the run or an existing file that is not a regular file.
+void check_batch_files(const BatchOptions& options, const OutputsOf& outputs_of,
+                       const std::vector<std::string>& read_also = {});
+
 /// Work for one input: fills `stats` (stage timings are added from the bar); throws on failure.
 using Job = std::function<void(const std::string& input, ProgressBar& bar, nlohmann::json& stats)>;
 

@@ -45,9 +45,20 @@ Runner setup(CLI::App& app) {
     batch.quiet = o->quiet;
     batch.out_dir = o->out_dir;
     batch.stats_path = (fs::path(o->out_dir) / "stats.json").string();
-    return run_batch("demo", batch, [o, ro](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
+    const fs::path textures = fs::path(o->data_dir) / "textures";
+    const std::string earth = (textures / "earth.jpg").string(), grid = (textures / "uv_grid_numbered.png").string();
+    check_batch_files(
+        batch,
+        [o](const std::string&) {
+          std::vector<std::string> outputs;
+          for (const char* name : {"star.param.sfl", "anchors.json", "star_textured.sfl", "star_front.png", "star_35_20.png"})
+            outputs.push_back((fs::path(o->out_dir) / name).string());
+          return outputs;
+        },
+        {earth, grid});
+    return run_batch("demo", batch, [o, ro, earth, grid](const std::string& input, ProgressBar& bar,
+                                                         nlohmann::json& stats) {
       const fs::path out(o->out_dir);
-      const fs::path textures = fs::path(o->data_dir) / "textures";
       // 1. parameterize: pole +Y (up on screen), phi = 0 towards -Z, so the front view shows longitude 0
       auto model = read_model(input, bar);
       ParameterizeCli pc;
@@ -70,9 +81,9 @@ Runner setup(CLI::App& app) {
       tx::write_anchors(anchors, anchor_file);
       // 3. map: earth everywhere (default coordinates), the grid on the patch
       MapCli mc;
-      mc.textures = {"0=" + (textures / "earth.jpg").string(), "1=" + (textures / "uv_grid_numbered.png").string()};
+      mc.textures = {"0=" + earth, "1=" + grid};
       mc.anchors = anchor_file;
-      map(model, param, mc, bar, stats);
+      map(model, param, mc.load(), bar, stats);
       const std::string sfl_out = (out / "star_textured.sfl").string();
       write_model(model, sfl_out, bar);
       // 4. render

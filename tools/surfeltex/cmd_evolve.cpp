@@ -5,6 +5,7 @@
 
 #include "levelset/base/atomic_file.h"
 #include "levelset/base/error.h"
+#include "levelset/surfels/file_gate.h"
 #include "levelset/base/parallel.h"
 #include "levelset/numerics/evolve_pipeline.h"
 #include "levelset/numerics/evolved_state.h"
@@ -132,10 +133,21 @@ nlohmann::json stats_json(const levelset::numerics::EvolveStats& s, const Evolve
   return j;
 }
 
+/// The output gate over -o, --stats, --state, --tracked-text and --slice-csv. The state file
+/// may be read and written again; it must not be the input or another output.
+void check_files(const EvolveCli& c) {
+  const std::filesystem::path inputs[] = {c.input};
+  std::vector<std::filesystem::path> outputs{c.output};
+  for (const std::string* path : {&c.stats, &c.state, &c.tracked_text, &c.slice_csv})
+    if (!path->empty()) outputs.emplace_back(*path);
+  levelset::surfels::check_outputs(inputs, outputs);
+}
+
 int run(const EvolveCli& c) {
   levelset::numerics::EvolveOptions options;
   try {
     options = options_from(c);
+    check_files(c);
   } catch (const levelset::Error& e) {
     if (e.kind() != levelset::ErrorKind::Usage) throw;
     std::cerr << "surfeltex evolve: " << e.what() << "\nRun with --help for more information.\n";

@@ -4,6 +4,7 @@
 #include "command.h"
 
 #include "levelset/base/atomic_file.h"
+#include "levelset/surfels/file_gate.h"
 #include "evolve2d/evolution2d.h"
 #include "levelset/texturemap/render.h"
 
@@ -14,11 +15,11 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace surfeltex::cli {
@@ -71,8 +72,7 @@ std::vector<Vec2> shape_curve(const std::string& spec) {
 
 /// Text curve: one "x y" point per line ('#' comments), a closed polygon.
 std::vector<Vec2> read_curve(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::istringstream in(levelset::surfels::read_input_file(path));
   std::vector<Vec2> pts;
   std::string line;
   int number = 0;
@@ -210,6 +210,18 @@ int run(const Evolve2dCli& o) {
   std::sort(times.begin(), times.end());
 
   const std::filesystem::path dir(o.output);
+  {
+    std::vector<std::filesystem::path> outputs{dir / (o.prefix + "_summary.csv")};
+    if (!o.no_png) outputs.push_back(dir / (o.prefix + "_curves.png"));
+    for (std::size_t k = 0; k < times.size(); ++k) {
+      const std::string stem = o.prefix + "_" + std::to_string(k);
+      for (const char* suffix : {"_curve.csv", "_phi.csv", ".png"})
+        if (!o.no_png || std::string_view(suffix) != ".png") outputs.push_back(dir / (stem + suffix));
+    }
+    const std::vector<std::filesystem::path> inputs =
+        o.curve_file.empty() ? std::vector<std::filesystem::path>{} : std::vector<std::filesystem::path>{o.curve_file};
+    levelset::surfels::check_outputs(inputs, outputs);
+  }
   std::filesystem::create_directories(dir);
   const Raster raster{std::max(512, o.resolution), g};
   std::vector<float> overlay(std::size_t(raster.size) * std::size_t(raster.size) * 3, 1.0f);

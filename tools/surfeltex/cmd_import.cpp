@@ -2,8 +2,6 @@
 #include "command.h"
 #include "steps.h"
 
-#include "levelset/base/error.h"
-
 #include <memory>
 
 namespace surfeltex::cli {
@@ -13,9 +11,10 @@ Runner setup(CLI::App& app) {
   auto batch = std::make_shared<BatchOptions>();
   batch->add_to(app, "Output SFL [default: MODEL.sfl beside the input]");
   return usage_guard([batch]() {
+    check_batch_files(*batch,
+                      [batch](const std::string& input) { return std::vector<std::string>{batch->output_for(input, ".sfl")}; });
     return run_batch("import", *batch, [batch](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       const std::string out = batch->output_for(input, ".sfl");
-      if (out == input) throw levelset::usage_error("the output would overwrite the input; give -o");
       const auto model = read_model(input, bar);
       write_model(model, out, bar);
       stats["output"] = out;

@@ -13,12 +13,17 @@ Runner setup(CLI::App& app) {
   o->add_to(app, "Output SFL [default: IN.textured.sfl beside the input]", true);
   return usage_guard([o]() {
     o->require_textures("map");
-    return run_batch("map", o->batch, [o](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
+    const OutputsOf outputs_of = [o](const std::string& input) {
+      return std::vector<std::string>{o->batch.output_for(input, ".textured.sfl")};
+    };
+    check_batch_files(o->batch, outputs_of, o->read_also());
+    const auto inputs = std::make_shared<const MappingInputs>(o->map.load());
+    return run_batch("map", o->batch, [o, inputs](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       const std::string out = o->batch.output_for(input, ".textured.sfl");
       auto model = read_model(input, bar);
       const auto param = stored_or_new_parameterization(
           model, o->param, levelset::spheremap::uv_layout_from_string(o->map.layout), o->batch.quiet, bar, stats);
-      map(model, param, o->map, bar, stats);
+      map(model, param, *inputs, bar, stats);
       write_model(model, out, bar);
       stats["output"] = out;
       say(o->batch.quiet, input + " -> " + out);

@@ -12,6 +12,10 @@ Runner setup(CLI::App& app) {
   auto o = std::make_shared<PipelineCli>();
   o->add_to(app, "Output SFL [default: IN.param.sfl beside the input]", false);
   return usage_guard([o]() {
+    check_batch_files(
+        o->batch,
+        [o](const std::string& input) { return std::vector<std::string>{o->batch.output_for(input, ".param.sfl")}; },
+        o->read_also());
     return run_batch("parameterize", o->batch, [o](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       const std::string out = o->batch.output_for(input, ".param.sfl");
       auto model = read_model(input, bar);

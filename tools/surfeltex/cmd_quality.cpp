@@ -19,7 +19,7 @@ Runner setup(CLI::App& app) {
     bool strict = false;
   };
   auto o = std::make_shared<Options>();
-  app.add_option("inputs", o->batch.inputs, "Parameterized SFL file(s)")->required()->check(CLI::ExistingFile);
+  app.add_option("inputs", o->batch.inputs, "Parameterized SFL file(s)")->required();
   app.add_option("--mesh", o->mesh, "Triangle mesh (.off, same vertex order): flips and distortion")
       ->check(CLI::ExistingFile);
   app.add_option("-j,--jobs", o->batch.jobs, "Inputs processed at the same time")->check(CLI::PositiveNumber);
@@ -30,6 +30,9 @@ Runner setup(CLI::App& app) {
                "Fail (exit 1) unless the map is one-to-one: every surfel mapped to a direction of its own, "
                "none folded, no triangle flipped or collapsed");
   return usage_guard([o]() {
+    check_batch_files(
+        o->batch, [](const std::string&) { return std::vector<std::string>{}; },
+        o->mesh.empty() ? std::vector<std::string>{} : std::vector<std::string>{o->mesh});
     return run_batch("quality", o->batch, [o](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       const auto model = read_model(input, bar);
       const auto param = levelset::spheremap::parameterization_from_directions(

@@ -25,6 +25,8 @@ Runner setup(CLI::App& app) {
   return usage_guard([o]() {
     auto ro = render_options(o->view, o->size);
     if (!o->background.empty()) ro.background = to_vec3(o->background, "--background");
+    check_batch_files(o->batch,
+                      [o](const std::string& input) { return std::vector<std::string>{o->batch.output_for(input, ".png")}; });
     return run_batch("render", o->batch, [o, ro](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       const std::string out = o->batch.output_for(input, ".png");
       const auto model = read_model(input, bar);

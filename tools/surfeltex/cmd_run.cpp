@@ -22,19 +22,29 @@ Runner setup(CLI::App& app) {
   return usage_guard([o]() {
     o->require_textures("run");
     const auto ro = render_options(o->view, o->size);
-    return run_batch("run", o->batch, [o, ro](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
-      const std::string out = o->batch.output_for(input, ".textured.sfl");
+    // [0] the SFL, [1] the image of --render
+    const OutputsOf outputs_of = [o](const std::string& input) {
+      std::vector<std::string> outputs{o->batch.output_for(input, ".textured.sfl")};
+      if (o->render) outputs.push_back(std::filesystem::path(outputs[0]).replace_extension(".png").string());
+      return outputs;
+    };
+    check_batch_files(o->batch, outputs_of, o->read_also());
+    // Textures and anchors before the first parameterization: a bad one fails at once.
+    const auto inputs = std::make_shared<const MappingInputs>(o->map.load());
+    return run_batch("run", o->batch, [o, ro, outputs_of, inputs](const std::string& input, ProgressBar& bar,
+                                                                  nlohmann::json& stats) {
+      const std::vector<std::string> outputs = outputs_of(input);
+      const std::string& out = outputs[0];
       auto model = read_model(input, bar);
       auto param = parameterize(model, o->param, bar, stats);
       param.layout = levelset::spheremap::uv_layout_from_string(o->map.layout);
       const auto q = measure(model, param, o->param.mesh, bar, stats);
-      map(model, param, o->map, bar, stats);
+      map(model, param, *inputs, bar, stats);
       write_model(model, out, bar);
       stats["output"] = out;
       if (o->render) {
-        const std::string png = std::filesystem::path(out).replace_extension(".png").string();
-        render(model, ro, png, bar);
-        stats["image"] = png;
+        render(model, ro, outputs[1], bar);
+        stats["image"] = outputs[1];
       }
       say(o->batch.quiet, input + " -> " + out + ": " + q.summary());
     });

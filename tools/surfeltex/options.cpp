@@ -80,19 +80,32 @@ void MapCli::add_to(CLI::App& app) {
   add_enum_option(app, "--layout", layout, sm::uv_layout_names(), "Default coordinates");
   add_enum_option(app, "--wrap", wrap, tx::texture_wrap_names(), "Texture wrap mode");
   add_enum_option(app, "--filter", filter, tx::texture_filter_names(), "Texture filter");
+  app.add_option("--max-texels", max_texels,
+                 "Budget per texture image: width x height x channels its header may declare, checked before "
+                 "any pixel is read")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
 }
 
 tx::TextureOptions MapCli::texture_options() const {
-  return {tx::texture_wrap_from_string(wrap), tx::texture_filter_from_string(filter)};
+  return {tx::texture_wrap_from_string(wrap), tx::texture_filter_from_string(filter), max_texels};
 }
 
-tx::TextureSet MapCli::load_textures() const {
-  tx::TextureSet set(texture_options());
+std::vector<std::string> MapCli::files() const {
+  std::vector<std::string> paths;
+  for (const std::string& t : textures) paths.push_back(tx::parse_texture_argument(t).second);
+  if (!anchors.empty()) paths.push_back(anchors);
+  return paths;
+}
+
+MappingInputs MapCli::load() const {
+  MappingInputs inputs{tx::TextureSet(texture_options()), {}};
   for (const std::string& t : textures) {
     const auto [id, image] = tx::parse_texture_argument(t);
-    set.load(id, image);
+    inputs.textures.load(id, image);
   }
-  return set;
+  if (!anchors.empty()) inputs.anchors = tx::read_anchors(anchors);
+  return inputs;
 }
 
 void PipelineCli::add_to(CLI::App& app, const std::string& output_help, bool mapping) {
@@ -100,6 +113,12 @@ void PipelineCli::add_to(CLI::App& app, const std::string& output_help, bool map
   batch.add_to(app, output_help);
   if (mapping) map.add_to(app);
   param.add_to(app);
+}
+
+std::vector<std::string> PipelineCli::read_also() const {
+  std::vector<std::string> files = with_map ? map.files() : std::vector<std::string>{};
+  if (!param.mesh.empty()) files.push_back(param.mesh);
+  return files;
 }
 
 void PipelineCli::require_textures(const std::string& command) const {

@@ -8,6 +8,7 @@
 
 #include "levelset/base/enum_names.h"
 #include "levelset/spheremap/pipeline.h"
+#include "levelset/texturemap/anchors.h"
 #include "levelset/texturemap/textures.h"
 
 #include <CLI/CLI.hpp>
@@ -56,6 +57,12 @@ struct ParameterizeCli {
   [[nodiscard]] levelset::spheremap::PipelineOptions options() const;
 };
 
+/// What the mapping reads besides the model, loaded once before a batch starts.
+struct MappingInputs {
+  levelset::texturemap::TextureSet textures;
+  levelset::texturemap::AnchorSet anchors;
+};
+
 /// Options of the texture mapping (map, run).
 struct MapCli {
   std::vector<std::string> textures; ///< "ID=IMAGE"
@@ -63,11 +70,15 @@ struct MapCli {
   std::string layout = "theta-phi";
   std::string wrap = "repeat";
   std::string filter = "mipmap";
+  std::uint64_t max_texels = levelset::texturemap::kDefaultMaxTexels;
 
   void add_to(CLI::App& app);
   [[nodiscard]] levelset::texturemap::TextureOptions texture_options() const;
-  /// The textures of --texture, loaded. @throw Error (Usage) for a malformed ID=IMAGE
-  [[nodiscard]] levelset::texturemap::TextureSet load_textures() const;
+  /// The image files of --texture and the anchor file. @throw Error (Usage) for a malformed ID=IMAGE
+  [[nodiscard]] std::vector<std::string> files() const;
+  /// The textures of --texture (each decoded once, within --max-texels) and the anchors.
+  /// @throw Error (Usage) for a malformed ID=IMAGE, (BadInput) naming a file that cannot be read
+  [[nodiscard]] MappingInputs load() const;
 };
 
 struct PipelineCli {
@@ -81,6 +92,8 @@ struct PipelineCli {
   void add_to(CLI::App& app, const std::string& output_help, bool mapping);
   /// @throw Error (Usage) naming `command` if the mapping options are on and no --texture was given
   void require_textures(const std::string& command) const;
+  /// The files read besides the inputs: textures and anchors (when mapping), --mesh.
+  [[nodiscard]] std::vector<std::string> read_also() const;
 };
 
 /// Three numbers x,y,z as a vector. @throw Error (Usage) naming `what`

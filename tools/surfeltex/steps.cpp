@@ -65,19 +65,12 @@ sm::QualityReport measure(const su::LoadedModel& model, const sm::Parameterizati
   return q;
 }
 
-void map(su::LoadedModel& model, const sm::Parameterization& param, const MapCli& cli, ProgressBar& bar,
+void map(su::LoadedModel& model, const sm::Parameterization& param, const MappingInputs& inputs, ProgressBar& bar,
          nlohmann::json& stats) {
-  std::optional<tx::TextureSet> textures;
-  {
-    const levelset::StageScope stage(&bar, "load textures");
-    textures.emplace(cli.load_textures());
-  }
-  tx::AnchorSet anchors;
-  if (!cli.anchors.empty()) anchors = tx::read_anchors(cli.anchors);
-  const tx::MapResult result = tx::map_textures(model.cloud, param, anchors, *textures, {}, &bar);
+  const tx::MapResult result = tx::map_textures(model.cloud, param, inputs.anchors, inputs.textures, {}, &bar);
   tx::store_result(model.scene, result);
   model.cloud.colours = result.colours;
-  stats["mapping"] = tx::to_json(result, *textures);
+  stats["mapping"] = tx::to_json(result, inputs.textures);
 }
 
 void render(const su::LoadedModel& model, const tx::RenderOptions& options, const std::string& path,

@@ -40,10 +40,10 @@ levelset::spheremap::QualityReport measure(const levelset::surfels::LoadedModel&
                                            const levelset::spheremap::Parameterization& param,
                                            const std::string& mesh_path, ProgressBar& bar, nlohmann::json& stats);
 
-/// texturemap::map_textures with --texture, --anchors, --wrap, --filter; the result stored in the
-/// scene (and the cloud's colours), stats["mapping"].
-void map(levelset::surfels::LoadedModel& model, const levelset::spheremap::Parameterization& param, const MapCli& cli,
-         ProgressBar& bar, nlohmann::json& stats);
+/// texturemap::map_textures with the textures and anchors of MapCli::load(); the result stored
+/// in the scene (and the cloud's colours), stats["mapping"].
+void map(levelset::surfels::LoadedModel& model, const levelset::spheremap::Parameterization& param,
+         const MappingInputs& inputs, ProgressBar& bar, nlohmann::json& stats);
 
 /// texturemap::render_surfels of the model with its colours, written to an image. Stage "render".
 void render(const levelset::surfels::LoadedModel& model, const levelset::texturemap::RenderOptions& options,

@@ -1,9 +1,11 @@
 #include "levelset/surfels/import.h"
 
 #include "levelset/base/error.h"
+#include "levelset/surfels/file_gate.h"
 #include "levelset/surfels/mesh.h"
 #include "levelset/surfels/neighbor_query.h"
 #include "levelset/surfels/xyzn.h"
+#include "ply_counts.h"
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
@@ -15,6 +17,7 @@
 #include <array>
 #include <cctype>
 #include <map>
+#include <new>
 #include <queue>
 #include <string>
 #include <tuple>
@@ -133,7 +136,9 @@ std::vector<Vec3> estimate_normals(std::span<const Vec3> points, int k) {
   return normals;
 }
 
-SurfelCloud import_cloud(const std::filesystem::path& path) {
+namespace {
+
+SurfelCloud import_any(const std::filesystem::path& path) {
   const std::string name = path.string();
   const std::string ext = lower_extension(path);
   if (ext == ".xyzn") return read_xyzn(path);
@@ -141,8 +146,13 @@ SurfelCloud import_cloud(const std::filesystem::path& path) {
     const TriangleMesh mesh = read_off(path);
     return finish(mesh.vertices, {}, mesh.triangles, name);
   }
+  // Read through the input gate and parsed from memory: Assimp never opens the file itself
+  // (a FIFO cannot block it), and a PLY header's counts are checked against the file first.
+  const std::string bytes = read_input_file(path);
+  if (ext == ".ply") check_ply_counts(bytes, name);
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(name, aiProcess_Triangulate);
+  const aiScene* scene = importer.ReadFileFromMemory(bytes.data(), bytes.size(), aiProcess_Triangulate,
+                                                     ext.empty() ? "" : ext.c_str() + 1);
   if (scene == nullptr || scene->mNumMeshes == 0)
     throw bad_input("cannot import: " + std::string(importer.GetErrorString()), {.file = name});
   // Assimp may duplicate vertices per face corner: merge exact duplicates, keeping the order
@@ -174,6 +184,16 @@ SurfelCloud import_cloud(const std::filesystem::path& path) {
   }
   if (!have_normals) normals.clear();
   return finish(std::move(vertices), std::move(normals), triangles, name);
+}
+
+} // namespace
+
+SurfelCloud import_cloud(const std::filesystem::path& path) {
+  try {
+    return import_any(path);
+  } catch (const std::bad_alloc&) {
+    throw bad_input("out of memory while importing the file", {.file = path.string()});
+  }
 }
 
 } // namespace levelset::surfels

@@ -1,8 +1,9 @@
 #include "levelset/surfels/mesh.h"
 
 #include "levelset/base/error.h"
+#include "levelset/surfels/file_gate.h"
 
-#include <fstream>
+#include <cstdint>
 #include <sstream>
 #include <string>
 
@@ -10,8 +11,8 @@ namespace levelset::surfels {
 
 TriangleMesh read_off(const std::filesystem::path& path) {
   const std::string name = path.string();
-  std::ifstream in(path);
-  if (!in) throw bad_input("cannot open OFF file", {.file = name});
+  const std::string text = read_input_file(path);
+  std::istringstream in(text);
   TriangleMesh mesh;
   std::string line;
   std::size_t line_no = 0;
@@ -39,7 +40,12 @@ TriangleMesh read_off(const std::filesystem::path& path) {
     ss >> nv;
   }
   if (!(ss >> nf >> ne) || nv < 0 || nf < 0) fail("bad vertex/face counts");
-  if (nv > 100'000'000 || nf > 200'000'000) fail("implausible vertex/face counts");
+  // Every vertex line takes at least 6 bytes ("0 0 0" and a line break), every face line 8
+  // ("3 0 1 2" and a line break): counts the file cannot hold are refused before allocating.
+  const auto needed = double(nv) * 6.0 + double(nf) * 8.0;
+  if (needed > double(text.size()) + 1.0)
+    fail(std::to_string(nv) + " vertices and " + std::to_string(nf) + " faces need at least " +
+         std::to_string(std::uint64_t(needed)) + " bytes, the file has " + std::to_string(text.size()));
   mesh.vertices.reserve(std::size_t(nv));
   for (long long i = 0; i < nv; ++i) {
     if (!next_line(ss)) fail("file ends after " + std::to_string(i) + " of " + std::to_string(nv) + " vertices");

@@ -2,13 +2,13 @@
 
 #include "levelset/base/atomic_file.h"
 #include "levelset/base/error.h"
+#include "levelset/surfels/file_gate.h"
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 #include <vector>
 
@@ -54,8 +54,7 @@ SurfelCloud parse_xyzn(std::istream& in, const std::string& name) {
 }
 
 SurfelCloud read_xyzn(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw bad_input("cannot open", {.file = path.string()});
+  std::istringstream in(read_input_file(path));
   return parse_xyzn(in, path.string());
 }
 

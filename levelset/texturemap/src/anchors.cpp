@@ -3,6 +3,7 @@
 #include "levelset/base/error.h"
 
 #include "levelset/base/atomic_file.h"
+#include "levelset/surfels/file_gate.h"
 #include "levelset/surfels/neighbor_query.h"
 
 #include <glm/geometric.hpp>
@@ -11,7 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -70,7 +71,7 @@ AnchorSet parse_anchors(std::string_view text, const std::string& source) {
   json doc;
   try {
     doc = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw bad_input(source + ": invalid JSON: " + e.what());
   }
   const json* list = &doc;
@@ -87,11 +88,8 @@ AnchorSet parse_anchors(std::string_view text, const std::string& source) {
 }
 
 AnchorSet read_anchors(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw bad_input(path + ": cannot open anchor file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return parse_anchors(buffer.str(), path);
+  // An anchor file is small: a bound of 256 MiB keeps a wrong file name from filling the memory.
+  return parse_anchors(surfels::read_input_file(path, std::uint64_t(256) << 20), path);
 }
 
 std::string anchors_to_json(const AnchorSet& anchors) {

@@ -17,6 +17,7 @@
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
 
 namespace levelset::texturemap {
 namespace {
@@ -35,6 +36,20 @@ Camera make_camera(const View& view, const Vec3& center) {
   c.right = Vec3(std::cos(az), 0.0, -std::sin(az));
   c.up = glm::cross(c.back, c.right);
   return c;
+}
+
+void check_written_image(const std::string& written, const OIIO::ImageSpec& expected, const std::string& target) {
+  auto in = OIIO::ImageInput::open(written);
+  if (!in) throw internal_error(target + ": write failed: the written image cannot be read back: " + OIIO::geterror());
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width != expected.width || spec.height != expected.height || spec.nchannels != expected.nchannels)
+    throw internal_error(target + ": write failed: the written image has another size");
+  std::vector<std::uint8_t> pixels(std::size_t(spec.width) * std::size_t(spec.height) * std::size_t(spec.nchannels));
+  const bool ok = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, pixels.data());
+  const std::string error = in->geterror();
+  if (!ok || !error.empty())
+    throw internal_error(target + ": write failed: the written image is incomplete" +
+                         (error.empty() ? std::string() : ": " + error));
 }
 
 } // namespace
@@ -163,6 +178,9 @@ void write_image(const RgbImage& image, const std::string& path) {
     throw internal_error(path + ": cannot open for writing: " + out->geterror());
   if (!out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data()) || !out->close())
     throw internal_error(path + ": write failed: " + out->geterror());
+  // Not every image writer reports a short write (a full disk, a file size limit): the image
+  // is read back whole before it replaces the target.
+  check_written_image(file.temporary_path().string(), spec, path);
   file.commit();
 }
 

@@ -2,6 +2,7 @@
 #include "levelset/texturemap/textures.h"
 
 #include "levelset/base/error.h"
+#include "levelset/surfels/file_gate.h"
 
 #include <glm/common.hpp>
 
@@ -14,6 +15,8 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <memory>
+#include <new>
 #include <vector>
 
 namespace levelset::texturemap {
@@ -51,6 +54,28 @@ void check_decodes(OIIO::ImageInput& in, const std::string& path) {
       throw bad_input(path + ": cannot decode the image (rows " + std::to_string(y) + "-" +
                          std::to_string(end - 1) + "): " + (error.empty() ? "read failed" : error));
   }
+}
+
+/// The image opened for reading its header (no pixel is read yet).
+std::unique_ptr<OIIO::ImageInput> open_image(const std::string& path) {
+  surfels::check_input_file(path);
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw bad_input(path + ": cannot read image: " + OIIO::geterror());
+  return in;
+}
+
+ImageHeader header_within_budget(const OIIO::ImageInput& in, const std::string& path, std::uint64_t max_texels) {
+  const OIIO::ImageSpec& spec = in.spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth <= 0)
+    throw bad_input(path + ": empty image");
+  ImageHeader header{spec.width, spec.height, spec.nchannels};
+  const std::uint64_t texels = header.texels() * std::uint64_t(spec.depth);
+  if (texels > max_texels)
+    throw bad_input(path + ": the image declares " + std::to_string(spec.width) + " x " + std::to_string(spec.height) +
+                    (spec.depth > 1 ? " x " + std::to_string(spec.depth) : std::string()) + " pixels x " +
+                    std::to_string(spec.nchannels) + " channels = " + std::to_string(texels) +
+                    " texels, more than the budget of " + std::to_string(max_texels) + " (surfeltex --max-texels)");
+  return header;
 }
 
 void check_id(int id) {
@@ -107,14 +132,23 @@ TextureSet::~TextureSet() = default;
 TextureSet::TextureSet(TextureSet&&) noexcept = default;
 TextureSet& TextureSet::operator=(TextureSet&&) noexcept = default;
 
+ImageHeader check_texture_file(const std::string& path, std::uint64_t max_texels) {
+  return header_within_budget(*open_image(path), path, max_texels);
+}
+
 void TextureSet::load(int id, const std::string& path) {
   check_id(id);
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw bad_input(path + ": texture image not found");
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw bad_input(path + ": cannot read image: " + OIIO::geterror());
+  try {
+    load_checked(id, path);
+  } catch (const std::bad_alloc&) {
+    throw bad_input(path + ": out of memory while reading the texture image");
+  }
+}
+
+void TextureSet::load_checked(int id, const std::string& path) {
+  const std::unique_ptr<OIIO::ImageInput> in = open_image(path);
+  header_within_budget(*in, path, impl_->options.max_texels);
   const OIIO::ImageSpec spec = in->spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) throw bad_input(path + ": empty image");
   check_decodes(*in, path);
   in->close();
   Slot slot;

@@ -21,3 +21,7 @@ foreach(test_source ${surfeltex_cli_tests})
 endforeach()
 # The 2D mode's numerics, tested as a library.
 target_link_libraries(surfeltex_evolution2d_test PRIVATE surfeltex_evolve2d)
+# The hostile corpus runs sfl2text and text2sfl too.
+target_compile_definitions(surfeltex_hostile_test PRIVATE
+  SFL2TEXT_EXE="$<TARGET_FILE:sfl2text>" TEXT2SFL_EXE="$<TARGET_FILE:text2sfl>")
+add_dependencies(surfeltex_hostile_test sfl2text text2sfl)

@@ -18,6 +18,7 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
@@ -45,10 +46,26 @@ enum class TextureFilter {
 [[nodiscard]] TextureFilter texture_filter_from_string(std::string_view); ///< @throw Error (Usage)
 [[nodiscard]] std::string_view description(TextureFilter f);
 
+/// Default memory budget of one texture: width x height x channels an image may declare
+/// (1 Gi values, e.g. 16384 x 16384 RGBA). Checked on the header, before any pixel is read.
+inline constexpr std::uint64_t kDefaultMaxTexels = std::uint64_t(1) << 30;
+
 struct TextureOptions {
   TextureWrap wrap = TextureWrap::Repeat;
   TextureFilter filter = TextureFilter::Mipmap;
+  std::uint64_t max_texels = kDefaultMaxTexels; ///< budget of width x height x channels per image
 };
+
+/// What an image's header declares.
+struct ImageHeader {
+  int width = 0, height = 0, channels = 0;
+  [[nodiscard]] std::uint64_t texels() const { return std::uint64_t(width) * std::uint64_t(height) * std::uint64_t(channels); }
+};
+
+/// Reads only the header of image `path` (a regular file, through the input gate) and checks
+/// its size against `max_texels` (width x height x channels).
+/// @throw Error (BadInput) naming the file: not a regular file, not an image, empty, or over budget
+ImageHeader check_texture_file(const std::string& path, std::uint64_t max_texels = kDefaultMaxTexels);
 
 class TextureSet {
 public:
@@ -59,8 +76,11 @@ public:
   TextureSet(const TextureSet&) = delete;
   TextureSet& operator=(const TextureSet&) = delete;
 
-  /// Opens image `path` as texture `id` (replacing an earlier one).
-  /// @throw Error (BadInput) naming the file if id is outside 0..7 or the file is missing/unreadable.
+  /// Opens image `path` as texture `id` (replacing an earlier one): check_texture_file() with
+  /// the options' budget, then the whole image decoded once, so a truncated or corrupt file is
+  /// refused here.
+  /// @throw Error (BadInput) naming the file if id is outside 0..7 or the file is missing,
+  /// not a regular file, over the budget, unreadable or does not fit in memory.
   void load(int id, const std::string& path);
   [[nodiscard]] bool has(int id) const;
   [[nodiscard]] const std::string& path(int id) const; ///< "" if not loaded
@@ -73,6 +93,8 @@ public:
   [[nodiscard]] glm::dvec3 sample(int id, const glm::dvec2& uv, const glm::dvec2& footprint = {0, 0}) const;
 
 private:
+  void load_checked(int id, const std::string& path);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
