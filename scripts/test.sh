@@ -3,7 +3,7 @@
 #  1. install the Debian packages (scripts/install-deps.sh, idempotent)
 #  2. Release build with -Werror, ctest (GUI tests under a virtual X server)
 #  3. ASan + UBSan build, ctest again
-#  4. libFuzzer run over the SFL reader (SURFELTEX_FUZZ_SECONDS, default 60)
+#  4. libFuzzer runs over the SFL, PLY, anchor and image readers (SURFELTEX_FUZZ_SECONDS each, default 60)
 # Options: --quick skips steps 3 and 4 (for a fast local loop).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -34,7 +34,7 @@ cmake --build build-asan -j "$jobs"
 # Leak checking is off for the driver-level GUI tests only (Mesa keeps its allocations).
 ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}" UBSAN_OPTIONS="print_stacktrace=1" run_ctest build-asan
 
-echo "== fuzzing the SFL reader"
+echo "== fuzzing the SFL, PLY, anchor and image readers"
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DSURFELTEX_BUILD_FUZZ=ON \
       -DSURFELTEX_BUILD_LEVELSET=OFF -DSURFELTEX_BUILD_TOOLS=OFF -DSURFELTEX_BUILD_PLUGIN=OFF \
@@ -42,4 +42,8 @@ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 cmake --build build-fuzz -j "$jobs"
 if [[ -x build-fuzz/tests/fuzz/sfl_read_fuzzer ]]; then
   bash tests/fuzz/run_fuzzer.sh build-fuzz/tests/fuzz/sfl_read_fuzzer "${SURFELTEX_FUZZ_SECONDS:-60}"
+  for reader in ply anchors image; do
+    bash tests/fuzz/run_fuzzer.sh "build-fuzz/tests/fuzz/${reader}_read_fuzzer" "${SURFELTEX_FUZZ_SECONDS:-60}" \
+      "tests/fuzz/seeds/$reader"
+  done
 fi

@@ -1,5 +1,6 @@
 find_package(assimp REQUIRED)
 levelset_add_module(surfels
+  src/assimp_mesh.cpp
   src/cloud.cpp
   src/file_gate.cpp
   src/import.cpp

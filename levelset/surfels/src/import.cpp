@@ -5,18 +5,14 @@
 #include "levelset/surfels/mesh.h"
 #include "levelset/surfels/neighbor_query.h"
 #include "levelset/surfels/xyzn.h"
+#include "assimp_mesh.h"
 #include "ply_counts.h"
-
-#include <assimp/Importer.hpp>
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
 
 #include <glm/geometric.hpp>
 
 #include <algorithm>
 #include <array>
 #include <cctype>
-#include <map>
 #include <new>
 #include <queue>
 #include <string>
@@ -24,8 +20,6 @@
 
 namespace levelset::surfels {
 namespace {
-
-using Triangles = std::vector<std::array<std::size_t, 3>>;
 
 /// Area-weighted vertex normals (sum of un-normalised face cross products).
 std::vector<Vec3> area_weighted_normals(const std::vector<Vec3>& v, const Triangles& triangles) {
@@ -150,40 +144,8 @@ SurfelCloud import_any(const std::filesystem::path& path) {
   // (a FIFO cannot block it), and a PLY header's counts are checked against the file first.
   const std::string bytes = read_input_file(path);
   if (ext == ".ply") check_ply_counts(bytes, name);
-  Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFileFromMemory(bytes.data(), bytes.size(), aiProcess_Triangulate,
-                                                     ext.empty() ? "" : ext.c_str() + 1);
-  if (scene == nullptr || scene->mNumMeshes == 0)
-    throw bad_input("cannot import: " + std::string(importer.GetErrorString()), {.file = name});
-  // Assimp may duplicate vertices per face corner: merge exact duplicates, keeping the order
-  // of first occurrence (which is the file's vertex order for indexed formats).
-  std::vector<Vec3> vertices, normals;
-  bool have_normals = true;
-  Triangles triangles;
-  std::map<std::array<double, 3>, std::size_t> index_of;
-  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-    const aiMesh* mesh = scene->mMeshes[m];
-    have_normals = have_normals && mesh->HasNormals();
-    std::vector<std::size_t> remap(mesh->mNumVertices);
-    for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
-      const aiVector3D& p = mesh->mVertices[i];
-      const std::array<double, 3> key = {p.x, p.y, p.z};
-      const auto [it, inserted] = index_of.emplace(key, vertices.size());
-      if (inserted) {
-        vertices.emplace_back(p.x, p.y, p.z);
-        normals.push_back(mesh->HasNormals() ? Vec3(mesh->mNormals[i].x, mesh->mNormals[i].y, mesh->mNormals[i].z)
-                                             : Vec3(0.0));
-      }
-      remap[i] = it->second;
-    }
-    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
-      const aiFace& face = mesh->mFaces[f];
-      if (face.mNumIndices == 3)
-        triangles.push_back({remap[face.mIndices[0]], remap[face.mIndices[1]], remap[face.mIndices[2]]});
-    }
-  }
-  if (!have_normals) normals.clear();
-  return finish(std::move(vertices), std::move(normals), triangles, name);
+  AssimpMesh mesh = read_assimp_mesh(bytes, ext, name);
+  return finish(std::move(mesh.vertices), std::move(mesh.normals), mesh.triangles, name);
 }
 
 } // namespace

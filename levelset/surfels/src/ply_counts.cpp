@@ -31,13 +31,21 @@ struct Element {
 } // namespace
 
 void check_ply_counts(std::string_view bytes, const std::string& name) {
-  if (bytes.substr(0, 3) != "ply") return;
   auto fail = [&](const std::string& what, std::size_t line) {
     throw bad_input("PLY header: " + what, {.file = name, .line = line});
   };
-  const std::size_t end = bytes.find("end_header");
-  if (end == std::string_view::npos) fail("no end_header", 1);
-  const std::size_t body = bytes.find('\n', end);
+  if (!bytes.starts_with("ply\n") && !bytes.starts_with("ply\r\n")) fail("not a PLY file (no line 'ply' first)", 1);
+  // The header ends at a line "end_header" of its own.
+  std::size_t end = bytes.find("\nend_header");
+  while (end != std::string_view::npos) {
+    const std::size_t after = end + 11;
+    if (after == bytes.size() || bytes[after] == '\n' || (bytes[after] == '\r' && after + 1 < bytes.size() &&
+                                                          bytes[after + 1] == '\n'))
+      break;
+    end = bytes.find("\nend_header", after);
+  }
+  if (end == std::string_view::npos) fail("no line end_header", 1);
+  const std::size_t body = bytes.find('\n', end + 1);
   const std::uint64_t body_bytes = body == std::string_view::npos ? 0 : bytes.size() - body - 1;
   std::istringstream header{std::string(bytes.substr(0, end))};
   std::string line;
@@ -49,9 +57,13 @@ void check_ply_counts(std::string_view bytes, const std::string& name) {
     std::istringstream words(line);
     std::string keyword;
     words >> keyword;
-    if (keyword == "format") {
+    if (keyword == "ply" || keyword == "comment" || keyword == "obj_info" || keyword.empty()) {
+      continue;
+    } else if (keyword == "format") {
       std::string format;
       words >> format;
+      if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian")
+        fail("unknown format '" + format + "'", line_no);
       binary = format != "ascii";
     } else if (keyword == "element") {
       Element e;
@@ -65,16 +77,19 @@ void check_ply_counts(std::string_view bytes, const std::string& name) {
       if (elements.empty()) fail("property before any element", line_no);
       std::string type;
       words >> type;
-      std::uint64_t size = 1; // ASCII: at least a digit (its separator is counted below)
+      std::uint64_t size = 0;
       if (type == "list") {
-        std::string count_type;
-        words >> count_type;
-        size = binary ? type_size(count_type) : 1;
-      } else if (binary) {
+        std::string count_type, item_type;
+        words >> count_type >> item_type;
+        size = type_size(item_type) == 0 ? 0 : type_size(count_type);
+      } else {
         size = type_size(type);
       }
       if (size == 0) fail("unknown property type in '" + line + "'", line_no);
-      elements.back().min_bytes += size + (binary ? 0 : 1);
+      // ASCII: at least a digit and its separator
+      elements.back().min_bytes += binary ? size : 2;
+    } else {
+      fail("unknown header line '" + line + "'", line_no);
     }
   }
   long double needed = 0;
@@ -83,7 +98,7 @@ void check_ply_counts(std::string_view bytes, const std::string& name) {
   // ASCII: the last line may lack its line break
   if (needed > static_cast<long double>(body_bytes) + (binary ? 0 : 1)) {
     std::string counts;
-    for (const Element& e : elements) counts += (counts.empty() ? "" : ", ") + std::to_string(e.count) + " " + e.name;
+    for (const Element& e : elements) counts += (counts.empty() ? "element " : ", element ") + e.name + " " + std::to_string(e.count);
     throw bad_input("PLY header declares " + counts + ", which need at least " +
                         std::to_string(std::uint64_t(std::min<long double>(needed, 1e19L))) + " bytes; the file has " +
                         std::to_string(body_bytes) + " after the header",

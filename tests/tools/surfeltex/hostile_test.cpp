@@ -212,7 +212,14 @@ TEST_F(Hostile, CountBombsAreRefusedBeforeAllocating) {
   spit(dir_ / "binary.ply", binary);
   spit(dir_ / "bad_count.ply", "ply\nformat ascii 1.0\nelement vertex -5\nproperty float x\nend_header\n");
   spit(dir_ / "bomb.off", "OFF\n1000000000 1000000000 0\n0 0 0\n3 0 0 0\n");
-  for (const std::string& model : Strings{"ascii.ply", "binary.ply", "bad_count.ply", "bomb.off"}) {
+  // found by the PLY fuzzer: a face index past the vertices, an unknown property type
+  spit(dir_ / "bad_index.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                               "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                               "0 0 0\n1 0 0\n0 1 0\n4 0 1 2 50331648\n");
+  spit(dir_ / "bad_type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty flobt y\n"
+                              "end_header\n0 0\n");
+  for (const std::string& model : Strings{"ascii.ply", "binary.ply", "bad_count.ply", "bomb.off", "bad_index.ply",
+                                          "bad_type.ply"}) {
     const Result r = surfeltex("import -q " + model + " -o i.sfl");
     EXPECT_EQ(r.code, 1) << model << ": " << r.err;
     EXPECT_NE(r.err.find(model), std::string::npos) << r.err;
