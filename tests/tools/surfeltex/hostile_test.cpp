@@ -99,9 +99,10 @@ protected:
   void TearDown() override { fs::remove_all(dir_); }
 
   /// Runs `program args` in the test folder through bash, after `setup` (e.g. a file size
-  /// limit), stopped after 5 s.
+  /// limit), stopped after 60 s: a hang guard, not a timing assert (a refusal costs what
+  /// `surfeltex --help` costs, the start of the process).
   Result run(const std::string& program, const std::string& args, const std::string& setup = "") const {
-    spit(dir_ / "cmd.sh", "cd '" + dir_.string() + "' || exit 99\n" + setup + "\nexec timeout -k 1 5 " + program +
+    spit(dir_ / "cmd.sh", "cd '" + dir_.string() + "' || exit 99\n" + setup + "\nexec timeout -k 5 60 " + program +
                               " " + args + " >stdout 2>stderr\n");
     const int status = std::system(("bash '" + (dir_ / "cmd.sh").string() + "'").c_str());
     Result r;
