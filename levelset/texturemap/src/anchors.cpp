@@ -21,6 +21,8 @@ namespace {
 
 using nlohmann::json;
 
+constexpr double kSameAnchorDirection = 1e-6; // radians; also the great circle's tolerance
+
 std::string anchor_label(const std::string& source, std::size_t i) {
   return source + ": anchor " + std::to_string(i);
 }
@@ -30,6 +32,15 @@ double number(const json& j, const std::string& where) {
   const double v = j.get<double>();
   if (!std::isfinite(v)) throw bad_input(where + ": number is not finite");
   return v;
+}
+
+void check_uv(const glm::dvec2& uv, const std::string& where) {
+  if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) throw bad_input(where + ": uv is not finite");
+  if (std::abs(uv.x) > kMaxAnchorUv || std::abs(uv.y) > kMaxAnchorUv) {
+    std::ostringstream msg;
+    msg << where << ": uv (" << uv.x << ", " << uv.y << ") outside [-" << kMaxAnchorUv << ", " << kMaxAnchorUv << "]";
+    throw bad_input(msg.str());
+  }
 }
 
 Anchor parse_one(const json& j, const std::string& where) {
@@ -61,6 +72,7 @@ Anchor parse_one(const json& j, const std::string& where) {
   const json& uv = j.at("uv");
   if (!uv.is_array() || uv.size() != 2) throw bad_input(where + ": \"uv\" must be [u, v]");
   a.uv = {number(uv[0], where + ".uv"), number(uv[1], where + ".uv")};
+  check_uv(a.uv, where);
   return a;
 }
 
@@ -125,7 +137,7 @@ std::vector<ResolvedAnchor> resolve_anchors(const AnchorSet& anchors, const std:
     const std::string where = "anchor " + std::to_string(i);
     if (a.texture < 0 || a.texture >= kMaxTextures)
       throw bad_input(where + ": texture ID " + std::to_string(a.texture) + " outside 0-7");
-    if (!std::isfinite(a.uv.x) || !std::isfinite(a.uv.y)) throw bad_input(where + ": uv is not finite");
+    check_uv(a.uv, where);
     ResolvedAnchor r;
     r.texture = a.texture;
     r.uv = a.uv;
@@ -169,6 +181,71 @@ std::vector<ResolvedAnchor> resolve_anchors(const AnchorSet& anchors, const std:
     out.push_back(r);
   }
   return out;
+}
+
+std::optional<std::pair<std::size_t, std::size_t>> coincident_anchor_directions(const std::vector<Vec3>& directions) {
+  if (directions.size() < 2) return std::nullopt;
+  const surfels::NeighborQuery tree{std::span<const Vec3>(directions)};
+  std::vector<surfels::Neighbor> nn;
+  std::optional<std::pair<std::size_t, std::size_t>> first;
+  for (std::size_t k = 0; k < directions.size(); ++k) {
+    tree.knn(directions[k], 2, nn);
+    for (const surfels::Neighbor& nb : nn)
+      if (nb.index != k && std::sqrt(nb.distance_squared) < kSameAnchorDirection) {
+        const std::pair<std::size_t, std::size_t> pair{std::min(k, nb.index), std::max(k, nb.index)};
+        if (!first || pair < *first) first = pair;
+      }
+  }
+  return first;
+}
+
+void check_anchor_layout(const std::vector<ResolvedAnchor>& anchors, const std::vector<Vec3>& directions) {
+  auto name = [](std::size_t i) { return "anchor " + std::to_string(i); };
+  for (const ResolvedAnchor& a : anchors)
+    if (a.surfel >= directions.size())
+      throw bad_input("anchor on surfel " + std::to_string(a.surfel) + " out of range (" +
+                      std::to_string(directions.size()) + " surfels)");
+  for (int id = 0; id < kMaxTextures; ++id) {
+    std::vector<std::size_t> members; // anchor indices of this texture
+    for (std::size_t i = 0; i < anchors.size(); ++i)
+      if (anchors[i].texture == id) members.push_back(i);
+    if (members.size() < 2) continue;
+    const std::string texture = "texture " + std::to_string(id) + ": ";
+    std::vector<std::size_t> by_surfel = members;
+    std::sort(by_surfel.begin(), by_surfel.end(), [&](std::size_t a, std::size_t b) {
+      return anchors[a].surfel != anchors[b].surfel ? anchors[a].surfel < anchors[b].surfel : a < b;
+    });
+    for (std::size_t k = 1; k < by_surfel.size(); ++k)
+      if (anchors[by_surfel[k]].surfel == anchors[by_surfel[k - 1]].surfel)
+        throw bad_input(texture + name(by_surfel[k - 1]) + " and " + name(by_surfel[k]) + " are on one surfel (" +
+                        std::to_string(anchors[by_surfel[k]].surfel) + ")");
+    std::vector<Vec3> dirs;
+    for (const std::size_t i : members) {
+      const Vec3 d = directions[anchors[i].surfel];
+      const double len = glm::length(d);
+      if (!(len > 0.0) || !std::isfinite(len))
+        throw bad_input(texture + name(i) + ": its surfel " + std::to_string(anchors[i].surfel) +
+                        " has no valid sphere direction");
+      dirs.push_back(d / len);
+    }
+    if (const auto pair = coincident_anchor_directions(dirs))
+      throw bad_input(texture + name(members[pair->first]) + " and " + name(members[pair->second]) +
+                      " sit at one place on the sphere");
+    if (dirs.size() < 3) continue;
+    // The plane through the centre, the first anchor and the one farthest from its line.
+    std::size_t far = 1;
+    for (std::size_t k = 2; k < dirs.size(); ++k)
+      if (glm::length(glm::cross(dirs[0], dirs[k])) > glm::length(glm::cross(dirs[0], dirs[far]))) far = k;
+    const Vec3 axis = glm::cross(dirs[0], dirs[far]);
+    bool on_circle = true;
+    if (glm::length(axis) > kSameAnchorDirection) {
+      const Vec3 n = glm::normalize(axis);
+      for (const Vec3& d : dirs) on_circle = on_circle && std::abs(glm::dot(n, d)) < kSameAnchorDirection;
+    }
+    if (on_circle)
+      throw bad_input(texture + "all " + std::to_string(dirs.size()) + " anchors (" + name(members.front()) + " to " +
+                      name(members.back()) + ") lie on one great circle of the sphere: they span no patch");
+  }
 }
 
 } // namespace levelset::texturemap

@@ -3,6 +3,9 @@
 #include "levelset/base/error.h"
 #include "levelset/surfels/sfl_bridge.h"
 
+#include <glm/geometric.hpp>
+
+#include <cmath>
 #include <string>
 
 namespace levelset::texturemap {
@@ -13,7 +16,14 @@ MapResult map_textures(const surfels::SurfelCloud& cloud, const spheremap::Param
   if (param.size() != cloud.size())
     throw bad_input("the parameterization has " + std::to_string(param.size()) + " surfels, the model " +
                     std::to_string(cloud.size()));
+  for (std::size_t i = 0; i < param.size(); ++i) { // a NaN stored angle would map to black with no word
+    const double len = glm::length(param.directions[i]);
+    if (!std::isfinite(len) || std::abs(len - 1.0) > 1e-3)
+      throw bad_input("no valid sphere direction (its stored angles are not finite); parameterize the model again",
+                      {.surfel = i});
+  }
   const std::vector<ResolvedAnchor> resolved = resolve_anchors(anchors, cloud.positions, options.anchors);
+  check_anchor_layout(resolved, param.directions);
   for (const ResolvedAnchor& a : resolved)
     if (!textures.has(a.texture))
       throw bad_input("anchors use texture " + std::to_string(a.texture) + " but no image is loaded for it (give " +

@@ -68,11 +68,9 @@ AnchorTriangulation::AnchorTriangulation(std::vector<Vec3> directions, std::vect
     if (!(len > 0.0) || !std::isfinite(len)) throw bad_input("anchor with a zero or invalid sphere direction");
     d /= len;
   }
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = i + 1; j < n; ++j)
-      if (glm::dot(directions_[i], directions_[j]) > 1.0 - 1e-12)
-        throw bad_input("anchors " + std::to_string(i) + " and " + std::to_string(j) +
-                          " sit at the same place on the sphere");
+  if (const auto pair = coincident_anchor_directions(directions_))
+    throw bad_input("anchors " + std::to_string(pair->first) + " and " + std::to_string(pair->second) +
+                    " sit at the same place on the sphere");
 
   // Hull of the unit vectors plus the origin; facets touching the origin are not triangles
   // of the spherical Delaunay triangulation (they close the hull of a hemisphere's points).

@@ -5,7 +5,12 @@
 #include <unistd.h>
 #include <gtest/gtest.h>
 
+#include <glm/geometric.hpp>
+
+#include <cmath>
 #include <cstdio>
+#include <limits>
+#include <numbers>
 #include <filesystem>
 
 using namespace levelset;
@@ -97,4 +102,85 @@ TEST(Anchors, ResolveRejectsAnchorsOnNoSurfel) {
   AnchorSet bad_id;
   bad_id.anchors.push_back({0, std::nullopt, 9, {0, 0}});
   EXPECT_THROW((void)resolve_anchors(bad_id, pos), levelset::Error);
+}
+
+TEST(Anchors, UvOutsideTheDocumentedRangeRefused) {
+  expect_error(R"([{"surfel": 0, "uv": [1e308, 0]}])", "anchor 0: uv (1e+308, 0) outside [-1e+06, 1e+06]");
+  expect_error(R"([{"surfel": 0, "uv": [0, 0]}, {"surfel": 1, "uv": [0, -2e6]}])", "anchor 1: uv");
+  EXPECT_NO_THROW((void)parse_anchors(R"([{"surfel": 0, "uv": [-1e6, 1e6]}])"));
+  AnchorSet set;
+  Anchor infinite;
+  infinite.surfel = 0;
+  infinite.uv = {0.0, std::numeric_limits<double>::infinity()};
+  set.anchors.push_back(infinite);
+  try {
+    (void)resolve_anchors(set, {Vec3(0.0)});
+    FAIL() << "an infinite uv resolved";
+  } catch (const levelset::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("anchor 0: uv is not finite"), std::string::npos) << e.what();
+  }
+}
+
+namespace {
+/// The message check_anchor_layout throws, or "" if it accepts.
+std::string layout_error(const std::vector<ResolvedAnchor>& anchors, const std::vector<Vec3>& directions) {
+  try {
+    check_anchor_layout(anchors, directions);
+  } catch (const levelset::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+Vec3 unit(double theta, double phi) {
+  return {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
+}
+} // namespace
+
+TEST(Anchors, LayoutRefusesCoincidentAnchorsNamingThem) {
+  const std::vector<Vec3> dirs{unit(0.5, 0.0), unit(0.5, 1.0), unit(1.0, 2.0), unit(0.5, 1.0 + 1e-8)};
+  EXPECT_EQ(layout_error({{0, 0, {}}, {1, 0, {}}, {2, 0, {}}}, dirs), "");
+  EXPECT_EQ(layout_error({{0, 0, {}}, {1, 0, {}}, {2, 0, {}}, {1, 0, {}}}, dirs),
+            "texture 0: anchor 1 and anchor 3 are on one surfel (1)");
+  EXPECT_EQ(layout_error({{0, 2, {}}, {1, 2, {}}, {2, 2, {}}, {3, 2, {}}}, dirs),
+            "texture 2: anchor 1 and anchor 3 sit at one place on the sphere");
+  // One surfel in two textures is fine.
+  EXPECT_EQ(layout_error({{0, 0, {}}, {1, 0, {}}, {2, 0, {}}, {0, 1, {}}, {1, 1, {}}, {2, 1, {}}}, dirs), "");
+}
+
+TEST(Anchors, LayoutRefusesAnchorsOnOneGreatCircle) {
+  std::vector<Vec3> dirs;
+  for (int k = 0; k < 6; ++k) dirs.push_back(unit(std::numbers::pi / 2, 0.7 * k)); // the equator
+  dirs.push_back(unit(1.2, 0.3));
+  std::vector<ResolvedAnchor> equator;
+  for (std::size_t k = 0; k < 6; ++k) equator.push_back({k, 1, {}});
+  EXPECT_EQ(layout_error(equator, dirs),
+            "texture 1: all 6 anchors (anchor 0 to anchor 5) lie on one great circle of the sphere: they span no patch");
+  equator.push_back({6, 1, {}}); // one anchor off the circle: a patch
+  EXPECT_EQ(layout_error(equator, dirs), "");
+  // A tilted great circle too.
+  const Vec3 a = glm::normalize(Vec3(1.0, 2.0, 3.0)), b = glm::normalize(glm::cross(a, Vec3(0.0, 0.0, 1.0)));
+  std::vector<Vec3> tilted;
+  for (int k = 0; k < 4; ++k) tilted.push_back(std::cos(1.3 * k) * a + std::sin(1.3 * k) * b);
+  EXPECT_NE(layout_error({{0, 0, {}}, {1, 0, {}}, {2, 0, {}}, {3, 0, {}}}, tilted).find("great circle"),
+            std::string::npos);
+}
+
+TEST(Anchors, DuplicateCheckScalesToManyAnchors) {
+  // 100k anchors on distinct directions and one duplicate pair at the end: found (a quadratic
+  // check would take many seconds here; the test only asserts the answer).
+  std::vector<Vec3> dirs;
+  std::vector<ResolvedAnchor> anchors;
+  const std::size_t n = 100000;
+  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+  for (std::size_t i = 0; i < n; ++i) {
+    const double z = 1.0 - 2.0 * (double(i) + 0.5) / double(n), s = std::sqrt(1.0 - z * z);
+    dirs.emplace_back(s * std::cos(golden * double(i)), s * std::sin(golden * double(i)), z);
+    anchors.push_back({i, 0, {}});
+  }
+  EXPECT_EQ(layout_error(anchors, dirs), "");
+  dirs.push_back(dirs[12345]);
+  anchors.push_back({n, 0, {}});
+  EXPECT_EQ(layout_error(anchors, dirs), "texture 0: anchor 12345 and anchor 100000 sit at one place on the sphere");
+  EXPECT_EQ(coincident_anchor_directions(dirs), std::make_pair(std::size_t(12345), n));
 }

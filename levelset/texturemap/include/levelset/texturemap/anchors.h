@@ -13,7 +13,8 @@
 /// Each anchor names its surfel either by index ("surfel") or by a 3D position
 /// ("position", snapped to the nearest surfel; then the anchor must lie within
 /// `AnchorResolveOptions::max_snap_distance` of it). "texture" is an ID in 0..7
-/// (default 0), "uv" the coordinate in that texture (v = 0 is the top image row).
+/// (default 0), "uv" the coordinate in that texture (v = 0 is the top image row), finite and
+/// within [-kMaxAnchorUv, kMaxAnchorUv] (repeat wrapping takes it modulo 1, clamp to [0, 1]).
 /// A top-level array of anchors is accepted as well.
 
 #include "levelset/base/vec.h"
@@ -24,12 +25,16 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace levelset::texturemap {
 
 /// Highest texture ID + 1.
 inline constexpr int kMaxTextures = 8;
+/// Largest |u| and |v| of an anchor: beyond it a float texture coordinate (TEXTURE_UV) has no
+/// fraction left to wrap, and 1e308 would be stored as infinity.
+inline constexpr double kMaxAnchorUv = 1e6;
 
 struct Anchor {
   std::optional<std::size_t> surfel; ///< surfel index, or
@@ -65,9 +70,24 @@ struct AnchorResolveOptions {
 };
 
 /// Binds every anchor to a surfel of `positions`.
-/// @throw Error (BadInput) for an index out of range, a position on no surfel, a texture ID outside 0..7
+/// @throw Error (BadInput) for an index out of range, a position on no surfel, a texture ID outside 0..7,
+///        a uv that is not finite or outside [-kMaxAnchorUv, kMaxAnchorUv]
 [[nodiscard]] std::vector<ResolvedAnchor> resolve_anchors(const AnchorSet& anchors,
                                                           const std::vector<Vec3>& positions,
                                                           const AnchorResolveOptions& options = {});
+
+/// Two of the unit vectors `directions` less than 1e-6 radians apart (the lower indices first),
+/// if any: anchors at one place on the sphere. O(n log n).
+[[nodiscard]] std::optional<std::pair<std::size_t, std::size_t>> coincident_anchor_directions(
+    const std::vector<Vec3>& directions);
+
+/// Refuses the anchors of a texture that cannot span a patch, naming them (anchor i is
+/// anchors[i], the i-th of the file): two on one surfel, two at one place on the sphere
+/// (directions less than 1e-6 radians apart), or all of a texture's on one great circle
+/// (within 1e-6 radians of the plane through the centre and the two farthest apart of the
+/// first: their triangulation would cover a hemisphere). O(n log n).
+/// @param directions the parameterization's unit directions, indexed by surfel
+/// @throw Error (BadInput)
+void check_anchor_layout(const std::vector<ResolvedAnchor>& anchors, const std::vector<Vec3>& directions);
 
 } // namespace levelset::texturemap
