@@ -13,6 +13,7 @@ Runner setup(CLI::App& app) {
   o->add_to(app, "Output SFL [default: IN.textured.sfl beside the input]", true);
   return usage_guard([o]() {
     o->require_textures("map");
+    (void)o->param.options(); // usage errors before any input is read
     return run_batch("map", o->batch, [o](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       const std::string out = o->batch.output_for(input, ".textured.sfl");
       auto model = read_model(input, bar);

@@ -12,6 +12,7 @@ Runner setup(CLI::App& app) {
   auto o = std::make_shared<PipelineCli>();
   o->add_to(app, "Output SFL [default: IN.param.sfl beside the input]", false);
   return usage_guard([o]() {
+    (void)o->param.options(); // usage errors before any input is read
     return run_batch("parameterize", o->batch, [o](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       const std::string out = o->batch.output_for(input, ".param.sfl");
       auto model = read_model(input, bar);

@@ -4,9 +4,12 @@
 
 #include "levelset/base/error.h"
 #include "levelset/spheremap/parameterization.h"
+#include "levelset/surfelgraph/surface_check.h"
 #include "levelset/surfels/sfl_bridge.h"
+#include "levelset/texturemap/stats_json.h"
 
 #include <memory>
+#include <optional>
 
 namespace surfeltex::cli {
 namespace {
@@ -28,13 +31,22 @@ Runner setup(CLI::App& app) {
   app.add_flag("--json", o->json, "Print the figures as JSON on stdout");
   app.add_flag("--strict", o->strict,
                "Fail (exit 1) unless the map is one-to-one: every surfel mapped to a direction of its own, "
-               "none folded, no triangle flipped or collapsed");
+               "none folded, no triangle flipped or collapsed, and the model one closed genus-0 surface");
   return usage_guard([o]() {
     return run_batch("quality", o->batch, [o](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       const auto model = read_model(input, bar);
       const auto param = levelset::spheremap::parameterization_from_directions(
           levelset::surfels::stored_directions(model.scene), model.cloud.positions);
       const auto q = measure(model, param, o->mesh, bar, stats);
+      std::optional<levelset::surfelgraph::SurfaceCheck> surface;
+      if (o->strict) {
+        const levelset::StageScope stage(&bar, "surface check");
+        const auto& cloud = model.cloud;
+        surface = levelset::surfelgraph::check_surface(
+            levelset::surfelgraph::build_surface_fans(cloud.positions, cloud.normals, {}, &bar), cloud.positions,
+            cloud.normals, {}, &bar);
+        stats["surface"] = levelset::texturemap::to_json(*surface);
+      }
       if (o->json) {
         nlohmann::json j = stats["quality"];
         j["input"] = input;
@@ -42,6 +54,8 @@ Runner setup(CLI::App& app) {
       } else {
         say(false, input + ": " + q.summary());
       }
+      if (surface && !surface->closed_genus0())
+        throw levelset::bad_input("quality check failed: not one closed genus-0 surface: " + surface->summary());
       if (o->strict && !q.one_to_one()) throw levelset::bad_input("quality check failed: " + q.summary());
     });
   });

@@ -21,6 +21,7 @@ Runner setup(CLI::App& app) {
   app.add_option("--size", o->size, "Image size of --render, WxH")->capture_default_str();
   return usage_guard([o]() {
     o->require_textures("run");
+    (void)o->param.options(); // usage errors before any input is read
     const auto ro = render_options(o->view, o->size);
     return run_batch("run", o->batch, [o, ro](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       const std::string out = o->batch.output_for(input, ".textured.sfl");

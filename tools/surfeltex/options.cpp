@@ -5,6 +5,7 @@
 #include "levelset/texturemap/anchors.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace surfeltex::cli {
 
@@ -13,6 +14,8 @@ namespace tx = levelset::texturemap;
 
 levelset::Vec3 to_vec3(const std::vector<double>& v, const std::string& what) {
   if (v.size() != 3) throw levelset::usage_error(what + ": expected 3 numbers x,y,z");
+  for (const double x : v)
+    if (!std::isfinite(x)) throw levelset::usage_error(what + ": the numbers must be finite");
   return {v[0], v[1], v[2]};
 }
 
@@ -33,6 +36,9 @@ void ParameterizeCli::add_to(CLI::App& app) {
                  "up to 128; -1: heuristic from the surfel radii, much slower)")
       ->check(CLI::Range(-1, 4096))
       ->capture_default_str();
+  app.add_flag("--allow-open", allow_open,
+               "Map a model that is not one closed genus-0 surface (several components, handles, holes, "
+               "too few surfels, all on a line or plane) instead of refusing it; its map folds or tears");
   app.add_flag("--no-repair", no_repair, "Skip the fold-over repair on the sphere after the projection");
   app.add_flag("--no-tutte-fallback", no_tutte_fallback,
                "Do not try the Tutte embedding when the chosen projection leaves folded surfels");
@@ -64,6 +70,7 @@ sm::PipelineOptions ParameterizeCli::options() const {
   o.sphere.harmonic.resolution = harmonic_resolution;
   o.max_steps = max_steps;
   o.repair_folds = !no_repair;
+  o.allow_open = allow_open;
   auto drop = [&o](bool off, sm::SphereProjection projection) {
     if (off) std::erase(o.fallbacks, projection);
   };

@@ -44,6 +44,7 @@ struct ParameterizeCli {
   int resolution = 0; ///< first-evolution grid cells along the longest axis (0: auto, -1: surfel-radius heuristic)
   int harmonic_resolution = levelset::spheremap::HarmonicOptions{}.resolution;
   bool no_repair = false;
+  bool allow_open = false; ///< --allow-open: map a model that is not one closed genus-0 surface
   bool no_tutte_fallback = false;
   bool no_hierarchical_fallback = false;
   bool no_harmonic_fallback = false;
@@ -52,7 +53,7 @@ struct ParameterizeCli {
   std::string mesh; ///< --mesh M.off: quality with triangle flips and distortion
 
   void add_to(CLI::App& app);
-  /// @throw Error (Usage) on malformed vectors
+  /// @throw Error (Usage) on malformed or non-finite vectors (checked before any input is read)
   [[nodiscard]] levelset::spheremap::PipelineOptions options() const;
 };
 
@@ -83,7 +84,7 @@ struct PipelineCli {
   void require_textures(const std::string& command) const;
 };
 
-/// Three numbers x,y,z as a vector. @throw Error (Usage) naming `what`
+/// Three finite numbers x,y,z as a vector. @throw Error (Usage) naming `what`
 [[nodiscard]] levelset::Vec3 to_vec3(const std::vector<double>& v, const std::string& what);
 
 } // namespace surfeltex::cli

@@ -9,9 +9,14 @@
 #include "levelset/base/error.h"
 #include "levelset/base/parallel.h"
 
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+#include <glm/vector_relational.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 
@@ -200,12 +205,68 @@ struct Attempt {
 
 } // namespace
 
+void validate_inputs(const surfels::SurfelCloud& model, const PipelineOptions& options) {
+  if (model.size() == 0) throw bad_input("the model has no surfels");
+  if (model.normals.size() != model.size() || (!model.radii.empty() && model.radii.size() != model.size()))
+    throw bad_input("the model has " + std::to_string(model.size()) + " positions, " +
+                    std::to_string(model.normals.size()) + " normals and " + std::to_string(model.radii.size()) +
+                    " radii");
+  auto finite = [](const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
+  Vec3 lower(std::numeric_limits<double>::infinity()), upper(-std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    if (!finite(model.positions[i])) throw bad_input("position is not finite", {.surfel = i});
+    if (!finite(model.normals[i])) throw bad_input("normal is not finite", {.surfel = i});
+    if (!(glm::length(model.normals[i]) > 1e-12)) throw bad_input("normal is zero", {.surfel = i});
+    if (!model.radii.empty() && !std::isfinite(model.radii[i])) throw bad_input("radius is not finite", {.surfel = i});
+    lower = glm::min(lower, model.positions[i]);
+    upper = glm::max(upper, model.positions[i]);
+  }
+  if (const std::optional<Vec3>& c = options.sphere.center) {
+    if (!finite(*c)) throw usage_error("sphere centre is not finite");
+    if (glm::any(glm::lessThan(*c, lower)) || glm::any(glm::greaterThan(*c, upper)))
+      throw usage_error("sphere centre lies outside the model's bounding box");
+  }
+  if (!finite(options.sphere.pole) || !finite(options.sphere.zero))
+    throw usage_error("pole axis or phi = 0 direction is not finite");
+  if (options.max_steps < 1) throw usage_error("max steps must be at least 1");
+  if (options.resolution < -1) throw usage_error("resolution must be -1, 0 or a grid size");
+  if (!(options.voxel_size >= 0.0) || !std::isfinite(options.voxel_size))
+    throw usage_error("voxel size must be finite and >= 0");
+}
+
+void check_orientation(const surfels::SurfelCloud& model) {
+  Vec3 lower(std::numeric_limits<double>::infinity()), upper(-std::numeric_limits<double>::infinity());
+  for (const Vec3& p : model.positions) lower = glm::min(lower, p), upper = glm::max(upper, p);
+  // Outward normals enclose a positive volume: sum n . (x - c) dA = 3 V (divergence theorem),
+  // with the splat areas r^2 as weights (1 where the radii are not known yet). Inward ones
+  // (all flipped) would send the flow the wrong way for a minute before anything failed.
+  const Vec3 middle = 0.5 * (lower + upper);
+  double flux = 0.0;
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    const double area = model.radii.empty() ? 1.0 : model.radii[i] * model.radii[i];
+    flux += area * glm::dot(glm::normalize(model.normals[i]), model.positions[i] - middle);
+  }
+  if (model.size() >= 4 && !(flux > 0.0))
+    throw bad_input("the normals point inward (the surface they orient encloses no positive volume); flip them");
+}
+
 ModelParameterization parameterize_model(const surfels::SurfelCloud& model, const PipelineOptions& options,
                                          Interrupter* interrupter) {
-  if (model.size() == 0) throw bad_input("the model has no surfels");
+  validate_inputs(model, options);
   if (options.threads > 0) set_thread_count(options.threads);
   ModelParameterization out;
   Surface surface(model, options, interrupter);
+  {
+    const auto t0 = Clock::now();
+    const StageScope stage(interrupter, "surface check");
+    out.surface = surfelgraph::check_surface(surface.fans(), model.positions, model.normals, options.surface_check,
+                                             interrupter);
+    out.seconds_check = seconds_since(t0);
+  }
+  if (!out.surface.closed_genus0() && !options.allow_open)
+    throw bad_input("not one closed genus-0 surface: " + out.surface.summary() +
+                    "; allow open surfaces (--allow-open) to map it anyway");
+  if (out.surface.closed_genus0()) check_orientation(model);
   const Vec3 c0 = options.sphere.center.value_or(centroid(model.positions));
   out.evolution.star_fraction_before = star_shaped_fraction(surface.input(), c0);
   const FirstEvolution mode = resolve_first_evolution(options, out.evolution.star_fraction_before);

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <utility>
 
 namespace levelset::surfelgraph {
@@ -291,7 +292,7 @@ public:
 
   /// Cuts until the rotation system is a sphere's, no cycle is found or kMaxCuts are made
   /// (each round searches from every face); returns the cuts.
-  std::size_t run(std::size_t& removed_edges) {
+  std::size_t run(std::size_t& removed_edges, std::vector<std::uint32_t>& cut_lengths) {
     std::size_t cuts = 0;
     while (cuts < kMaxCuts) {
       check_interrupt(interrupter_, 40.0 + std::min(9.0, 0.1 * double(cuts)));
@@ -315,6 +316,7 @@ public:
         return cuts;
       }
       removed_edges += cycle.size();
+      cut_lengths.push_back(std::uint32_t(cycle.size()));
       ++cuts;
     }
     return cuts;
@@ -533,6 +535,36 @@ private:
   }
 };
 
+/// Every face of more than three sides, most sides first.
+std::vector<FacePolygon> face_polygons(const Rings& rings, const std::vector<Vec3>& positions) {
+  std::vector<std::size_t> first;
+  std::vector<std::uint32_t> face;
+  const std::size_t faces = label_faces(rings, first, face);
+  std::vector<std::uint32_t> sides(faces, 0);
+  std::vector<double> perimeter(faces, 0.0);
+  std::vector<Vec3> area(faces, Vec3(0.0)); // twice the vector area: sum of p_from x p_to
+  std::vector<std::vector<std::uint32_t>> rim(faces);
+  for (std::size_t i = 0; i < rings.size(); ++i)
+    for (std::size_t k = 0; k < rings[i].size(); ++k) {
+      const std::uint32_t f = face[first[i] + k];
+      const Vec3 &a = positions[i], &b = positions[rings[i][k]];
+      ++sides[f];
+      rim[f].push_back(std::uint32_t(i));
+      perimeter[f] += glm::length(b - a);
+      area[f] += glm::cross(a, b);
+    }
+  std::vector<FacePolygon> out;
+  for (std::size_t f = 0; f < faces; ++f)
+    if (sides[f] > 3)
+      out.push_back({sides[f],
+                     perimeter[f] > 0.0 ? 2.0 * std::numbers::pi * glm::length(area[f]) / (perimeter[f] * perimeter[f])
+                                        : 0.0,
+                     glm::length(area[f]) > 0.0 ? glm::normalize(area[f]) : Vec3(0.0),
+                     std::move(rim[f])});
+  std::stable_sort(out.begin(), out.end(), [](const FacePolygon& x, const FacePolygon& y) { return x.sides > y.sides; });
+  return out;
+}
+
 /// True if the ear (a, b, c) of a face faces against its surfels' normals or its chord joins
 /// the two sides of a thin part (a thin ear, whose shortest chords join front and back
 /// surfels).
@@ -657,7 +689,8 @@ SurfelGraph planar_surfel_graph(const SurfaceFans& fans, const std::vector<Vec3>
   untwist(rings, positions, interrupter, stats);
   reorder_pinched_rings(rings, positions, normals, interrupter, stats);
   untwist(rings, positions, interrupter, stats);
-  stats.handle_cuts = HandleCutter(rings, interrupter).run(stats.cut_edges);
+  stats.polygons = face_polygons(rings, positions);
+  stats.handle_cuts = HandleCutter(rings, interrupter).run(stats.cut_edges, stats.cut_lengths);
   stats.chords = triangulate_faces(rings, positions, normals, interrupter);
   std::vector<std::size_t> first;
   std::vector<std::uint32_t> face;

@@ -58,6 +58,12 @@ nlohmann::json hierarchical_json(const spheremap::HierarchicalStats& h) {
 
 } // namespace
 
+nlohmann::json to_json(const surfelgraph::SurfaceCheck& c) {
+  return {{"closed_genus0", c.closed_genus0()}, {"summary", c.summary()},  {"components", c.components},
+          {"stray_surfels", c.stray_surfels},   {"genus", c.handles},      {"holes", c.holes},
+          {"boundary_edges", c.boundary_edges}, {"small_handles", c.small_handles}};
+}
+
 nlohmann::json to_json(const spheremap::ModelParameterization& r, std::size_t surfels, bool repaired) {
   nlohmann::json p;
   p["surfels"] = surfels;
@@ -66,6 +72,8 @@ nlohmann::json to_json(const spheremap::ModelParameterization& r, std::size_t su
   p["center"] = vec_json(r.param.frame.center);
   p["pole"] = vec_json(r.param.frame.pole);
   p["zero"] = vec_json(r.param.frame.zero);
+  p["surface"] = to_json(r.surface);
+  p["seconds_check"] = r.seconds_check;
   p["star_fraction_before"] = r.evolution.star_fraction_before;
   p["star_fraction_after"] = r.evolution.star_fraction_after;
   if (r.evolution.ran) {

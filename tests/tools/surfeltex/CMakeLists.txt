@@ -21,3 +21,5 @@ foreach(test_source ${surfeltex_cli_tests})
 endforeach()
 # The 2D mode's numerics, tested as a library.
 target_link_libraries(surfeltex_evolution2d_test PRIVATE surfeltex_evolve2d)
+# The refusal tests generate their models with the test support's samplings.
+target_link_libraries(surfeltex_refusals_test PRIVATE surfeltex_test_support)

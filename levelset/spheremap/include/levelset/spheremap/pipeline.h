@@ -17,6 +17,7 @@
 #include "levelset/spheremap/parameterization.h"
 #include "levelset/spheremap/repair.h"
 #include "levelset/surfelgraph/fans.h"
+#include "levelset/surfelgraph/surface_check.h"
 #include "levelset/surfels/cloud.h"
 
 #include <cstdint>
@@ -63,6 +64,11 @@ struct PipelineOptions {
   bool repair_folds = true;
   RepairOptions repair;
   surfelgraph::FanOptions fans; ///< the surface fans of the fold test, the repair and the graph embeddings
+  /// A model that is not one closed genus-0 surface (surfelgraph::check_surface: several
+  /// components, handles, holes, too few surfels, all on a line or a plane) is refused before
+  /// any work unless this is set; it then maps with the folds and tears such a model must have.
+  bool allow_open = false;
+  surfelgraph::SurfaceCheckOptions surface_check;
   /// When the chosen projection (after its repair) is not one-to-one, the input surface is
   /// mapped by these in turn, each repaired, until one is (see choose_parameterization()).
   /// The Tutte embedding is cheap but crowds long thin parts; the hierarchical embedding does
@@ -113,6 +119,8 @@ struct FallbackOutcome {
 };
 
 struct ModelParameterization {
+  surfelgraph::SurfaceCheck surface; ///< what the surface check found (before any work)
+  double seconds_check = 0.0;
   /// The map kept, its directions rounded to what an SFL file stores
   /// (surfels::round_to_stored), so this run measures and maps what every later one reads.
   Parameterization param;
@@ -135,10 +143,23 @@ struct ModelParameterization {
 /// sparse models keep 64.
 [[nodiscard]] int first_evolution_resolution(std::size_t surfels);
 
-/// Runs the first and second evolution on a model: the chosen projection on the first
-/// evolution's surface, then, while the best map is not one-to-one, each fallback on the input
-/// surface; every map repaired and judged (Judgement), the best kept.
-/// @throw Error (BadInput) on bad input, (Usage) on bad options, Cancelled
+/// Refuses, before any work, a model with a position, normal or radius that is not finite
+/// or a zero normal (naming the surfel), and options out of range: a sphere centre that is not
+/// finite or outside the model's bounding box, steps or a resolution below their minimum.
+/// @throw Error (BadInput) for the model, (Usage) for the options
+void validate_inputs(const surfels::SurfelCloud& model, const PipelineOptions& options);
+
+/// Refuses a closed model whose normals point inward (all flipped): outward normals enclose a
+/// positive volume. O(n), so it fails at once where the flow would run the wrong way.
+/// @throw Error (BadInput)
+void check_orientation(const surfels::SurfelCloud& model);
+
+/// Runs the first and second evolution on a model: validate_inputs(), the surface check
+/// (refused unless options.allow_open), check_orientation() of a closed model, the chosen projection on the first evolution's
+/// surface, then, while the best map is not one-to-one, each fallback on the input surface;
+/// every map repaired and judged (Judgement), the best kept.
+/// @throw Error (BadInput) on bad input or a model that is not one closed genus-0 surface,
+/// (Usage) on bad options, Cancelled
 [[nodiscard]] ModelParameterization parameterize_model(const surfels::SurfelCloud& model,
                                                        const PipelineOptions& options = {},
                                                        Interrupter* interrupter = nullptr);

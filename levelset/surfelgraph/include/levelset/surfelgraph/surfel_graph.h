@@ -24,6 +24,16 @@ struct SurfelGraph {
   [[nodiscard]] std::uint32_t degree(std::size_t i) const { return offsets[i + 1] - offsets[i]; }
 };
 
+/// A face of the rotation system as a polygon in space.
+struct FacePolygon {
+  std::uint32_t sides = 0;
+  /// 4 pi |vector area| / perimeter^2: 1 for a planar circle's rim, near 0 for a slit that
+  /// runs along a crease and back.
+  double roundness = 0.0;
+  Vec3 normal{0.0};               ///< unit vector area (0 for a slit)
+  std::vector<std::uint32_t> rim; ///< the surfels round it (a surfel passed twice, twice)
+};
+
 struct SurfelGraphStats {
   std::size_t candidate_edges = 0; ///< distinct edges of the fans
   std::size_t crossing_edges = 0;  ///< dropped for crossing a shorter edge
@@ -31,6 +41,10 @@ struct SurfelGraphStats {
   std::size_t reordered_rings = 0; ///< rings reordered where a face passed their surfel twice
   std::size_t handle_cuts = 0;     ///< handles cut along a shortest non-separating cycle of faces (step 5)
   std::size_t cut_edges = 0;       ///< edges those cuts removed
+  std::vector<std::uint32_t> cut_lengths; ///< edges of each cut's cycle, in cutting order
+  /// Every face of more than three sides before step 5 (a hole in the surface is one such
+  /// face, its rim all the way round; a cut handle's two sides are not), most sides first.
+  std::vector<FacePolygon> polygons;
   std::size_t chords = 0;          ///< edges added to triangulate the faces of more than three sides (step 6)
   std::size_t normal_flips = 0;    ///< edges flipped to the diagonal that fits the normals better (step 7)
   std::size_t delaunay_flips = 0;  ///< intrinsic flips to the Delaunay triangulation (step 8)

@@ -18,6 +18,8 @@ namespace levelset::texturemap {
                                      bool repaired);
 /// mapped, folded, coincident and, with a mesh, flips and distortion.
 [[nodiscard]] nlohmann::json to_json(const spheremap::QualityReport& quality);
+/// What the surface check found: closed_genus0, summary, components, genus, holes, ...
+[[nodiscard]] nlohmann::json to_json(const surfelgraph::SurfaceCheck& check);
 /// Anchors, surfels in anchor triangles and per texture, the texture files.
 [[nodiscard]] nlohmann::json to_json(const MapResult& result, const TextureSet& textures);
 /// Figures of an evolution run (`surfeltex evolve`).
