@@ -33,6 +33,8 @@ double percentile(std::vector<double> v, double q) {
   return v[k];
 }
 
+bool finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
 double mean(const std::vector<double>& v) {
   if (v.empty()) return 0.0;
   double s = 0.0;
@@ -113,6 +115,10 @@ MeshQuality measure_mesh_quality(const surfels::TriangleMesh& mesh, const std::v
       ++q.degenerate;
       continue;
     }
+    if (!finite(a) || !finite(b) || !finite(c)) { // a NaN stored angle: no place on the sphere
+      ++q.unmapped;
+      continue;
+    }
     // Orientation of the mesh triangle: against the surfel normals when given, else the
     // file's counter-clockwise-from-outside convention.
     double s_surf = 1.0;
@@ -138,11 +144,14 @@ MeshQuality measure_mesh_quality(const surfels::TriangleMesh& mesh, const std::v
     const double r = fp / fs;
     area_err.push_back(std::max(r, 1.0 / r));
   }
-  if (q.triangles > q.degenerate) q.flipped_fraction = double(q.flipped) / double(q.triangles - q.degenerate);
+  if (q.triangles > q.degenerate + q.unmapped)
+    q.flipped_fraction = double(q.flipped) / double(q.triangles - q.degenerate - q.unmapped);
   q.angle_distortion_mean = mean(angle_err);
   q.angle_distortion_p95 = percentile(angle_err, 0.95);
-  q.area_distortion_mean = mean(area_err);
-  q.area_distortion_p95 = percentile(area_err, 0.95);
+  if (!area_err.empty()) { // else no triangle measured: 1, the identity's
+    q.area_distortion_mean = mean(area_err);
+    q.area_distortion_p95 = percentile(area_err, 0.95);
+  }
   return q;
 }
 

@@ -123,6 +123,7 @@ nlohmann::json to_json(const spheremap::QualityReport& q) {
     j["mesh"] = {{"triangles", q.mesh->triangles},
                  {"degenerate", q.mesh->degenerate},
                  {"collapsed", q.mesh->collapsed},
+                 {"unmapped", q.mesh->unmapped},
                  {"flipped", q.mesh->flipped},
                  {"flipped_fraction", q.mesh->flipped_fraction},
                  {"angle_distortion_deg_mean", q.mesh->angle_distortion_mean},

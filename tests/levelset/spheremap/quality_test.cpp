@@ -7,6 +7,9 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 
 using namespace levelset;
 using namespace levelset::surfels;
@@ -138,4 +141,22 @@ TEST(Quality, CollapsedTrianglesAndCoincidentSurfelsAreCounted) {
 TEST(Quality, MeshOfAnotherSizeIsRejected) {
   const TriangleMesh mesh = read_off(mapping_test::test_model("sphere.off"));
   EXPECT_THROW((void)measure_mesh_quality(mesh, {}, std::vector<Vec3>(3)), levelset::Error);
+}
+
+// A NaN direction (a NaN stored angle) leaves its triangles unmeasured: the distortions are
+// those of the others, never NaN and never below 1.
+TEST(Quality, NonFiniteDirectionsAreNotMeasured) {
+  TriangleMesh mesh;
+  mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+  mesh.triangles = {{0, 1, 2}, {1, 3, 2}};
+  const std::vector<Vec3> normals(4, Vec3(0, 0, 1));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const MeshQuality one = measure_mesh_quality(mesh, normals, {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {nan, 1, 0}});
+  EXPECT_EQ(one.unmapped, 1u);
+  EXPECT_DOUBLE_EQ(one.area_distortion_mean, 1.0); // the one triangle left has all the area on both
+  EXPECT_TRUE(std::isfinite(one.angle_distortion_mean));
+  const MeshQuality none = measure_mesh_quality(mesh, normals, std::vector<Vec3>(4, Vec3(nan)));
+  EXPECT_EQ(none.unmapped, 2u);
+  EXPECT_DOUBLE_EQ(none.area_distortion_mean, 1.0);
+  EXPECT_DOUBLE_EQ(none.area_distortion_p95, 1.0);
 }

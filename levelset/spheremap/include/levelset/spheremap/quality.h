@@ -39,13 +39,14 @@ namespace levelset::spheremap {
 struct MeshQuality {
   std::size_t triangles = 0;
   std::size_t degenerate = 0; ///< collinear vertices: not measured (no orientation, angles or area)
+  std::size_t unmapped = 0;  ///< with a vertex whose direction is not finite: not measured
   std::size_t collapsed = 0; ///< of zero area on the sphere (two vertices on one direction): not one-to-one
   std::size_t flipped = 0;   ///< orientation reversed on the sphere
   double flipped_fraction = 0.0; ///< of the measured triangles
   double angle_distortion_mean = 0.0; ///< degrees
   double angle_distortion_p95 = 0.0;  ///< degrees
-  double area_distortion_mean = 0.0;  ///< >= 1, 1 = area-preserving
-  double area_distortion_p95 = 0.0;
+  double area_distortion_mean = 1.0;  ///< >= 1, 1 = area-preserving (and where no triangle is measured)
+  double area_distortion_p95 = 1.0;
 };
 
 struct QualityReport {
