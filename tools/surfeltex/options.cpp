@@ -1,5 +1,6 @@
 // The options of the pipeline subcommands (see options.h).
 #include "options.h"
+#include "finite.h"
 
 #include "levelset/base/error.h"
 #include "levelset/texturemap/anchors.h"
@@ -87,10 +88,19 @@ void MapCli::add_to(CLI::App& app) {
   add_enum_option(app, "--layout", layout, sm::uv_layout_names(), "Default coordinates");
   add_enum_option(app, "--wrap", wrap, tx::texture_wrap_names(), "Texture wrap mode");
   add_enum_option(app, "--filter", filter, tx::texture_filter_names(), "Texture filter");
+  add_enum_option(app, "--alpha", alpha, tx::alpha_mode_names(), "Alpha channel of the textures");
+  app.add_option("--background", background, "Background colour of --alpha background, sRGB R,G,B in [0, 1]")
+      ->delimiter(',')
+      ->expected(3)
+      ->check(CLI::Range(0.0, 1.0) & finite_number())
+      ->capture_default_str();
 }
 
 tx::TextureOptions MapCli::texture_options() const {
-  return {tx::texture_wrap_from_string(wrap), tx::texture_filter_from_string(filter)};
+  tx::TextureOptions o{tx::texture_wrap_from_string(wrap), tx::texture_filter_from_string(filter)};
+  o.alpha = tx::alpha_mode_from_string(alpha);
+  o.background = to_vec3(background, "--background");
+  return o;
 }
 
 tx::TextureSet MapCli::load_textures() const {

@@ -64,6 +64,8 @@ struct MapCli {
   std::string layout = "theta-phi";
   std::string wrap = "repeat";
   std::string filter = "mipmap";
+  std::string alpha = "premultiplied";
+  std::vector<double> background{1.0, 1.0, 1.0}; ///< --background R,G,B of --alpha background
 
   void add_to(CLI::App& app);
   [[nodiscard]] levelset::texturemap::TextureOptions texture_options() const;

@@ -24,10 +24,17 @@ double linear_to_srgb(double c) {
   return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
 }
 
+double srgb_to_linear(double c) {
+  c = std::clamp(c, 0.0, 1.0);
+  return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
 struct Slot {
   std::string path;
   OIIO::ustring name;
   int channels = 0;
+  int alpha_channel = -1;   ///< -1: none
+  bool straight_alpha = false; ///< colour stored unassociated (PNG), else premultiplied
   int width = 0, height = 0;
   bool linear = false;
 };
@@ -71,6 +78,19 @@ std::string_view to_string(TextureWrap w) { return enum_name(texture_wrap_names(
 TextureWrap texture_wrap_from_string(std::string_view s) { return enum_from_name(texture_wrap_names(), s, "texture wrap"); }
 std::string_view description(TextureWrap w) { return enum_description(texture_wrap_names(), w); }
 
+std::span<const EnumName<AlphaMode>> alpha_mode_names() {
+  static constexpr EnumName<AlphaMode> kNames[] = {
+      {AlphaMode::Premultiplied, "premultiplied", "colour times alpha: transparent texels are black"},
+      {AlphaMode::Ignore, "ignore", "the colour as stored, alpha dropped"},
+      {AlphaMode::Background, "background", "composited over the background colour"},
+  };
+  return kNames;
+}
+
+std::string_view to_string(AlphaMode m) { return enum_name(alpha_mode_names(), m); }
+AlphaMode alpha_mode_from_string(std::string_view s) { return enum_from_name(alpha_mode_names(), s, "alpha mode"); }
+std::string_view description(AlphaMode m) { return enum_description(alpha_mode_names(), m); }
+
 std::span<const EnumName<TextureFilter>> texture_filter_names() {
   static constexpr EnumName<TextureFilter> kNames[] = {
       {TextureFilter::Mipmap, "mipmap", "MIP-mapped lookups over each surfel's footprint"},
@@ -96,6 +116,7 @@ struct TextureSet::Impl {
     ts = OIIO::TextureSystem::create(/*shared=*/true);
     ts->attribute("automip", 1);      // MIP-map untiled files on the fly
     ts->attribute("max_memory_MB", 1024.0f);
+    ts->attribute("unassociatedalpha", 1); // colour as stored: sample() applies the alpha mode
   }
   ~Impl() = default;
   Impl(const Impl&) = delete;
@@ -130,6 +151,8 @@ void TextureSet::load(int id, const std::string& path) {
   // Touch the file through the texture system now, so errors surface here and not per lookup.
   const OIIO::ImageSpec* ts_spec = impl_->ts->imagespec(slot.name);
   if (ts_spec == nullptr) throw bad_input(path + ": texture system cannot open image: " + impl_->ts->geterror());
+  slot.alpha_channel = ts_spec->alpha_channel;
+  slot.straight_alpha = ts_spec->get_int_attribute("oiio:UnassociatedAlpha", 0) != 0;
   impl_->slots[std::size_t(id)] = std::move(slot);
 }
 
@@ -166,11 +189,23 @@ glm::dvec3 TextureSet::sample(int id, const glm::dvec2& uv, const glm::dvec2& fo
     opt.mipmode = OIIO::TextureOpt::MipModeTrilinear;
     opt.interpmode = OIIO::TextureOpt::InterpBilinear;
   }
-  const int channels = std::min(slot.channels, 3);
-  float result[3] = {0, 0, 0};
-  if (!impl_->ts->texture(slot.name, opt, float(uv.x), float(uv.y), ds, 0.0f, 0.0f, dt, channels, result))
+  const int colour_channels = std::min(slot.alpha_channel >= 0 ? slot.alpha_channel : slot.channels, 3);
+  const int channels = slot.alpha_channel >= 0 ? std::max(colour_channels, slot.alpha_channel + 1) : colour_channels;
+  float result[4] = {0, 0, 0, 1};
+  if (channels > 4 || !impl_->ts->texture(slot.name, opt, float(uv.x), float(uv.y), ds, 0.0f, 0.0f, dt, channels, result))
     throw bad_input(slot.path + ": texture lookup failed: " + impl_->ts->geterror());
-  glm::dvec3 c = channels >= 3 ? glm::dvec3(result[0], result[1], result[2]) : glm::dvec3(result[0]);
+  glm::dvec3 c = colour_channels >= 3 ? glm::dvec3(result[0], result[1], result[2]) : glm::dvec3(result[0]);
+  if (slot.alpha_channel >= 0) {
+    const double a = std::clamp(double(result[slot.alpha_channel]), 0.0, 1.0);
+    const glm::dvec3 straight = slot.straight_alpha ? c : (a > 0.0 ? c / a : c);
+    glm::dvec3 background = impl_->options.background;
+    if (slot.linear) background = {srgb_to_linear(background.x), srgb_to_linear(background.y), srgb_to_linear(background.z)};
+    switch (impl_->options.alpha) {
+    case AlphaMode::Premultiplied: c = straight * a; break;
+    case AlphaMode::Ignore: c = straight; break;
+    case AlphaMode::Background: c = straight * a + background * (1.0 - a); break;
+    }
+  }
   if (slot.linear) c = {linear_to_srgb(c.x), linear_to_srgb(c.y), linear_to_srgb(c.z)};
   return glm::clamp(c, glm::dvec3(0.0), glm::dvec3(1.0));
 }

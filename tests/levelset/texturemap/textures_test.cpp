@@ -178,3 +178,35 @@ TEST(Textures, SharedEarthImageLoads) {
   const glm::dvec3 pole = t.sample(0, {0.5, 0.01}); // Antarctic/Arctic ice is bright
   EXPECT_GT(pole.x + pole.y + pole.z, 1.5);
 }
+
+// A PNG stores colour and alpha apart (unassociated): the alpha mode decides what a surfel
+// gets of a half-transparent texel and of a fully transparent one.
+TEST(Textures, AlphaModes) {
+  const std::string path = (temp_dir() / "alpha.png").string();
+  // 4 x 1: two texels (1, 0.5, 0) at alpha 0.5, two texels (0, 0, 1) at alpha 0.
+  const std::vector<float> px{1, 0.5f, 0, 0.5f, 1, 0.5f, 0, 0.5f, 0, 0, 1, 0, 0, 0, 1, 0};
+  auto out = OIIO::ImageOutput::create(path);
+  ASSERT_TRUE(out != nullptr);
+  OIIO::ImageSpec spec(4, 1, 4, OIIO::TypeDesc::UINT8);
+  spec.attribute("oiio:UnassociatedAlpha", 1); // the values as given, not divided by alpha
+  ASSERT_TRUE(out->open(path, spec)) << out->geterror();
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+  out->close();
+  auto sample = [&](AlphaMode mode, double u) {
+    TextureOptions o{TextureWrap::Clamp, TextureFilter::Bilinear};
+    o.alpha = mode;
+    o.background = {0.0, 1.0, 0.0};
+    TextureSet t(o);
+    t.load(0, path);
+    return t.sample(0, {u, 0.5});
+  };
+  expect_colour(sample(AlphaMode::Premultiplied, 0.125), {0.5, 0.25, 0.0}); // the default
+  expect_colour(sample(AlphaMode::Premultiplied, 0.875), {0.0, 0.0, 0.0});
+  expect_colour(sample(AlphaMode::Ignore, 0.125), {1.0, 0.5, 0.0});
+  expect_colour(sample(AlphaMode::Ignore, 0.875), {0.0, 0.0, 1.0});
+  expect_colour(sample(AlphaMode::Background, 0.125), {0.5, 0.75, 0.0});
+  expect_colour(sample(AlphaMode::Background, 0.875), {0.0, 1.0, 0.0});
+  EXPECT_EQ(TextureOptions{}.alpha, AlphaMode::Premultiplied);
+  EXPECT_EQ(alpha_mode_from_string("background"), AlphaMode::Background);
+  EXPECT_THROW((void)alpha_mode_from_string("multiply"), levelset::Error);
+}

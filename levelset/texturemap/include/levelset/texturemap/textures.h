@@ -7,7 +7,8 @@
 /// texture space selects the MIP level and a small surfel does not alias a large image.
 /// Colours are returned sRGB-encoded in [0, 1]: 8/16-bit images are taken as sRGB (as
 /// stored), linear float images (EXR, float TIFF: OIIO colour space "Linear") are
-/// converted to sRGB. Grey images are expanded to RGB; alpha is ignored.
+/// converted to sRGB. Grey images are expanded to RGB. An alpha channel is applied as the
+/// options' AlphaMode says (default: premultiplied, so a texel of alpha 0 is black).
 ///
 /// Texture coordinates: u runs left to right, v top to bottom (v = 0 is the first image
 /// row), both in [0, 1] over the image (OIIO's s, t).
@@ -45,9 +46,22 @@ enum class TextureFilter {
 [[nodiscard]] TextureFilter texture_filter_from_string(std::string_view); ///< @throw Error (Usage)
 [[nodiscard]] std::string_view description(TextureFilter f);
 
+enum class AlphaMode {
+  Premultiplied, ///< colour x alpha: alpha 0 is black (default)
+  Ignore,        ///< the colour as stored, alpha dropped
+  Background,    ///< composited over the background colour: colour x alpha + background x (1 - alpha)
+};
+/// "premultiplied", "ignore", "background".
+[[nodiscard]] std::span<const EnumName<AlphaMode>> alpha_mode_names();
+[[nodiscard]] std::string_view to_string(AlphaMode m);
+[[nodiscard]] AlphaMode alpha_mode_from_string(std::string_view); ///< @throw Error (Usage)
+[[nodiscard]] std::string_view description(AlphaMode m);
+
 struct TextureOptions {
   TextureWrap wrap = TextureWrap::Repeat;
   TextureFilter filter = TextureFilter::Mipmap;
+  AlphaMode alpha = AlphaMode::Premultiplied;
+  glm::dvec3 background{1.0}; ///< sRGB in [0, 1], for AlphaMode::Background
 };
 
 class TextureSet {
