@@ -1,6 +1,7 @@
 // surfeltex evolve IN.sfl -o OUT.sfl: the first evolution alone. Every surfel is moved to
 // its tracked position on the evolved surface (normal updated); nothing else changes.
 #include "command.h"
+#include "finite.h"
 #include "progress.h"
 
 #include "levelset/base/atomic_file.h"
@@ -223,10 +224,10 @@ Runner setup(CLI::App& app) {
   app.add_option("--motion", c->motion, "Motion: curvature (speed -b kappa + a), normal (speed a), "
                                         "convection (constant --velocity)")
       ->check(CLI::IsMember({"curvature", "normal", "convection"}));
-  app.add_option("--speed", c->speed, "Normal speed a (normal motion default 1)");
-  app.add_option("--b", c->b, "Curvature coefficient b >= 0 (curvature motion default 1)");
-  app.add_option("--velocity", c->velocity, "Convection velocity VX VY VZ")->expected(3);
-  auto* t = app.add_option("--time", c->time, "Stop at time T")->check(CLI::NonNegativeNumber);
+  app.add_option("--speed", c->speed, "Normal speed a (normal motion default 1)")->check(finite_number());
+  app.add_option("--b", c->b, "Curvature coefficient b >= 0 (curvature motion default 1)")->check(finite_number());
+  app.add_option("--velocity", c->velocity, "Convection velocity VX VY VZ")->expected(3)->check(finite_number());
+  auto* t = app.add_option("--time", c->time, "Stop at time T")->check(CLI::NonNegativeNumber & finite_number());
   auto* s = app.add_option("--steps", c->steps, "Stop after N steps")->check(CLI::NonNegativeNumber);
   auto* u = app.add_option("--until", c->until, "Stop when the surface is: nonnegative-curvature | star-shaped")
                 ->check(CLI::IsMember({"nonnegative-curvature", "star-shaped"}));
@@ -241,18 +242,19 @@ Runner setup(CLI::App& app) {
   }
   accuracy_help.back() = '.';
   app.add_option("--accuracy", c->accuracy, accuracy_help)->check(CLI::IsMember(accuracies))->capture_default_str();
-  auto* vs = app.add_option("--voxel-size", c->voxel_size, "Grid spacing h")->check(CLI::PositiveNumber);
+  auto* vs = app.add_option("--voxel-size", c->voxel_size, "Grid spacing h")->check(CLI::PositiveNumber & finite_number());
   auto* res = app.add_option("--resolution", c->resolution, "Cells along the longest bounding-box axis")
                   ->check(CLI::PositiveNumber);
   vs->excludes(res);
-  app.add_option("--cfl", c->cfl, "CFL number [0.5]")->check(CLI::Range(1e-3, 1.0));
+  app.add_option("--cfl", c->cfl, "CFL number [0.5]")->check(CLI::Range(1e-3, 1.0) & finite_number());
   app.add_option("--reinit-every", c->reinit_every,
                  "Reinitialise every N steps (0: only once the front may have moved a voxel) [5]")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--band", c->band,
                  "Band half-width in voxels [3; 5 with the extension]. With 6 and a reinitialisation every 5 "
                  "steps (the default) the node scheme is second order, on twice the voxels (docs/numerics.md)")
-      ->check(CLI::Range(levelset::numerics::kMinBandHalfWidth, levelset::numerics::kMaxBandHalfWidth));
+      ->check(CLI::Range(levelset::numerics::kMinBandHalfWidth, levelset::numerics::kMaxBandHalfWidth) &
+              finite_number());
   app.add_option("--curvature-speed", c->curvature_speed,
                  "auto (extension for curvature motion alone with --no-topology, else node) | node (each band "
                  "node's own curvature, "

@@ -2,6 +2,7 @@
 // levelset::Evolution2D) and write the curve and phi at chosen times as CSV and PNG, plus an
 // overlay of all curves (as in the method's 2D star figures).
 #include "command.h"
+#include "finite.h"
 
 #include "levelset/base/atomic_file.h"
 #include "evolve2d/evolution2d.h"
@@ -254,9 +255,9 @@ Runner setup(CLI::App& app) {
   app.add_option("--prefix", o->prefix, "file name prefix");
   app.add_option("--motion", o->motion, "curvature | normal | normal+curvature | rotation")
       ->check(CLI::IsMember({"curvature", "normal", "normal+curvature", "rotation"}));
-  app.add_option("--b", o->b, "curvature coefficient b (speed -b kappa)")->check(CLI::NonNegativeNumber);
-  app.add_option("--speed", o->speed, "normal speed a");
-  auto* t = app.add_option("--time", o->time, "total time")->check(CLI::PositiveNumber);
+  app.add_option("--b", o->b, "curvature coefficient b (speed -b kappa)")->check(CLI::NonNegativeNumber & finite_number());
+  app.add_option("--speed", o->speed, "normal speed a")->check(finite_number());
+  auto* t = app.add_option("--time", o->time, "total time")->check(CLI::PositiveNumber & finite_number());
   auto* s = app.add_option("--steps", o->steps, "total steps")->check(CLI::PositiveNumber);
   t->excludes(s);
   app.add_option("--times", o->times, "snapshot times (instead of --snapshots)")->delimiter(',');
@@ -265,7 +266,7 @@ Runner setup(CLI::App& app) {
   app.add_option("--accuracy", o->accuracy, "low | medium | high | very-high")
       ->check(CLI::IsMember({"low", "medium", "high", "very-high"}));
   app.add_option("--resolution", o->resolution, "grid nodes per side")->check(CLI::Range(16, 4096));
-  app.add_option("--cfl", o->cfl, "CFL number")->check(CLI::Range(0.01, 1.0));
+  app.add_option("--cfl", o->cfl, "CFL number")->check(CLI::Range(0.01, 1.0) & finite_number());
   app.add_option("--reinit-every", o->reinit_every, "reinitialise every N steps (0: only by distance)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--preserve-topology", o->preserve_topology, "refuse sign changes that split or merge the curve");

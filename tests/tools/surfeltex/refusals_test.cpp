@@ -121,6 +121,13 @@ TEST_F(Refusals, NonFiniteOrAbsurdOptionsAreUsageErrors) {
     EXPECT_NE(r.err.find("finite"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out)) << option;
   }
+  for (const char* option : {"--speed nan", "--b inf", "--velocity 0 nan 0", "--cfl nan", "--time nan"}) {
+    const Result r = run("evolve " + in + " " + option + " --steps 1 -o " + out);
+    EXPECT_EQ(r.code, 2) << option << ": " << r.err;
+    EXPECT_NE(r.err.find("finite"), std::string::npos) << option << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << option;
+  }
+  EXPECT_EQ(run("map " + in + " -t 0=" + texture() + " --background 0,nan,1 -o " + out).code, 2);
   // A centre outside the model is refused once the model is read (a batch goes on).
   for (const char* option : {"--center 1e300,0,0", "--center 0,0,5"}) {
     const Result r = run("parameterize " + in + " " + option + " -o " + out);
