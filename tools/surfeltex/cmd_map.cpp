@@ -13,6 +13,7 @@ Runner setup(CLI::App& app) {
   o->add_to(app, "Output SFL [default: IN.textured.sfl beside the input]", true);
   return usage_guard([o]() {
     o->require_textures("map");
+    (void)o->param.options(); // usage errors before any input is read
     const OutputsOf outputs_of = [o](const std::string& input) {
       return std::vector<std::string>{o->batch.output_for(input, ".textured.sfl")};
     };

@@ -12,6 +12,7 @@ Runner setup(CLI::App& app) {
   auto o = std::make_shared<PipelineCli>();
   o->add_to(app, "Output SFL [default: IN.param.sfl beside the input]", false);
   return usage_guard([o]() {
+    (void)o->param.options(); // usage errors before any input is read
     check_batch_files(
         o->batch,
         [o](const std::string& input) { return std::vector<std::string>{o->batch.output_for(input, ".param.sfl")}; },

@@ -25,3 +25,5 @@ target_link_libraries(surfeltex_evolution2d_test PRIVATE surfeltex_evolve2d)
 target_compile_definitions(surfeltex_hostile_test PRIVATE
   SFL2TEXT_EXE="$<TARGET_FILE:sfl2text>" TEXT2SFL_EXE="$<TARGET_FILE:text2sfl>")
 add_dependencies(surfeltex_hostile_test sfl2text text2sfl)
+# The refusal tests generate their models with the test support's samplings.
+target_link_libraries(surfeltex_refusals_test PRIVATE surfeltex_test_support)
