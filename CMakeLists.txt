@@ -12,6 +12,9 @@ endif()
 option(SURFELTEX_BUILD_LEVELSET "Build the level-set / parameterization library" ON)
 option(SURFELTEX_BUILD_TOOLS    "Build the command-line tools (sfl2text, surfeltex)" ON)
 option(SURFELTEX_BUILD_PLUGIN   "Build the Qt5 viewer and its plugins" ON)
+# The Python module (pybind11): on by default and then required, so a build that cannot make
+# it fails instead of skipping its tests.
+option(SURFELTEX_BUILD_PYTHON   "Build the Python module surfeltex (needs pybind11, Python 3 headers)" ON)
 option(SURFELTEX_BUILD_TESTS    "Build the test suite" ${SURFELTEX_TOPLEVEL})
 option(SURFELTEX_BUILD_BENCH    "Build the benchmarks" ${SURFELTEX_TOPLEVEL})
 option(SURFELTEX_BUILD_FUZZ     "Build libFuzzer targets (clang only)" OFF)
@@ -22,6 +25,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_CXX_EXTENSIONS OFF)
+if(SURFELTEX_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON) # the static libraries go into the module
+endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)

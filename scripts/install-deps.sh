@@ -16,6 +16,7 @@ packages=(
   libqhull-dev libassimp-dev libeigen3-dev
   qtbase5-dev libqt5opengl5-dev qtbase5-dev-tools
   libgl1-mesa-dev libgl1-mesa-dri xvfb xauth
+  pybind11-dev python3-dev python3-numpy python3-pytest   # the Python module and its tests
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libopenvdb-dev libtbb-dev libboost-iostreams-dev)

@@ -1,4 +1,5 @@
-# Tests mirror the source tree: tests/libsfl, tests/levelset, tests/tools, tests/plugin.
+# Tests mirror the source tree: tests/libsfl, tests/levelset, tests/tools, tests/plugin; the
+# Python module (tools/python) is tested by pytest in tests/python.
 # Benchmarks live in tests/bench, fuzz targets in tests/fuzz.
 if(SURFELTEX_BUILD_TESTS)
   find_package(GTest REQUIRED)
@@ -9,6 +10,9 @@ if(SURFELTEX_BUILD_TESTS)
     add_subdirectory(levelset)
   endif()
   add_subdirectory(tools)
+  if(TARGET surfeltex_python)
+    add_subdirectory(python)
+  endif()
   if(TARGET surfeltex::viewer)
     add_subdirectory(plugin)
   endif()

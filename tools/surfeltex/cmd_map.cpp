@@ -15,17 +15,17 @@ Runner setup(CLI::App& app) {
     o->require_textures("map");
     (void)o->param.options(); // usage errors before any input is read
     const OutputsOf outputs_of = [o](const std::string& input) {
-      return std::vector<std::string>{o->batch.output_for(input, ".textured.sfl")};
+      return std::vector<std::string>{o->output.output_for(o->batch, input, ".textured.sfl")};
     };
     check_batch_files(o->batch, outputs_of, o->read_also());
     const auto inputs = std::make_shared<const MappingInputs>(o->map.load());
     return run_batch("map", o->batch, [o, inputs](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
-      const std::string out = o->batch.output_for(input, ".textured.sfl");
+      const std::string out = o->output.output_for(o->batch, input, ".textured.sfl");
       auto model = read_model(input, bar);
       const auto param = stored_or_new_parameterization(
           model, o->param, levelset::spheremap::uv_layout_from_string(o->map.layout), o->batch.quiet, bar, stats);
       map(model, param, *inputs, bar, stats);
-      write_model(model, out, bar);
+      write_model(model, out, bar, o->output.save_options());
       stats["output"] = out;
       say(o->batch.quiet, input + " -> " + out);
     });

@@ -15,14 +15,14 @@ Runner setup(CLI::App& app) {
     (void)o->param.options(); // usage errors before any input is read
     check_batch_files(
         o->batch,
-        [o](const std::string& input) { return std::vector<std::string>{o->batch.output_for(input, ".param.sfl")}; },
+        [o](const std::string& input) { return std::vector<std::string>{o->output.output_for(o->batch, input, ".param.sfl")}; },
         o->read_also());
     return run_batch("parameterize", o->batch, [o](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
-      const std::string out = o->batch.output_for(input, ".param.sfl");
+      const std::string out = o->output.output_for(o->batch, input, ".param.sfl");
       auto model = read_model(input, bar);
       const auto param = parameterize(model, o->param, bar, stats);
       const auto q = measure(model, param, o->param.mesh, bar, stats);
-      write_model(model, out, bar);
+      write_model(model, out, bar, o->output.save_options());
       stats["output"] = out;
       say(o->batch.quiet, input + " -> " + out + ": " + q.summary());
     });

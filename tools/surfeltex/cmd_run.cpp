@@ -25,7 +25,7 @@ Runner setup(CLI::App& app) {
     const auto ro = render_options(o->view, o->size);
     // [0] the SFL, [1] the image of --render
     const OutputsOf outputs_of = [o](const std::string& input) {
-      std::vector<std::string> outputs{o->batch.output_for(input, ".textured.sfl")};
+      std::vector<std::string> outputs{o->output.output_for(o->batch, input, ".textured.sfl")};
       if (o->render) outputs.push_back(std::filesystem::path(outputs[0]).replace_extension(".png").string());
       return outputs;
     };
@@ -41,7 +41,7 @@ Runner setup(CLI::App& app) {
       param.layout = levelset::spheremap::uv_layout_from_string(o->map.layout);
       const auto q = measure(model, param, o->param.mesh, bar, stats);
       map(model, param, *inputs, bar, stats);
-      write_model(model, out, bar);
+      write_model(model, out, bar, o->output.save_options());
       stats["output"] = out;
       if (o->render) {
         render(model, ro, outputs[1], bar);

@@ -125,9 +125,28 @@ MappingInputs MapCli::load() const {
   return inputs;
 }
 
+void OutputFormatCli::add_to(CLI::App& app) {
+  add_enum_option(app, "--format", format, levelset::surfels::model_format_names(), "Output format");
+  app.add_flag("--ascii", ascii, "Write a PLY output as text (default: binary little-endian)");
+}
+
+levelset::surfels::SaveOptions OutputFormatCli::save_options() const {
+  return {.format = levelset::surfels::model_format_from_string(format),
+          .encoding = ascii ? levelset::surfels::PlyEncoding::Ascii : levelset::surfels::PlyEncoding::Binary};
+}
+
+std::string OutputFormatCli::output_for(const BatchOptions& batch, const std::string& input,
+                                        const std::string& sfl_suffix) const {
+  std::string suffix = sfl_suffix;
+  if (save_options().format == levelset::surfels::ModelFormat::Ply && suffix.ends_with(".sfl"))
+    suffix.replace(suffix.size() - 4, 4, ".ply");
+  return batch.output_for(input, suffix);
+}
+
 void PipelineCli::add_to(CLI::App& app, const std::string& output_help, bool mapping) {
   with_map = mapping;
   batch.add_to(app, output_help);
+  output.add_to(app);
   if (mapping) map.add_to(app);
   param.add_to(app);
 }

@@ -9,6 +9,7 @@
 #include "levelset/base/enum_names.h"
 #include "levelset/spheremap/pipeline.h"
 #include "levelset/texturemap/anchors.h"
+#include "levelset/surfels/model.h"
 #include "levelset/texturemap/textures.h"
 
 #include <CLI/CLI.hpp>
@@ -84,8 +85,21 @@ struct MapCli {
   [[nodiscard]] MappingInputs load() const;
 };
 
+/// --format and --ascii: the file format of the output model.
+struct OutputFormatCli {
+  std::string format = "auto";
+  bool ascii = false;
+
+  void add_to(CLI::App& app);
+  [[nodiscard]] levelset::surfels::SaveOptions save_options() const;
+  /// BatchOptions::output_for, the default name's `.sfl` suffix made `.ply` with --format ply.
+  [[nodiscard]] std::string output_for(const BatchOptions& batch, const std::string& input,
+                                       const std::string& sfl_suffix) const;
+};
+
 struct PipelineCli {
   BatchOptions batch;
+  OutputFormatCli output;
   ParameterizeCli param;
   MapCli map;
   bool with_map = false;

@@ -21,9 +21,10 @@ su::LoadedModel read_model(const std::string& path, ProgressBar& bar) {
   return su::load_model(path);
 }
 
-void write_model(const su::LoadedModel& model, const std::string& path, ProgressBar& bar) {
+void write_model(const su::LoadedModel& model, const std::string& path, ProgressBar& bar,
+                 const su::SaveOptions& options) {
   const levelset::StageScope stage(&bar, "write");
-  su::save_model(model, path);
+  su::save_model(model, path, options);
 }
 
 sm::Parameterization parameterize(su::LoadedModel& model, const ParameterizeCli& cli, ProgressBar& bar,
@@ -70,6 +71,7 @@ void map(su::LoadedModel& model, const sm::Parameterization& param, const Mappin
   const tx::MapResult result = tx::map_textures(model.cloud, param, inputs.anchors, inputs.textures, {}, &bar);
   tx::store_result(model.scene, result);
   model.cloud.colours = result.colours;
+  model.textures = tx::texture_names(inputs.textures);
   stats["mapping"] = tx::to_json(result, inputs.textures);
 }
 

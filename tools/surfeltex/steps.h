@@ -20,8 +20,9 @@ namespace surfeltex::cli {
 
 /// surfels::load_model. Stage "read".
 [[nodiscard]] levelset::surfels::LoadedModel read_model(const std::string& path, ProgressBar& bar);
-/// surfels::save_model. Stage "write".
-void write_model(const levelset::surfels::LoadedModel& model, const std::string& path, ProgressBar& bar);
+/// surfels::save_model (SFL or PLY by `options`). Stage "write".
+void write_model(const levelset::surfels::LoadedModel& model, const std::string& path, ProgressBar& bar,
+                 const levelset::surfels::SaveOptions& options = {});
 
 /// spheremap::parameterize_model; the directions stored in the scene, the figures in
 /// stats["parameterization"]. Stage "parameterize".
@@ -41,7 +42,7 @@ levelset::spheremap::QualityReport measure(const levelset::surfels::LoadedModel&
                                            const std::string& mesh_path, ProgressBar& bar, nlohmann::json& stats);
 
 /// texturemap::map_textures with the textures and anchors of MapCli::load(); the result stored
-/// in the scene (and the cloud's colours), stats["mapping"].
+/// in the scene (and the cloud's colours, the texture file names), stats["mapping"].
 void map(levelset::surfels::LoadedModel& model, const levelset::spheremap::Parameterization& param,
          const MappingInputs& inputs, ProgressBar& bar, nlohmann::json& stats);
 

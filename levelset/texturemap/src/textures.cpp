@@ -257,4 +257,14 @@ std::pair<int, std::string> parse_texture_argument(std::string_view argument) {
   return {id, std::string(argument.substr(eq + 1))};
 }
 
+std::vector<std::string> texture_names(const TextureSet& textures) {
+  std::vector<std::string> names;
+  for (int id = 0; id < 8; ++id)
+    if (textures.has(id)) {
+      names.resize(std::size_t(id) + 1);
+      names[std::size_t(id)] = std::filesystem::path(textures.path(id)).filename().string();
+    }
+  return names;
+}
+
 } // namespace levelset::texturemap

@@ -23,6 +23,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 #include <string_view>
 
 namespace levelset::texturemap {
@@ -111,6 +112,10 @@ private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The file name (without its folder) of every loaded texture by ID, "" where none, up to the
+/// highest loaded ID: what a PLY header names (surfels::LoadedModel::textures).
+[[nodiscard]] std::vector<std::string> texture_names(const TextureSet& textures);
 
 /// Parses "ID=PATH" (e.g. "1=eye.png") as given to `--texture`. @throw Error (Usage)
 [[nodiscard]] std::pair<int, std::string> parse_texture_argument(std::string_view argument);
