@@ -1,5 +1,6 @@
 // The PLY reader (ply.h): the header, then the vertex element's properties by name.
 #include "levelset/surfels/ply.h"
+#include "levelset/surfels/file_gate.h"
 
 #include "levelset/base/error.h"
 
@@ -339,14 +340,11 @@ SurfelTable parse_ply(std::string_view bytes, const std::string& name) {
 }
 
 SurfelTable read_ply(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw bad_input("cannot open PLY file", {.file = path.string()});
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw bad_input("cannot read PLY file", {.file = path.string()});
-  return parse_ply(bytes, path.string());
+  return parse_ply(read_input_file(path), path.string());
 }
 
 bool ply_has_parameterization(const std::filesystem::path& path) {
+  check_input_file(path); // never open a FIFO or a device (it would block or never end)
   std::ifstream in(path, std::ios::binary);
   if (!in) return false;
   // The header's lines up to end_header (a header is a few hundred bytes; 64 KiB leaves room

@@ -172,6 +172,10 @@ TEST_F(Hostile, FifosDevicesAndFoldersAsInputsAreRefusedAtOnce) {
   fs::create_symlink("/dev/zero", path("zero.ply"));
   expect_refused(SURFELTEX_EXE, "import -q fifo.obj -o i.sfl", "fifo.obj");
   expect_refused(SURFELTEX_EXE, "import -q zero.ply -o i.sfl", "zero.ply");
+  // and so does the reader of our own PLY files (which looks at the header first)
+  fs::create_symlink("fifo", path("fifo.ply"));
+  expect_refused(SURFELTEX_EXE, "map -q fifo.ply -t 0=t.png -o o.sfl", "fifo.ply");
+  expect_refused(SURFELTEX_EXE, "import -q fifo.ply -o i.sfl", "fifo.ply");
   EXPECT_TRUE(temporaries().empty());
 }
 
