@@ -75,7 +75,8 @@ sm::PipelineOptions ParameterizeCli::options() const {
 }
 
 void MapCli::add_to(CLI::App& app) {
-  app.add_option("-t,--texture", textures, "Texture image as ID=IMAGE (ID 0-7), repeatable");
+  app.add_option("-t,--texture", textures,
+                 "Texture image as ID=IMAGE (ID 0-7), repeatable; without it, the images the anchor file names");
   app.add_option("-a,--anchors", anchors, "Anchor file (JSON, see docs/anchors.md)")->check(CLI::ExistingFile);
   add_enum_option(app, "--layout", layout, sm::uv_layout_names(), "Default coordinates");
   add_enum_option(app, "--wrap", wrap, tx::texture_wrap_names(), "Texture wrap mode");
@@ -86,12 +87,18 @@ tx::TextureOptions MapCli::texture_options() const {
   return {tx::texture_wrap_from_string(wrap), tx::texture_filter_from_string(filter)};
 }
 
+std::map<int, std::string> MapCli::anchor_file_textures() const {
+  return anchors.empty() ? std::map<int, std::string>() : tx::read_anchors(anchors).textures;
+}
+
 tx::TextureSet MapCli::load_textures() const {
   tx::TextureSet set(texture_options());
   for (const std::string& t : textures) {
     const auto [id, image] = tx::parse_texture_argument(t);
     set.load(id, image);
   }
+  if (textures.empty()) // the command line wins; else the images of the project file
+    for (const auto& [id, image] : anchor_file_textures()) set.load(id, image);
   return set;
 }
 
@@ -103,8 +110,8 @@ void PipelineCli::add_to(CLI::App& app, const std::string& output_help, bool map
 }
 
 void PipelineCli::require_textures(const std::string& command) const {
-  if (with_map && map.textures.empty())
-    throw levelset::usage_error(command + ": give at least one --texture ID=IMAGE");
+  if (with_map && map.textures.empty() && map.anchor_file_textures().empty())
+    throw levelset::usage_error(command + ": give at least one --texture ID=IMAGE (or an --anchors file naming textures)");
 }
 
 } // namespace surfeltex::cli

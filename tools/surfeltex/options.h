@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <span>
 #include <string>
@@ -66,7 +67,10 @@ struct MapCli {
 
   void add_to(CLI::App& app);
   [[nodiscard]] levelset::texturemap::TextureOptions texture_options() const;
-  /// The textures of --texture, loaded. @throw Error (Usage) for a malformed ID=IMAGE
+  /// The images the --anchors file names per ID (its "textures"), none without one.
+  [[nodiscard]] std::map<int, std::string> anchor_file_textures() const;
+  /// The textures of --texture, loaded; without --texture those of anchor_file_textures().
+  /// @throw Error (Usage) for a malformed ID=IMAGE
   [[nodiscard]] levelset::texturemap::TextureSet load_textures() const;
 };
 
@@ -79,7 +83,8 @@ struct PipelineCli {
   /// Adds the batch options (`output_help` for -o), the mapping options if `mapping`, then
   /// the parameterization options to `app`.
   void add_to(CLI::App& app, const std::string& output_help, bool mapping);
-  /// @throw Error (Usage) naming `command` if the mapping options are on and no --texture was given
+  /// @throw Error (Usage) naming `command` if the mapping options are on and neither --texture
+  /// nor the --anchors file gives a texture
   void require_textures(const std::string& command) const;
 };
 

@@ -1,5 +1,6 @@
 // Anchor JSON I/O and resolution of anchors to surfels.
 #include "levelset/texturemap/anchors.h"
+#include "anchors_project.h"
 #include "levelset/base/error.h"
 
 #include "levelset/base/atomic_file.h"
@@ -82,6 +83,7 @@ AnchorSet parse_anchors(std::string_view text, const std::string& source) {
   }
   if (!list->is_array()) throw bad_input(source + ": \"anchors\" must be an array");
   AnchorSet set;
+  if (doc.is_object()) detail::read_project_keys(doc, source, set);
   for (std::size_t i = 0; i < list->size(); ++i) set.anchors.push_back(parse_one((*list)[i], anchor_label(source, i)));
   return set;
 }
@@ -91,7 +93,9 @@ AnchorSet read_anchors(const std::string& path) {
   if (!in) throw bad_input(path + ": cannot open anchor file");
   std::ostringstream buffer;
   buffer << in.rdbuf();
-  return parse_anchors(buffer.str(), path);
+  AnchorSet set = parse_anchors(buffer.str(), path);
+  detail::texture_paths_from_folder(set, std::filesystem::path(path).parent_path());
+  return set;
 }
 
 std::string anchors_to_json(const AnchorSet& anchors) {
@@ -107,11 +111,14 @@ std::string anchors_to_json(const AnchorSet& anchors) {
   json doc;
   doc["version"] = 1;
   doc["anchors"] = std::move(list);
+  detail::write_project_keys(anchors, doc);
   return doc.dump(2) + "\n";
 }
 
 void write_anchors(const AnchorSet& anchors, const std::string& path) {
-  write_file_atomically(path, anchors_to_json(anchors));
+  AnchorSet stored = anchors;
+  detail::texture_paths_to_folder(stored, std::filesystem::path(path).parent_path());
+  write_file_atomically(path, anchors_to_json(stored));
 }
 
 std::vector<ResolvedAnchor> resolve_anchors(const AnchorSet& anchors, const std::vector<Vec3>& positions,

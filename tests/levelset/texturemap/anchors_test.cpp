@@ -7,6 +7,8 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 using namespace levelset;
 using namespace levelset::texturemap;
@@ -97,4 +99,88 @@ TEST(Anchors, ResolveRejectsAnchorsOnNoSurfel) {
   AnchorSet bad_id;
   bad_id.anchors.push_back({0, std::nullopt, 9, {0, 0}});
   EXPECT_THROW((void)resolve_anchors(bad_id, pos), levelset::Error);
+}
+
+TEST(AnchorProject, TexturesAndOptionsRoundTripRelativeToTheFile) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("surfeltex_project_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir / "images");
+  AnchorSet s;
+  s.anchors.push_back({3, std::nullopt, 1, {0.25, 0.75}});
+  s.textures[0] = (dir / "images" / "stone.png").string();
+  s.textures[5] = "/absolute/elsewhere/wood.exr";
+  ProjectOptions o;
+  o.pipeline.first = spheremap::FirstEvolution::StarShaped;
+  o.pipeline.sphere.projection = spheremap::SphereProjection::Harmonic;
+  o.pipeline.sphere.pole = Vec3(0.0, 1.0, 0.0);
+  o.pipeline.sphere.center = Vec3(0.5, -0.25, 2.0);
+  o.pipeline.sphere.zero_surfel = 42;
+  o.pipeline.sphere.layout = spheremap::UvLayout::PhiTheta;
+  o.pipeline.resolution = 96;
+  o.pipeline.max_steps = 123;
+  o.pipeline.threads = 2;
+  o.pipeline.repair_folds = false;
+  o.pipeline.fallbacks = {spheremap::SphereProjection::Tutte, spheremap::SphereProjection::Harmonic};
+  o.texture = {TextureWrap::Clamp, TextureFilter::Bilinear};
+  s.options = o;
+  const fs::path file = dir / "project.json";
+  write_anchors(s, file.string());
+
+  // On disk: the image beside the file relative to it, the one elsewhere as it was given.
+  std::ifstream in(file);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"0\": \"images/stone.png\""), std::string::npos) << text;
+  EXPECT_NE(text.find("\"projection\": \"harmonic\""), std::string::npos) << text;
+  EXPECT_NE(text.find("\"no-hierarchical-fallback\": true"), std::string::npos) << text;
+
+  const AnchorSet back = read_anchors(file.string());
+  ASSERT_EQ(back.anchors.size(), 1u);
+  EXPECT_EQ(back.textures.at(0), (dir / "images" / "stone.png").lexically_normal().generic_string());
+  EXPECT_EQ(back.textures.at(5), "/absolute/elsewhere/wood.exr");
+  EXPECT_EQ(back.textures.size(), 2u);
+  ASSERT_TRUE(back.options.has_value());
+  const spheremap::PipelineOptions& p = back.options->pipeline;
+  EXPECT_EQ(p.first, spheremap::FirstEvolution::StarShaped);
+  EXPECT_EQ(p.sphere.projection, spheremap::SphereProjection::Harmonic);
+  EXPECT_EQ(p.sphere.pole, Vec3(0.0, 1.0, 0.0));
+  EXPECT_EQ(p.sphere.zero, Vec3(1.0, 0.0, 0.0));
+  EXPECT_EQ(*p.sphere.center, Vec3(0.5, -0.25, 2.0));
+  EXPECT_FALSE(p.sphere.pole_surfel.has_value());
+  EXPECT_EQ(p.sphere.zero_surfel, 42u);
+  EXPECT_EQ(p.sphere.layout, spheremap::UvLayout::PhiTheta);
+  EXPECT_EQ(p.resolution, 96);
+  EXPECT_EQ(p.max_steps, 123);
+  EXPECT_EQ(p.threads, 2);
+  EXPECT_FALSE(p.repair_folds);
+  EXPECT_EQ(p.fallbacks, o.pipeline.fallbacks);
+  EXPECT_EQ(back.options->texture.wrap, TextureWrap::Clamp);
+  EXPECT_EQ(back.options->texture.filter, TextureFilter::Bilinear);
+  fs::remove_all(dir);
+}
+
+TEST(AnchorProject, FilesWithoutTheProjectKeysReadAsBefore) {
+  const AnchorSet s = parse_anchors(R"({"version": 1, "anchors": [{"surfel": 2, "uv": [0.5, 0.5]}]})");
+  EXPECT_TRUE(s.textures.empty());
+  EXPECT_FALSE(s.options.has_value());
+  // ... and an anchors-only set writes no project keys.
+  const std::string text = anchors_to_json(s);
+  EXPECT_EQ(text.find("textures"), std::string::npos);
+  EXPECT_EQ(text.find("options"), std::string::npos);
+  // Options not given keep the CLI's defaults.
+  const AnchorSet partial = parse_anchors(R"({"anchors": [], "options": {"wrap": "clamp"}})");
+  ASSERT_TRUE(partial.options.has_value());
+  EXPECT_EQ(partial.options->texture.wrap, TextureWrap::Clamp);
+  EXPECT_EQ(partial.options->pipeline.sphere.projection, spheremap::PipelineOptions{}.sphere.projection);
+  EXPECT_EQ(partial.options->pipeline.fallbacks, spheremap::PipelineOptions{}.fallbacks);
+}
+
+TEST(AnchorProject, BadProjectKeysNameTheKey) {
+  expect_error(R"({"anchors": [], "textures": {"9": "a.png"}})", "\"textures\".\"9\": texture ID outside 0-7");
+  expect_error(R"({"anchors": [], "textures": {"1": 5}})", "\"textures\".\"1\": expected an image path");
+  expect_error(R"({"anchors": [], "textures": ["a.png"]})", "\"textures\" must be an object");
+  expect_error(R"({"anchors": [], "options": {"projection": "conformal"}})", "\"options\".\"projection\"");
+  expect_error(R"({"anchors": [], "options": {"pole": [0, 1]}})", "\"options\".\"pole\": expected [x, y, z]");
+  expect_error(R"({"anchors": [], "options": {"resolution": 99999}})", "\"options\".\"resolution\": 99999 outside");
+  expect_error(R"({"anchors": [], "options": {"no-repair": 1}})", "expected true or false");
+  expect_error(R"({"anchors": [], "options": {"polee": [0, 0, 1]}})", "\"options\".\"polee\": unknown option");
 }

@@ -252,3 +252,24 @@ TEST_F(SurfeltexCli, ParameterizeReportsTheRepairAndNoRepairSkipsIt) {
 
   EXPECT_EQ(run("parameterize " + model("sphere.xyzn") + " --max-steps 0").code, 2); // must be positive
 }
+
+TEST_F(SurfeltexCli, MapTakesTheTexturesOfAProjectFileUnlessGiven) {
+  // The project file names its image relative to its own folder.
+  fs::create_directories(dir_ / "project" / "images");
+  fs::copy_file(texture("bricks.png"), dir_ / "project" / "images" / "bricks.png");
+  std::ofstream(path("project/p.json")) << R"({"anchors": [], "textures": {"0": "images/bricks.png"}})";
+  const std::string common = "map -q " + model("sphere.xyzn") + " --first-evolution none -o ";
+  const Result from_json = run(common + path("json.sfl") + " --anchors " + path("project/p.json"));
+  ASSERT_EQ(from_json.code, 0) << from_json.err;
+  const Result given = run(common + path("given.sfl") + " --texture 0=" + texture("bricks.png"));
+  ASSERT_EQ(given.code, 0) << given.err;
+  EXPECT_EQ(slurp(path("json.sfl")), slurp(path("given.sfl")));
+  // A --texture on the command line wins over the file's.
+  const Result wins = run(common + path("wins.sfl") + " --anchors " + path("project/p.json") + " --texture 0=" +
+                          texture("earth.jpg"));
+  ASSERT_EQ(wins.code, 0) << wins.err;
+  EXPECT_NE(slurp(path("wins.sfl")), slurp(path("json.sfl")));
+  // Neither gives a texture: a usage error.
+  std::ofstream(path("plain.json")) << R"({"anchors": []})";
+  EXPECT_EQ(run(common + path("none.sfl") + " --anchors " + path("plain.json")).code, 2);
+}

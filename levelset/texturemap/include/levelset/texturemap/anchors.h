@@ -15,12 +15,24 @@
 /// `AnchorResolveOptions::max_snap_distance` of it). "texture" is an ID in 0..7
 /// (default 0), "uv" the coordinate in that texture (v = 0 is the top image row).
 /// A top-level array of anchors is accepted as well.
+///
+/// A project file (the viewer's) adds two optional keys; a file without them reads as before:
+/// @code
+///   "textures": { "0": "stone.png", "1": "/data/wood.exr" },
+///   "options": { "projection": "radial", "pole": [0, 0, 1], "no-repair": false, "wrap": "clamp" }
+/// @endcode
+/// "textures" names the image of each ID, relative to the JSON file's folder unless absolute.
+/// "options" holds the options of `surfeltex run` under their long names (without "--"), the
+/// choices spelt as the library's enum tables spell them; a missing option keeps its default.
 
 #include "levelset/base/vec.h"
+#include "levelset/spheremap/pipeline.h"
+#include "levelset/texturemap/textures.h"
 
 #include <glm/vec2.hpp>
 
 #include <cstddef>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -38,17 +50,30 @@ struct Anchor {
   glm::dvec2 uv{0.0};                ///< coordinate in that texture
 };
 
+/// The options a project file keeps: those of the parameterization (uv layout included) and
+/// of the texture lookups.
+struct ProjectOptions {
+  spheremap::PipelineOptions pipeline;
+  TextureOptions texture;
+};
+
 struct AnchorSet {
   std::vector<Anchor> anchors;
+  /// Image per texture ID. read_anchors gives paths usable from the working folder (the
+  /// file's folder prepended to relative ones); write_anchors stores them relative to the file.
+  std::map<int, std::string> textures;
+  std::optional<ProjectOptions> options; ///< written only when set
 };
 
 /// Parses anchor JSON. @param source name used in messages. @throw Error (BadInput, naming the anchor)
 [[nodiscard]] AnchorSet parse_anchors(std::string_view json, const std::string& source = "anchors");
-/// Reads an anchor JSON file. @throw Error (BadInput: unreadable file or bad content)
+/// Reads an anchor JSON file; relative texture paths become relative to the file's folder.
+/// @throw Error (BadInput: unreadable file or bad content)
 [[nodiscard]] AnchorSet read_anchors(const std::string& path);
 /// Serialises anchors (by index when set, else by position). Round-trips with parse_anchors.
 [[nodiscard]] std::string anchors_to_json(const AnchorSet& anchors);
-/// Writes anchors_to_json to a file (temporary file + rename). @throw Error (Internal) if it cannot be written
+/// Writes anchors_to_json to a file (temporary file + rename), texture paths relative to its
+/// folder. @throw Error (Internal) if it cannot be written
 void write_anchors(const AnchorSet& anchors, const std::string& path);
 
 /// An anchor bound to a surfel.
