@@ -10,9 +10,13 @@
 #include <QHBoxLayout>
 #include <QLineEdit>
 #include <QRegularExpression>
+#include <QSignalBlocker>
 #include <QSpinBox>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <memory>
 #include <limits>
 #include <optional>
 #include <span>
@@ -168,6 +172,35 @@ OptionsPanel::OptionsPanel(TextureMapModel* model, QWidget* parent) : QWidget(pa
   connect(m_filter, qOverload<int>(&QComboBox::currentIndexChanged), this,
           [this] { m_model->textureOptions().filter = tx::TextureFilter(m_filter->currentData().toInt()); });
   form->addRow(tr("Filter"), m_filter);
+  connect(model, &TextureMapModel::optionsChanged, this, &OptionsPanel::refresh);
+}
+
+void OptionsPanel::refresh() {
+  const QList<QWidget*> widgets = findChildren<QWidget*>();
+  std::vector<std::unique_ptr<QSignalBlocker>> blockers;
+  for (QWidget* w : widgets) blockers.push_back(std::make_unique<QSignalBlocker>(w));
+  const sm::PipelineOptions& o = m_model->pipelineOptions();
+  auto select = [](QComboBox* combo, int value) { combo->setCurrentIndex(combo->findData(value)); };
+  select(m_first, int(o.first));
+  select(m_projection, int(o.sphere.projection));
+  select(m_layout, int(o.sphere.layout));
+  select(m_wrap, int(m_model->textureOptions().wrap));
+  select(m_filter, int(m_model->textureOptions().filter));
+  for (QLineEdit* edit : {m_pole, m_zero, m_center}) edit->setStyleSheet(QString());
+  m_pole->setText(vectorText(o.sphere.pole));
+  m_zero->setText(vectorText(o.sphere.zero));
+  m_center->setText(o.sphere.center ? vectorText(*o.sphere.center) : QString());
+  m_poleSurfel->setValue(o.sphere.pole_surfel ? int(*o.sphere.pole_surfel) : -1);
+  m_zeroSurfel->setValue(o.sphere.zero_surfel ? int(*o.sphere.zero_surfel) : -1);
+  m_resolution->setValue(o.resolution);
+  m_harmonicResolution->setValue(o.sphere.harmonic.resolution);
+  m_maxSteps->setValue(int(std::min<std::int64_t>(o.max_steps, std::numeric_limits<int>::max())));
+  m_threads->setValue(o.threads);
+  m_repair->setChecked(o.repair_folds);
+  const sm::SphereProjection fallbacks[3] = {sm::SphereProjection::Tutte, sm::SphereProjection::Hierarchical,
+                                             sm::SphereProjection::Harmonic};
+  for (int k = 0; k < 3; ++k)
+    m_fallbacks[k]->setChecked(std::find(o.fallbacks.begin(), o.fallbacks.end(), fallbacks[k]) != o.fallbacks.end());
 }
 
 void OptionsPanel::setVectorOption(QLineEdit* edit, bool allowEmpty) {

@@ -4,7 +4,7 @@
 /// evolution, projection, pole, phi = 0 direction and centre (or surfels for them), grids,
 /// step limit, repair, fallbacks, threads, uv layout, wrap and filter. The choices and their
 /// descriptions come from the library's enum tables, as the CLI's do. Each change is written
-/// straight into the model's options.
+/// straight into the model's options; options the model gets otherwise (a project file) show.
 
 #include <QWidget>
 
@@ -24,6 +24,9 @@ public:
 
   /// Parses "x,y,z" (commas or spaces). False if it is not three finite numbers.
   static bool parseVector(const QString& text, double out[3]);
+
+  /// Shows the model's options (after a project was loaded), writing nothing back.
+  void refresh();
 
 private:
   void setVectorOption(QLineEdit* edit, bool allowEmpty);

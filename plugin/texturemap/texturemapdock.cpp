@@ -118,11 +118,11 @@ TextureMapDock::TextureMapDock(TextureMapModel* model, QWidget* parent)
     slotGrid->addWidget(button, id / 4, id % 4);
   }
   connect(m_slots, &QButtonGroup::idClicked, model, &TextureMapModel::setCurrentTexture);
-  auto* loadTexture = new QPushButton(tr("Load image..."), this);
-  loadTexture->setObjectName(QStringLiteral("loadTextureButton"));
-  connect(loadTexture, &QPushButton::clicked, this, &TextureMapDock::loadTextureDialog);
+  m_loadTexture = new QPushButton(tr("Load image..."), this);
+  m_loadTexture->setObjectName(QStringLiteral("loadTextureButton"));
+  connect(m_loadTexture, &QPushButton::clicked, this, &TextureMapDock::loadTextureDialog);
   layout->addLayout(slotGrid);
-  layout->addWidget(loadTexture);
+  layout->addWidget(m_loadTexture);
 
   m_textureView = new TextureView(model, this);
   m_textureView->setObjectName(QStringLiteral("textureView"));
@@ -188,7 +188,7 @@ TextureMapDock::TextureMapDock(TextureMapModel* model, QWidget* parent)
   paramRow->addWidget(m_cancel);
   layout->addLayout(paramRow);
   connect(m_parameterize, &QPushButton::clicked, model, &TextureMapModel::startParameterization);
-  connect(m_cancel, &QPushButton::clicked, model, &TextureMapModel::cancelParameterization);
+  connect(m_cancel, &QPushButton::clicked, model, &TextureMapModel::cancel);
   connect(model, &TextureMapModel::parameterizationStarted, this, [this] {
     showStatus(tr("parameterizing..."));
     updateButtons();
@@ -200,6 +200,24 @@ TextureMapDock::TextureMapDock(TextureMapModel* model, QWidget* parent)
   connect(model, &TextureMapModel::parameterizationFinished, this, [this](bool ok, const QString& message) {
     if (!ok) m_progress->setValue(0);
     showStatus(ok ? message : tr("parameterization: %1").arg(message));
+    updateButtons();
+  });
+  connect(model, &TextureMapModel::applyStarted, this, [this] {
+    showStatus(tr("applying..."));
+    updateButtons();
+  });
+  connect(model, &TextureMapModel::applyFinished, this, [this](bool ok, const QString& message) {
+    if (!ok) m_progress->setValue(0);
+    showStatus(ok ? message : tr("apply: %1").arg(message));
+    updateButtons();
+  });
+  connect(model, &TextureMapModel::textureLoadStarted, this, [this](int id) {
+    showStatus(tr("loading texture %1...").arg(id));
+    updateButtons();
+  });
+  connect(model, &TextureMapModel::textureLoadFinished, this, [this](int, bool ok, const QString& message) {
+    if (!ok) m_progress->setValue(0);
+    showStatus(message);
     updateButtons();
   });
 
@@ -273,10 +291,11 @@ void TextureMapDock::updateSlot(int id) {
 }
 
 void TextureMapDock::updateButtons() {
-  const bool busy = m_model->isParameterizing();
+  const bool busy = m_model->isBusy();
   m_parameterize->setEnabled(m_model->hasModel() && !busy);
   m_cancel->setEnabled(busy);
   m_apply->setEnabled(m_model->hasParameterization() && !busy);
+  m_loadTexture->setEnabled(!busy);
   m_delete->setEnabled(m_model->currentAnchor() >= 0);
   m_deleteAction->setEnabled(m_delete->isEnabled());
   m_hint->setText(m_model->hasParameterization()
@@ -294,10 +313,7 @@ void TextureMapDock::loadTextureDialog() {
       this, tr("Texture image for ID %1").arg(m_model->currentTexture()), QString(),
       tr("Images (*.png *.jpg *.jpeg *.bmp *.tif *.tiff *.exr *.webp *.tga *.hdr);;All files (*)"));
   if (path.isEmpty()) return;
-  const int id = m_model->currentTexture();
-  QString error;
-  if (!m_model->loadTexture(id, path, &error)) return showStatus(error);
-  showStatus(tr("texture %1: %2").arg(id).arg(QFileInfo(path).fileName()));
+  if (!m_model->startLoadTexture(m_model->currentTexture(), path)) showStatus(tr("busy: cancel the running job first"));
 }
 
 void TextureMapDock::saveAnchorsDialog() {
@@ -305,17 +321,21 @@ void TextureMapDock::saveAnchorsDialog() {
                                                     tr("Anchor JSON (*.json)"));
   QString error;
   if (path.isEmpty()) return;
-  showStatus(m_model->saveAnchors(path, &error) ? tr("saved the anchors to %1").arg(path) : error);
+  showStatus(m_model->saveAnchors(path, &error) ? tr("saved the anchors, textures and options to %1").arg(path)
+                                                : error);
 }
 
 void TextureMapDock::loadAnchorsDialog() {
   const QString path = QFileDialog::getOpenFileName(this, tr("Load anchors"), QString(),
                                                     tr("Anchor JSON (*.json);;All files (*)"));
+  if (!path.isEmpty()) loadProject(path);
+}
+
+bool TextureMapDock::loadProject(const QString& path) {
   QString error;
-  if (path.isEmpty()) return;
-  showStatus(m_model->loadAnchors(path, &error)
-                 ? tr("loaded %n anchor(s) from %1", nullptr, m_model->anchorCount()).arg(path)
-                 : error);
+  const bool ok = m_model->loadAnchors(path, &error);
+  showStatus(ok ? tr("loaded %n anchor(s) from %1", nullptr, m_model->anchorCount()).arg(path) : error);
+  return ok;
 }
 
 void TextureMapDock::saveSflDialog() {
@@ -323,12 +343,14 @@ void TextureMapDock::saveSflDialog() {
                                                     tr("SFL (*.sfl)"));
   QString error;
   if (path.isEmpty()) return;
-  showStatus(m_model->saveSfl(path, &error) ? tr("saved the textured model to %1").arg(path) : error);
+  showStatus(m_model->saveSfl(path, &error) ? tr("saved the textured model to %1, its anchors, textures and "
+                                                "options to %2")
+                                                 .arg(path, TextureMapModel::projectPathFor(path))
+                                           : error);
 }
 
 void TextureMapDock::applyMapping() {
-  QString error;
-  if (!m_model->apply(&error)) showStatus(tr("apply: %1").arg(error));
+  if (!m_model->startApply()) showStatus(tr("apply: %1").arg(m_model->applyError()));
 }
 
 } // namespace surfeltex::texturemap

@@ -2,8 +2,9 @@
 /// @file texturemapdock.h
 /// @brief The texture-mapping tool's dock: eight texture slots, the texture view, the
 /// anchor table with delete (also the Delete key) / undo / redo, the options of
-/// `surfeltex run` (OptionsPanel), Parameterize (progress + Cancel), Apply, and saving /
-/// loading anchors and the textured SFL.
+/// `surfeltex run` (OptionsPanel), Parameterize, Apply and image loading (in the worker:
+/// one progress bar and Cancel), and saving / loading the project (anchors, textures,
+/// options) and the textured SFL.
 /// Its width never follows its texts: the undo / redo buttons keep their labels (the step
 /// is in the tooltip) and the status texts wrap within the width the dock has.
 
@@ -40,6 +41,8 @@ public slots:
   void loadTextureDialog();
   void saveAnchorsDialog();
   void loadAnchorsDialog();
+  /// Loads a project / anchor file (TextureMapModel::loadAnchors); the outcome in the status.
+  bool loadProject(const QString& path);
   void saveSflDialog();
   void applyMapping();
 
@@ -55,6 +58,7 @@ private:
   TextureView* m_textureView;
   QTableView* m_table;
   OptionsPanel* m_options;
+  QPushButton* m_loadTexture;
   QPushButton* m_parameterize;
   QPushButton* m_cancel;
   QPushButton* m_apply;

@@ -3,11 +3,14 @@
 #include "anchorcommands.h"
 #include "texturepreview.h"
 
+#include "levelset/base/error.h"
+#include "levelset/base/interrupter.h"
 #include "levelset/surfels/sfl_bridge.h"
 #include "levelset/texturemap/map.h"
 
 #include <sfl/io.h>
 
+#include <QDir>
 #include <QFileInfo>
 #include <QtConcurrent/QtConcurrentRun>
 
@@ -51,8 +54,12 @@ private:
 };
 
 struct TextureMapModel::WorkerResult {
-  std::optional<sm::Parameterization> param;
+  std::optional<sm::Parameterization> param; ///< Parameterize
   bool reused = false;
+  std::optional<sfl::Scene> mapped;          ///< Apply: the working scene with the mapping stored
+  int textureId = -1;                        ///< LoadTexture
+  QString texturePath;
+  QImage textureImage;
   bool cancelled = false;
   QString error;
 };
@@ -63,13 +70,13 @@ TextureMapModel::TextureMapModel(QObject* parent) : QObject(parent) {
 }
 
 TextureMapModel::~TextureMapModel() {
-  cancelParameterization();
-  waitForParameterization();
+  cancel();
+  waitForWorker();
 }
 
 void TextureMapModel::setSurfels(const SurfelData& data) {
-  cancelParameterization();
-  waitForParameterization();
+  cancel();
+  waitForWorker();
   m_undo.clear();
   m_anchors.clear();
   m_currentAnchor = -1;
@@ -192,6 +199,19 @@ void TextureMapModel::setAnchorsRaw(std::vector<AnchorItem> anchors) {
   emit currentAnchorChanged(m_currentAnchor);
 }
 
+tx::AnchorSet TextureMapModel::project() const {
+  tx::AnchorSet set = anchorSet();
+  for (int id = 0; id < kTextureSlots; ++id)
+    if (!m_texturePaths[std::size_t(id)].isEmpty()) set.textures[id] = m_texturePaths[std::size_t(id)].toStdString();
+  set.options = tx::ProjectOptions{m_options, m_textureOptions};
+  return set;
+}
+
+QString TextureMapModel::projectPathFor(const QString& sflPath) {
+  const QFileInfo info(sflPath);
+  return info.dir().filePath(info.completeBaseName() + QStringLiteral(".anchors.json"));
+}
+
 tx::AnchorSet TextureMapModel::anchorSet() const {
   tx::AnchorSet set;
   for (const AnchorItem& item : m_anchors) {
@@ -206,7 +226,7 @@ tx::AnchorSet TextureMapModel::anchorSet() const {
 
 bool TextureMapModel::saveAnchors(const QString& path, QString* error) {
   try {
-    tx::write_anchors(anchorSet(), path.toStdString());
+    tx::write_anchors(project(), path.toStdString());
     return true;
   } catch (const std::exception& e) {
     if (error) *error = QString::fromUtf8(e.what());
@@ -220,12 +240,41 @@ bool TextureMapModel::loadAnchors(const QString& path, QString* error) {
       if (error) *error = tr("no model");
       return false;
     }
-    const std::vector<tx::ResolvedAnchor> resolved =
-        tx::resolve_anchors(tx::read_anchors(path.toStdString()), m_cloud.positions);
+    const tx::AnchorSet set = tx::read_anchors(path.toStdString());
+    std::vector<tx::ResolvedAnchor> resolved;
+    try {
+      resolved = tx::resolve_anchors(set, m_cloud.positions);
+    } catch (const levelset::Error& e) { // names the anchor; the file is ours to say
+      if (error) *error = QStringLiteral("%1: %2").arg(path, QString::fromUtf8(e.what()));
+      return false;
+    }
+    // Every image first: one that fails leaves the whole state as it was.
+    std::vector<std::pair<int, QImage>> images;
+    for (const auto& [id, image] : set.textures) {
+      const QString imagePath = QString::fromStdString(image);
+      QString imageError;
+      const QImage preview = loadTexturePreview(imagePath, kTexturePreviewSide, &imageError);
+      if (preview.isNull()) {
+        if (error) *error = tr("%1: texture %2: %3").arg(path).arg(id).arg(imageError);
+        return false;
+      }
+      images.emplace_back(id, preview);
+    }
     std::vector<AnchorItem> items;
     for (const tx::ResolvedAnchor& a : resolved)
       items.push_back({int(a.surfel), a.texture, QPointF(a.uv.x, a.uv.y)});
     replaceAnchors(std::move(items), tr("Load anchors from %1").arg(QFileInfo(path).fileName()));
+    for (auto& [id, image] : images) {
+      m_texturePaths[std::size_t(id)] = QFileInfo(QString::fromStdString(set.textures.at(id))).absoluteFilePath();
+      m_textureImages[std::size_t(id)] = std::move(image);
+      emit textureChanged(id);
+    }
+    if (set.options) {
+      m_options = set.options->pipeline;
+      m_textureOptions = set.options->texture;
+      if (m_param) m_param->layout = m_options.sphere.layout;
+      emit optionsChanged();
+    }
     return true;
   } catch (const std::exception& e) {
     if (error) *error = QString::fromUtf8(e.what());
@@ -249,6 +298,30 @@ bool TextureMapModel::loadTexture(int id, const QString& path, QString* error) {
   return true;
 }
 
+bool TextureMapModel::startLoadTexture(int id, const QString& path) {
+  if (id < 0 || id >= kTextureSlots) return false;
+  const bool started = startJob(Job::LoadTexture, [id, path](WorkerResult& result, ProgressInterrupter* progress) {
+    progress->start("load texture");
+    result.textureId = id;
+    result.texturePath = QFileInfo(path).absoluteFilePath();
+    result.textureImage = loadTexturePreview(path, kTexturePreviewSide, &result.error);
+  });
+  if (started) emit textureLoadStarted(id);
+  return started;
+}
+
+void TextureMapModel::finishLoadTexture(WorkerResult& result, bool cancelled) {
+  const int id = result.textureId;
+  if (cancelled || result.textureImage.isNull()) {
+    emit textureLoadFinished(id, false, cancelled ? tr("cancelled") : result.error);
+    return;
+  }
+  m_texturePaths[std::size_t(id)] = result.texturePath;
+  m_textureImages[std::size_t(id)] = std::move(result.textureImage);
+  emit textureChanged(id);
+  emit textureLoadFinished(id, true, tr("texture %1: %2").arg(id).arg(QFileInfo(result.texturePath).fileName()));
+}
+
 QString TextureMapModel::texturePath(int id) const {
   return id >= 0 && id < kTextureSlots ? m_texturePaths[std::size_t(id)] : QString();
 }
@@ -264,24 +337,17 @@ void TextureMapModel::setUvLayout(sm::UvLayout layout) {
   if (m_param) m_param->layout = layout;
 }
 
-bool TextureMapModel::startParameterization() {
-  if (!m_scene || m_watcher) return false;
+bool TextureMapModel::startJob(Job job, std::function<void(WorkerResult&, ProgressInterrupter*)> work) {
+  if (m_watcher) return false;
+  m_job = job;
   m_interrupter = std::make_shared<ProgressInterrupter>();
   auto interrupter = m_interrupter;
-  std::shared_ptr<const sfl::Scene> scene = m_scene;
-  auto cloud = std::make_shared<const su::SurfelCloud>(m_cloud);
-  const sm::PipelineOptions options = m_options;
   m_watcher = new QFutureWatcher<std::shared_ptr<WorkerResult>>(this);
   connect(m_watcher, &QFutureWatcherBase::finished, this, &TextureMapModel::onWorkerFinished);
-  m_watcher->setFuture(QtConcurrent::run([scene, cloud, options, interrupter] {
+  m_watcher->setFuture(QtConcurrent::run([work = std::move(work), interrupter] {
     auto result = std::make_shared<WorkerResult>();
     try {
-      // The stored parameterization if the model has one, else the pipeline of `surfeltex parameterize`.
-      result->reused = su::has_directions(*scene);
-      result->param = result->reused ? sm::parameterization_from_directions(su::stored_directions(*scene),
-                                                                            cloud->positions, options.sphere)
-                                     : sm::parameterize_model(*cloud, options, interrupter.get()).param;
-      result->param->layout = options.sphere.layout;
+      work(*result, interrupter.get());
     } catch (const levelset::Cancelled&) {
       result->cancelled = true;
     } catch (const std::exception& e) {
@@ -290,16 +356,33 @@ bool TextureMapModel::startParameterization() {
     return result;
   }));
   m_progressTimer.start();
-  emit parameterizationStarted();
   emit progressChanged(0, tr("starting"));
   return true;
 }
 
-void TextureMapModel::cancelParameterization() {
+bool TextureMapModel::startParameterization() {
+  if (!m_scene) return false;
+  std::shared_ptr<const sfl::Scene> scene = m_scene;
+  auto cloud = std::make_shared<const su::SurfelCloud>(m_cloud);
+  const sm::PipelineOptions options = m_options;
+  const bool started = startJob(Job::Parameterize, [scene, cloud, options](WorkerResult& result,
+                                                                           ProgressInterrupter* progress) {
+    // The stored parameterization if the model has one, else the pipeline of `surfeltex parameterize`.
+    result.reused = su::has_directions(*scene);
+    result.param = result.reused ? sm::parameterization_from_directions(su::stored_directions(*scene),
+                                                                        cloud->positions, options.sphere)
+                                 : sm::parameterize_model(*cloud, options, progress).param;
+    result.param->layout = options.sphere.layout;
+  });
+  if (started) emit parameterizationStarted();
+  return started;
+}
+
+void TextureMapModel::cancel() {
   if (m_interrupter) m_interrupter->cancel();
 }
 
-void TextureMapModel::waitForParameterization() {
+void TextureMapModel::waitForWorker() {
   if (!m_watcher) return;
   m_watcher->waitForFinished();
   onWorkerFinished();
@@ -319,16 +402,24 @@ void TextureMapModel::onWorkerFinished() {
   m_watcher = nullptr;
   const bool cancelled = result->cancelled || (m_interrupter && m_interrupter->cancelled());
   m_interrupter.reset();
+  switch (m_job) {
+  case Job::Parameterize: return finishParameterization(*result, cancelled);
+  case Job::Apply: return finishApply(*result, cancelled);
+  case Job::LoadTexture: return finishLoadTexture(*result, cancelled);
+  }
+}
+
+void TextureMapModel::finishParameterization(WorkerResult& result, bool cancelled) {
   if (cancelled) {
     emit parameterizationFinished(false, tr("cancelled"));
     return;
   }
-  if (!result->param) {
-    emit parameterizationFinished(false, result->error);
+  if (!result.param) {
+    emit parameterizationFinished(false, result.error);
     return;
   }
-  m_param = std::move(result->param);
-  m_reused = result->reused;
+  m_param = std::move(result.param);
+  m_reused = result.reused;
   if (!m_reused) su::store_directions(*m_scene, m_param->directions);
   emit progressChanged(100, tr("done"));
   emit parameterizationFinished(true, m_reused ? tr("reused the stored parameterization")
@@ -362,27 +453,59 @@ std::vector<std::array<int, 3>> TextureMapModel::triangulation(int id) const {
 
 // --- mapping -----------------------------------------------------------------------
 
-bool TextureMapModel::apply(QString* error) {
+bool TextureMapModel::startApply() {
+  m_lastApplyError.clear();
   if (!m_scene || !m_param) {
-    if (error) *error = tr("parameterize the model first");
+    m_lastApplyError = tr("parameterize the model first");
     return false;
   }
-  try {
-    tx::TextureSet textures(m_textureOptions);
-    for (int id = 0; id < kTextureSlots; ++id)
-      if (!m_texturePaths[std::size_t(id)].isEmpty())
-        textures.load(id, m_texturePaths[std::size_t(id)].toStdString());
-    const tx::MapResult result = tx::map_textures(m_cloud, *m_param, anchorSet(), textures);
-    sfl::Scene scene = *m_scene;
-    tx::store_result(scene, result);
-    *m_scene = std::move(scene);
-  } catch (const std::exception& e) {
-    if (error) *error = QString::fromUtf8(e.what());
+  // The worker maps copies: edits in the GUI meanwhile do not reach it.
+  auto scene = std::make_shared<const sfl::Scene>(*m_scene);
+  auto cloud = std::make_shared<const su::SurfelCloud>(m_cloud);
+  auto param = std::make_shared<const sm::Parameterization>(*m_param);
+  const tx::AnchorSet anchors = anchorSet();
+  const tx::TextureOptions options = m_textureOptions;
+  std::vector<std::pair<int, std::string>> images;
+  for (int id = 0; id < kTextureSlots; ++id)
+    if (!m_texturePaths[std::size_t(id)].isEmpty())
+      images.emplace_back(id, m_texturePaths[std::size_t(id)].toStdString());
+  const bool started = startJob(Job::Apply, [=](WorkerResult& result, ProgressInterrupter* progress) {
+    tx::TextureSet textures(options);
+    {
+      const levelset::StageScope stage(progress, "load textures");
+      for (const auto& [id, image] : images) textures.load(id, image);
+    }
+    const tx::MapResult mapped = tx::map_textures(*cloud, *param, anchors, textures, {}, progress);
+    result.mapped = *scene;
+    tx::store_result(*result.mapped, mapped);
+  });
+  if (!started) {
+    m_lastApplyError = tr("busy");
     return false;
   }
-  m_applied = true;
-  emit applied();
+  emit applyStarted();
   return true;
+}
+
+bool TextureMapModel::apply(QString* error) {
+  const bool started = startApply();
+  if (started) waitForWorker();
+  const bool ok = started && m_lastApplyError.isEmpty();
+  if (!ok && error) *error = m_lastApplyError;
+  return ok;
+}
+
+void TextureMapModel::finishApply(WorkerResult& result, bool cancelled) {
+  if (cancelled || !result.mapped) {
+    m_lastApplyError = cancelled ? tr("cancelled") : result.error;
+    emit applyFinished(false, m_lastApplyError);
+    return;
+  }
+  *m_scene = std::move(*result.mapped);
+  m_applied = true;
+  emit progressChanged(100, tr("done"));
+  emit applyFinished(true, tr("textures applied"));
+  emit applied();
 }
 
 std::vector<Rgb> TextureMapModel::colors() const {
@@ -418,6 +541,7 @@ bool TextureMapModel::saveSfl(const QString& path, QString* error) {
   }
   try {
     sfl::write_file(path.toStdString(), *m_scene);
+    tx::write_anchors(project(), projectPathFor(path).toStdString());
     return true;
   } catch (const std::exception& e) {
     if (error) *error = QString::fromUtf8(e.what());

@@ -2,8 +2,10 @@
 /// @file texturemapmodel.h
 /// @brief The texture-mapping tool's document: the working SFL scene, eight texture
 /// slots, the anchors (every edit a QUndoCommand on undoStack(); uv drags merge into one
-/// step), the parameterization (computed in a worker thread, cancellable) and the mapping,
-/// each one call of the library that `surfeltex` calls, with the same options.
+/// step), the parameterization and the mapping, each one call of the library that
+/// `surfeltex` calls, with the same options. Parameterize, Apply and texture loading run in
+/// one worker thread, one job at a time, with progress and cancellation.
+/// The project file is the anchor JSON with the texture paths and the options.
 /// Widgets only translate events into calls of this class; tests drive it directly.
 
 #include "surfelscene.h"
@@ -26,6 +28,7 @@
 #include <QVector3D>
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -91,15 +94,24 @@ public:
 
   /// The anchors as the library's AnchorSet (by surfel index).
   levelset::texturemap::AnchorSet anchorSet() const;
-  /// Writes the anchors as the JSON that `surfeltex map --anchors` reads.
+  /// The project: the anchors, the texture paths and the options, as the library's AnchorSet.
+  levelset::texturemap::AnchorSet project() const;
+  /// Writes the project file: the anchor JSON that `surfeltex map --anchors` reads, with the
+  /// texture paths (relative to its folder) and the options.
   bool saveAnchors(const QString& path, QString* error);
-  /// Reads anchor JSON (resolved against the model) and replaces the anchors (undoable).
+  /// Reads a project / anchor JSON file and restores what it holds: the anchors (resolved
+  /// against the model; one undo step), the textures it names and its options. On any error
+  /// (bad JSON, an anchor on no surfel, an unreadable image) nothing changes.
   bool loadAnchors(const QString& path, QString* error);
+  /// Where saveSfl() puts the project file beside an SFL: OUT.anchors.json for OUT.sfl.
+  static QString projectPathFor(const QString& sflPath);
 
   // --- textures ---------------------------------------------------------------------
   /// Loads an image into slot `id` through the mapping library's loader (OpenImageIO);
   /// false and `error` (what and which file) if it cannot be used, the slot unchanged.
   bool loadTexture(int id, const QString& path, QString* error);
+  /// The same in the worker; the end: textureLoadFinished().
+  bool startLoadTexture(int id, const QString& path);
   QString texturePath(int id) const;
   QImage textureImage(int id) const;
 
@@ -115,15 +127,16 @@ public:
   const std::optional<levelset::spheremap::Parameterization>& parameterization() const { return m_param; }
   /// True if the last parameterization was the one stored in the model.
   bool parameterizationReused() const { return m_reused; }
-  /// Starts the parameterization in a worker thread (reusing a stored one if the model
-  /// has it). Progress: progressChanged(); end: parameterizationFinished().
+  /// Starts the parameterization in the worker (reusing a stored one if the model has it).
+  /// Progress: progressChanged(); end: parameterizationFinished(). False while a job runs.
   bool startParameterization();
-  /// Asks the worker to stop. The result is discarded even if the worker already finished:
-  /// after a cancel the model stays as it was.
-  void cancelParameterization();
-  bool isParameterizing() const { return m_watcher != nullptr; }
-  /// Blocks until a running parameterization has finished (tests, closing).
-  void waitForParameterization();
+  /// Asks the worker's job to stop. The result is discarded even if the worker already
+  /// finished: after a cancel the model stays as it was.
+  void cancel();
+  bool isBusy() const { return m_watcher != nullptr; }
+  bool isParameterizing() const { return isBusy() && m_job == Job::Parameterize; }
+  /// Blocks until the running job has finished and its end is signalled (tests, closing).
+  void waitForWorker();
 
   /// Spherical Delaunay triangulation of the anchors of texture `id` (anchor rows,
   /// counter-clockwise), from the library; empty without a parameterization or with
@@ -131,14 +144,19 @@ public:
   std::vector<std::array<int, 3>> triangulation(int id) const;
 
   // --- mapping ----------------------------------------------------------------------
-  /// Maps the textures with the anchors (parameterization needed); stores the result in
-  /// the working scene and emits applied().
+  /// Starts the mapping in the worker: loads the textures (as `surfeltex map` does) and maps
+  /// them with the anchors (parameterization needed). End: applyFinished(), and applied()
+  /// once the result is stored in the working scene. False while a job runs.
+  bool startApply();
+  /// Why the last startApply() did not start or its job failed (empty after a success).
+  const QString& applyError() const { return m_lastApplyError; }
+  /// startApply() and waitForWorker(): true once applied, else the reason in `error`.
   bool apply(QString* error);
   bool isApplied() const { return m_applied; }
   /// Colours / uvs of the working scene (after apply(): the mapped ones).
   std::vector<Rgb> colors() const;
   std::vector<QVector2D> textureCoordinates() const;
-  /// Writes the working scene as SFL.
+  /// Writes the working scene as SFL and the project beside it (projectPathFor()).
   bool saveSfl(const QString& path, QString* error);
 
 signals:
@@ -153,11 +171,23 @@ signals:
   void parameterizationStarted();
   void progressChanged(int percent, const QString& stage);
   void parameterizationFinished(bool ok, const QString& message);
+  void applyStarted();
+  void applyFinished(bool ok, const QString& message);
   void applied();
+  void textureLoadStarted(int id);
+  void textureLoadFinished(int id, bool ok, const QString& message);
+  /// pipelineOptions() / textureOptions() were replaced (a project was loaded).
+  void optionsChanged();
 
 private:
+  enum class Job { Parameterize, Apply, LoadTexture };
   struct WorkerResult;
+  /// Runs `work` in the worker thread as `job`; false if a job runs already.
+  bool startJob(Job job, std::function<void(WorkerResult&, ProgressInterrupter*)> work);
   void onWorkerFinished();
+  void finishParameterization(WorkerResult& result, bool cancelled);
+  void finishApply(WorkerResult& result, bool cancelled);
+  void finishLoadTexture(WorkerResult& result, bool cancelled);
   void pollProgress();
 
   std::shared_ptr<sfl::Scene> m_scene;
@@ -175,6 +205,8 @@ private:
   bool m_applied = false;
   std::shared_ptr<ProgressInterrupter> m_interrupter;
   QFutureWatcher<std::shared_ptr<WorkerResult>>* m_watcher = nullptr;
+  Job m_job = Job::Parameterize;
+  QString m_lastApplyError;
   QTimer m_progressTimer;
 };
 

@@ -3,6 +3,8 @@
 #include "surfelscene.h"
 #include "texturemapdock.h"
 
+#include <QFileInfo>
+#include <QMessageBox>
 #include <QMouseEvent>
 #include <QPainter>
 #include <QPixmap>
@@ -30,7 +32,10 @@ QIcon TextureMapPlugin::icon() const {
 void TextureMapPlugin::attach(ViewerHost* host) {
   m_host = host;
   SurfelScene* scene = host->scene();
-  connect(scene, &SurfelScene::geometryChanged, this, [this, scene] { m_model.setSurfels(scene->data()); });
+  connect(scene, &SurfelScene::geometryChanged, this, [this, scene] {
+    m_model.setSurfels(scene->data());
+    offerProject(scene->fileName());
+  });
   if (!scene->isEmpty()) m_model.setSurfels(scene->data());
   auto repaint = [this] {
     if (m_host) m_host->updateView();
@@ -48,8 +53,21 @@ void TextureMapPlugin::attach(ViewerHost* host) {
   });
 }
 
+void TextureMapPlugin::offerProject(const QString& modelPath) {
+  if (!m_dock || modelPath.isEmpty() || m_host->scene()->data().uvs.empty()) return;
+  const QString project = TextureMapModel::projectPathFor(modelPath);
+  if (!QFileInfo::exists(project)) return;
+  const auto answer = QMessageBox::question(
+      m_host->viewWidget()->window(), tr("Load the anchors?"),
+      tr("%1 has a project file beside it:\n%2\n\nLoad its anchors, textures and options?")
+          .arg(QFileInfo(modelPath).fileName(), project),
+      QMessageBox::Yes | QMessageBox::No, QMessageBox::Yes);
+  if (answer == QMessageBox::Yes) m_dock->loadProject(project);
+}
+
 QWidget* TextureMapPlugin::createDockWidget(QWidget* parent) {
   auto* dock = new TextureMapDock(&m_model, parent);
+  m_dock = dock;
   connect(dock, &TextureMapDock::statusMessage, this, [this](const QString& text) {
     if (m_host) m_host->showStatusMessage(text);
   });

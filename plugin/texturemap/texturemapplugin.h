@@ -5,14 +5,18 @@
 /// anchor takes its first (u, v) from the parameterization); a press on a marker selects
 /// that anchor and dragging it over the model moves it to the surfel under the cursor (one
 /// undo step). Markers of hidden surfels are neither drawn nor picked. Apply writes the
-/// mapped colours into the viewer's scene.
+/// mapped colours into the viewer's scene. Opening a textured model with a project file
+/// beside it (TextureMapModel::projectPathFor) asks whether to load it.
 
 #include "texturemapmodel.h"
 #include "toolplugin.h"
 
 #include <QObject>
+#include <QPointer>
 
 namespace surfeltex::texturemap {
+
+class TextureMapDock;
 
 class TextureMapPlugin : public QObject, public ToolPlugin {
   Q_OBJECT
@@ -37,9 +41,11 @@ public:
 
 private:
   int anchorNear(const QPointF& viewPos) const;
+  void offerProject(const QString& modelPath);
 
   ViewerHost* m_host = nullptr;
   TextureMapModel m_model;
+  QPointer<TextureMapDock> m_dock;
   int m_dragRow = -1;       ///< the anchor whose marker is being dragged
   bool m_dragMoved = false; ///< the drag has moved it (later steps merge into one undo step)
 };

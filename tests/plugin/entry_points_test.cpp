@@ -154,7 +154,7 @@ void EntryPointsTest::parameterizeAndMapGiveTheSameMap() {
   QString error;
   QVERIFY2(plugin.loadTexture(0, texture, &error), qPrintable(error));
   QVERIFY(plugin.startParameterization());
-  plugin.waitForParameterization();
+  plugin.waitForWorker();
   QVERIFY(plugin.hasParameterization());
   QVERIFY(!plugin.parameterizationReused());
   QVERIFY2(plugin.apply(&error), qPrintable(error));

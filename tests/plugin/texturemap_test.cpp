@@ -12,8 +12,11 @@
 #include "texturemapdock.h"
 #include "texturemapmodel.h"
 #include "anchortablemodel.h"
+#include "optionspanel.h"
+#include "texturepreview.h"
 #include "textureview.h"
 #include "viewerwidget.h"
+#include "modal_dialogs.h"
 
 #include "levelset/spheremap/pipeline.h"
 #include "levelset/surfels/sfl_bridge.h"
@@ -30,9 +33,12 @@
 #include <QComboBox>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
+#include <QElapsedTimer>
 #include <QLabel>
 #include <QGroupBox>
 #include <QLineEdit>
+#include <QMessageBox>
+#include <QProgressBar>
 #include <QPushButton>
 #include <QStatusBar>
 #include <QStandardPaths>
@@ -116,6 +122,11 @@ private slots:
   void texturesLoadThroughOpenImageIO();
   void parameterizeApplyAndSaveMatchTheLibrary();
   void optionsPanelGivesTheBytesOfTheCli();
+  void projectFileRestoresTheWholeState();
+  void badProjectFilesChangeNothing();
+  void openingATexturedModelOffersItsProject();
+  void statusTextsFollowTheModel();
+  void applyRunsOffTheGuiThread();
 
 private:
   bool parameterize();
@@ -614,7 +625,7 @@ void TextureMapTest::parameterizeApplyAndSaveMatchTheLibrary() {
 
   auto* apply = m_dock->findChild<QPushButton*>(QStringLiteral("applyButton"));
   QTest::mouseClick(apply, Qt::LeftButton);
-  QVERIFY(m_model->isApplied());
+  QTRY_VERIFY_WITH_TIMEOUT(m_model->isApplied(), 60000); // in the worker
   const std::vector<Rgb> after = m_window->scene()->data().colors;
   QCOMPARE(after.size(), before.size());
   int changed = 0;
@@ -710,7 +721,7 @@ void TextureMapTest::optionsPanelGivesTheBytesOfTheCli() {
   QVERIFY(parameterize());
   QCOMPARE(m_model->parameterization()->projection, sm::SphereProjection::RayCast);
   QTest::mouseClick(m_dock->findChild<QPushButton*>(QStringLiteral("applyButton")), Qt::LeftButton);
-  QVERIFY(m_model->isApplied());
+  QTRY_VERIFY_WITH_TIMEOUT(m_model->isApplied(), 60000);
   const QString guiOut = m_dir.filePath(QStringLiteral("panel.sfl"));
   QVERIFY2(m_model->saveSfl(guiOut, &error), qPrintable(error));
 
@@ -729,6 +740,234 @@ void TextureMapTest::optionsPanelGivesTheBytesOfTheCli() {
   QVERIFY(!guiBytes.isEmpty());
   QVERIFY2(guiBytes == cliBytes, "the panel's SFL differs from surfeltex run's");
 #endif
+}
+
+// The project file keeps the anchors, the texture of each ID and the options; loading it
+// into a fresh model restores all three, and the panel shows the options.
+void TextureMapTest::projectFileRestoresTheWholeState() {
+  QVERIFY(m_model && m_model->anchorCount() == 3);
+  QCOMPARE(m_model->pipelineOptions().sphere.projection, sm::SphereProjection::RayCast); // set by the panel test
+  QDir(m_dir.path()).mkpath(QStringLiteral("project"));
+  const QString project = m_dir.filePath(QStringLiteral("project/star.json"));
+  QString error;
+  QVERIFY2(m_model->saveAnchors(project, &error), qPrintable(error));
+  const std::vector<AnchorItem> anchors = m_model->anchors();
+  // The file names the texture relative to its folder, and the options by the CLI's names.
+  const tx::AnchorSet raw = tx::parse_anchors(
+      [&] {
+        QFile f(project);
+        return f.open(QIODevice::ReadOnly) ? f.readAll().toStdString() : std::string();
+      }(),
+      "project");
+  QCOMPARE(QString::fromStdString(raw.textures.at(0)), QDir(m_dir.filePath(QStringLiteral("project"))).relativeFilePath(kTexture));
+  QVERIFY(raw.options && raw.options->pipeline.sphere.projection == sm::SphereProjection::RayCast);
+
+  // A fresh model with other options and another texture in slot 0.
+  QVERIFY(m_window->openFile(kStarSfl, true));
+  QCOMPARE(m_model->anchorCount(), 0);
+  auto* projection = m_dock->findChild<QComboBox*>(QStringLiteral("projectionCombo"));
+  auto* filter = m_dock->findChild<QComboBox*>(QStringLiteral("filterCombo"));
+  auto* pole = m_dock->findChild<QLineEdit*>(QStringLiteral("poleEdit"));
+  projection->setCurrentIndex(projection->findText(QStringLiteral("radial")));
+  filter->setCurrentIndex(filter->findText(QStringLiteral("mipmap")));
+  pole->setText(QStringLiteral("0,0,1"));
+  const QString earth = kDataDir + QStringLiteral("/textures/earth.jpg");
+  QVERIFY2(m_model->loadTexture(0, earth, &error), qPrintable(error));
+
+  QVERIFY(m_dock->loadProject(project));
+  QVERIFY(m_model->anchors() == anchors);
+  QCOMPARE(m_model->texturePath(0), QFileInfo(kTexture).absoluteFilePath());
+  QCOMPARE(m_model->textureImage(0), loadTexturePreview(kTexture, kTexturePreviewSide, nullptr));
+  QCOMPARE(m_model->pipelineOptions().sphere.projection, sm::SphereProjection::RayCast);
+  QCOMPARE(m_model->pipelineOptions().sphere.pole, levelset::Vec3(0, 1, 0));
+  QCOMPARE(m_model->textureOptions().filter, tx::TextureFilter::Bilinear);
+  // The panel shows them, and its widgets still write into the model.
+  QCOMPARE(projection->currentText(), QStringLiteral("raycast"));
+  QCOMPARE(filter->currentText(), QStringLiteral("bilinear"));
+  double shown[3];
+  QVERIFY(OptionsPanel::parseVector(pole->text(), shown));
+  QCOMPARE(levelset::Vec3(shown[0], shown[1], shown[2]), levelset::Vec3(0, 1, 0));
+  filter->setCurrentIndex(filter->findText(QStringLiteral("mipmap")));
+  QCOMPARE(m_model->textureOptions().filter, tx::TextureFilter::Mipmap);
+  filter->setCurrentIndex(filter->findText(QStringLiteral("bilinear")));
+  // The anchors are one undo step.
+  m_model->undoStack()->undo();
+  QCOMPARE(m_model->anchorCount(), 0);
+  m_model->undoStack()->redo();
+  QVERIFY(m_model->anchors() == anchors);
+}
+
+// A project file with bad JSON, an anchor on no surfel or an unreadable image is refused
+// with a message naming the file (and where in it); anchors, textures and options stay.
+void TextureMapTest::badProjectFilesChangeNothing() {
+  QVERIFY(m_model && m_model->anchorCount() == 3);
+  const std::vector<AnchorItem> anchors = m_model->anchors();
+  const QString texture = m_model->texturePath(0);
+  const QImage image = m_model->textureImage(0);
+  const sm::SphereProjection projection = m_model->pipelineOptions().sphere.projection;
+  auto write = [this](const QString& name, const QByteArray& text) {
+    QFile f(m_dir.filePath(name));
+    if (!f.open(QIODevice::WriteOnly)) return QString();
+    f.write(text);
+    return f.fileName();
+  };
+  auto* status = m_dock->findChild<QLabel*>(QStringLiteral("statusLabel"));
+  const struct {
+    const char* name;
+    QByteArray text;
+    QString expected;
+  } cases[] = {
+      {"truncated.json", "{ \"anchors\": [ { \"surfel\": 1, ", QStringLiteral("invalid JSON")},
+      {"no_surfel.json", "{ \"anchors\": [ { \"surfel\": 99999999, \"uv\": [0, 0] } ] }", QStringLiteral("anchor 0")},
+      {"bad_option.json", "{ \"anchors\": [], \"options\": { \"projection\": \"sideways\" } }",
+       QStringLiteral("\"options\".\"projection\"")},
+      {"missing_image.json",
+       "{ \"anchors\": [], \"textures\": { \"0\": \"no_such_image.png\" }, \"options\": { \"projection\": \"tutte\" } }",
+       QStringLiteral("no_such_image.png")},
+  };
+  for (const auto& c : cases) {
+    const QString path = write(QLatin1String(c.name), c.text);
+    QVERIFY(!path.isEmpty());
+    QVERIFY(!m_dock->loadProject(path));
+    QVERIFY2(status->text().contains(path) && status->text().contains(c.expected), qPrintable(status->text()));
+    QVERIFY(m_model->anchors() == anchors);
+    QCOMPARE(m_model->texturePath(0), texture);
+    QCOMPARE(m_model->textureImage(0), image);
+    QCOMPARE(m_model->pipelineOptions().sphere.projection, projection);
+  }
+  // The truncated file's message says where: JSON's line and column.
+  QVERIFY(!m_dock->loadProject(m_dir.filePath(QStringLiteral("truncated.json"))));
+  QVERIFY2(status->text().contains(QStringLiteral("line 1")), qPrintable(status->text()));
+  // A bad image through the dialog's path (the worker): a message naming it, the slot kept.
+  QSignalSpy loaded(m_model, &TextureMapModel::textureLoadFinished);
+  const QString broken = write(QStringLiteral("broken.png"), "not a PNG at all");
+  QVERIFY(m_model->startLoadTexture(0, broken));
+  QVERIFY(loaded.wait(30000));
+  QCOMPARE(loaded.at(0).at(1).toBool(), false);
+  QVERIFY2(status->text().contains(broken), qPrintable(status->text()));
+  QCOMPARE(m_model->texturePath(0), texture);
+  QCOMPARE(m_model->textureImage(0), image);
+  // A good load after the errors: its message replaces theirs.
+  QVERIFY(m_model->startLoadTexture(0, texture));
+  QVERIFY(loaded.wait(30000));
+  QCOMPARE(loaded.at(1).at(1).toBool(), true);
+  QVERIFY2(!status->text().contains(broken) && status->text().contains(QFileInfo(texture).fileName()),
+           qPrintable(status->text()));
+}
+
+// Save SFL writes the project beside the model; File > Open of that textured model asks
+// whether to load it, and Yes restores anchors, textures and options.
+void TextureMapTest::openingATexturedModelOffersItsProject() {
+  QVERIFY(m_model && m_model->anchorCount() == 3);
+  QVERIFY(parameterize());
+  QVERIFY(m_model->apply(nullptr));
+  const std::vector<AnchorItem> anchors = m_model->anchors();
+  const QString out = m_dir.filePath(QStringLiteral("offered.textured.sfl"));
+  QString error;
+  QVERIFY2(m_model->saveSfl(out, &error), qPrintable(error));
+  const QString project = m_dir.filePath(QStringLiteral("offered.textured.anchors.json"));
+  QCOMPARE(TextureMapModel::projectPathFor(out), project);
+  QVERIFY(QFileInfo::exists(project));
+
+  // No: the model opens without anchors.
+  QString asked;
+  whenModal([&asked](QWidget* modal) {
+    auto* box = qobject_cast<QMessageBox*>(modal);
+    asked = box ? box->text() : QStringLiteral("not a message box");
+    if (box) box->button(QMessageBox::No)->click();
+  });
+  QVERIFY(m_window->openFile(out, true));
+  QVERIFY2(asked.contains(project), qPrintable(asked));
+  QCOMPARE(m_model->anchorCount(), 0);
+  // Yes: everything comes back.
+  m_model->loadTexture(0, kDataDir + QStringLiteral("/textures/earth.jpg"), &error);
+  whenModal([](QWidget* modal) {
+    if (auto* box = qobject_cast<QMessageBox*>(modal)) box->button(QMessageBox::Yes)->click();
+  });
+  QVERIFY(m_window->openFile(out, true));
+  QVERIFY(m_model->anchors() == anchors);
+  QCOMPARE(m_model->texturePath(0), QFileInfo(kTexture).absoluteFilePath());
+  // An untextured model is not asked about.
+  QVERIFY(m_window->openFile(kStarSfl, true));
+  QCOMPARE(m_model->anchorCount(), 0);
+}
+
+// What the status texts say is about the model shown: an error goes with a good load, a
+// finished parameterization's text with the next model.
+void TextureMapTest::statusTextsFollowTheModel() {
+  QVERIFY(m_model);
+  auto* status = m_dock->findChild<QLabel*>(QStringLiteral("statusLabel"));
+  QVERIFY(parameterize());
+  QVERIFY2(status->text().contains(QStringLiteral("parameterized")) || status->text().contains(QStringLiteral("reused")),
+           qPrintable(status->text()));
+  const QString missing = m_dir.filePath(QStringLiteral("no_such_model.sfl"));
+  QVERIFY(!m_window->openFile(missing, true));
+  QVERIFY(m_window->statusBar()->currentMessage().contains(missing));
+  QVERIFY(m_window->openFile(kStarSfl, true));
+  QVERIFY(m_window->lastError().isEmpty());
+  QVERIFY2(!m_window->statusBar()->currentMessage().contains(missing), qPrintable(m_window->statusBar()->currentMessage()));
+  QVERIFY2(m_window->statusBar()->currentMessage().startsWith(QStringLiteral("opened")),
+           qPrintable(m_window->statusBar()->currentMessage()));
+  QVERIFY2(status->text().isEmpty(), qPrintable(status->text()));
+  auto* progress = m_dock->findChild<QProgressBar*>(QStringLiteral("progressBar"));
+  QCOMPARE(progress->value(), 0);
+}
+
+// Apply maps in the worker: while it runs on a big model the event loop answers (a 10 ms
+// timer never waits 100 ms), the progress bar moves, and Cancel leaves the model as it was.
+void TextureMapTest::applyRunsOffTheGuiThread() {
+  QVERIFY(m_model);
+  m_window->scene()->setData(makeSphere(200000), QString());
+  QCOMPARE(m_model->surfelCount(), 200000);
+  m_model->pipelineOptions() = sm::PipelineOptions{};
+  m_model->pipelineOptions().first = sm::FirstEvolution::None;
+  QVERIFY(parameterize());
+  QString error;
+  QVERIFY2(m_model->loadTexture(0, kTexture, &error), qPrintable(error));
+  auto* apply = m_dock->findChild<QPushButton*>(QStringLiteral("applyButton"));
+  auto* cancel = m_dock->findChild<QPushButton*>(QStringLiteral("cancelButton"));
+
+  // Cancel first: the scene stays.
+  const sfl::Scene before = *m_model->scene();
+  QSignalSpy finished(m_model, &TextureMapModel::applyFinished);
+  QTest::mouseClick(apply, Qt::LeftButton);
+  QVERIFY(m_model->isBusy());
+  QVERIFY(cancel->isEnabled() && !apply->isEnabled());
+  QTest::mouseClick(cancel, Qt::LeftButton);
+  QVERIFY(finished.wait(60000));
+  QCOMPARE(finished.at(0).at(0).toBool(), false);
+  QVERIFY(!m_model->isApplied());
+  QVERIFY(*m_model->scene() == before);
+
+  // Then to the end, timing the event loop.
+  QElapsedTimer clock;
+  qint64 last = 0, largestGap = 0;
+  int ticks = 0;
+  QTimer timer;
+  timer.setInterval(10);
+  connect(&timer, &QTimer::timeout, this, [&] {
+    const qint64 now = clock.elapsed();
+    largestGap = std::max(largestGap, now - last);
+    last = now;
+    ++ticks;
+  });
+  auto* progress = m_dock->findChild<QProgressBar*>(QStringLiteral("progressBar"));
+  int largestProgress = 0;
+  connect(m_model, &TextureMapModel::progressChanged, &timer,
+          [&](int percent, const QString&) { largestProgress = std::max(largestProgress, percent); });
+  clock.start();
+  timer.start();
+  QTest::mouseClick(apply, Qt::LeftButton);
+  QVERIFY(finished.wait(120000));
+  timer.stop();
+  QCOMPARE(finished.at(1).at(0).toBool(), true);
+  QVERIFY(m_model->isApplied());
+  QVERIFY2(ticks >= 5, qPrintable(QStringLiteral("%1 ticks in %2 ms").arg(ticks).arg(clock.elapsed())));
+  qInfo("Apply of %d surfels: %lld ms, the event loop's largest wait %lld ms", m_model->surfelCount(), clock.elapsed(),
+        largestGap);
+  QVERIFY2(largestGap < 100, qPrintable(QStringLiteral("the event loop waited %1 ms").arg(largestGap)));
+  QCOMPARE(largestProgress, 100);
+  QCOMPARE(progress->value(), 100);
 }
 
 int main(int argc, char** argv) {

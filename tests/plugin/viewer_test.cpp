@@ -3,6 +3,7 @@
 // (also of a broken plug-in file), snapshots and screenshots upright, saving (Save As
 // never proposes the input, Save asks before overwriting it), status texts, view settings,
 // and the program's command line.
+#include "modal_dialogs.h"
 #include "camera.h"
 #include "mainwindow.h"
 #include "offscreenrenderer.h"
@@ -75,20 +76,6 @@ bool upright(const QImage& image) {
   const QColor top(image.pixel(image.width() / 2, image.height() * 2 / 5));
   const QColor bottom(image.pixel(image.width() / 2, image.height() * 3 / 5));
   return top.red() > 3 * top.blue() && bottom.blue() > 3 * bottom.red();
-}
-
-/// Runs `answer` on the next modal dialog that opens (QFileDialog, QMessageBox).
-void whenModal(std::function<void(QWidget*)> answer) {
-  auto* timer = new QTimer;
-  timer->setInterval(10);
-  QObject::connect(timer, &QTimer::timeout, [timer, answer] {
-    if (QWidget* modal = QApplication::activeModalWidget()) {
-      timer->stop();
-      timer->deleteLater();
-      answer(modal);
-    }
-  });
-  timer->start();
 }
 
 /// Shows `data` in `window` on screen; false if the window is not exposed.
