@@ -211,6 +211,11 @@ TextureMapDock::TextureMapDock(TextureMapModel* model, QWidget* parent)
     showStatus(ok ? message : tr("apply: %1").arg(message));
     updateButtons();
   });
+  connect(model, &TextureMapModel::projectLoadFinished, this, [this](bool ok, const QString& message) {
+    if (!ok) m_progress->setValue(0);
+    showStatus(message);
+    updateButtons();
+  });
   connect(model, &TextureMapModel::textureLoadStarted, this, [this](int id) {
     showStatus(tr("loading texture %1...").arg(id));
     updateButtons();
@@ -332,10 +337,10 @@ void TextureMapDock::loadAnchorsDialog() {
 }
 
 bool TextureMapDock::loadProject(const QString& path) {
-  QString error;
-  const bool ok = m_model->loadAnchors(path, &error);
-  showStatus(ok ? tr("loaded %n anchor(s) from %1", nullptr, m_model->anchorCount()).arg(path) : error);
-  return ok;
+  const bool started = m_model->startLoadAnchors(path);
+  showStatus(started ? tr("loading %1...").arg(path) : tr("%1: %2").arg(path, m_model->jobError()));
+  updateButtons();
+  return started;
 }
 
 void TextureMapDock::saveSflDialog() {
@@ -350,7 +355,7 @@ void TextureMapDock::saveSflDialog() {
 }
 
 void TextureMapDock::applyMapping() {
-  if (!m_model->startApply()) showStatus(tr("apply: %1").arg(m_model->applyError()));
+  if (!m_model->startApply()) showStatus(tr("apply: %1").arg(m_model->jobError()));
 }
 
 } // namespace surfeltex::texturemap

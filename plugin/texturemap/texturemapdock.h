@@ -41,7 +41,8 @@ public slots:
   void loadTextureDialog();
   void saveAnchorsDialog();
   void loadAnchorsDialog();
-  /// Loads a project / anchor file (TextureMapModel::loadAnchors); the outcome in the status.
+  /// Starts loading a project / anchor file (TextureMapModel::startLoadAnchors); the outcome
+  /// in the status. False if it did not start (no model, a job runs).
   bool loadProject(const QString& path);
   void saveSflDialog();
   void applyMapping();

@@ -53,10 +53,21 @@ private:
   std::string m_stage;
 };
 
+struct LoadedTexture {
+  int id = 0;
+  QString path;
+  QImage image;
+};
+
 struct TextureMapModel::WorkerResult {
   std::optional<sm::Parameterization> param; ///< Parameterize
   bool reused = false;
   std::optional<sfl::Scene> mapped;          ///< Apply: the working scene with the mapping stored
+  std::vector<AnchorItem> anchors;           ///< LoadProject
+  std::vector<LoadedTexture> textures;
+  std::optional<tx::ProjectOptions> options;
+  QString projectPath;
+  bool projectLoaded = false;
   int textureId = -1;                        ///< LoadTexture
   QString texturePath;
   QImage textureImage;
@@ -234,52 +245,74 @@ bool TextureMapModel::saveAnchors(const QString& path, QString* error) {
   }
 }
 
-bool TextureMapModel::loadAnchors(const QString& path, QString* error) {
-  try {
-    if (!m_scene) {
-      if (error) *error = tr("no model");
-      return false;
-    }
+bool TextureMapModel::startLoadAnchors(const QString& path) {
+  m_jobError.clear();
+  if (!m_scene) {
+    m_jobError = tr("no model");
+    return false;
+  }
+  auto positions = std::make_shared<const std::vector<levelset::Vec3>>(m_cloud.positions);
+  const bool started = startJob(Job::LoadProject, [path, positions](WorkerResult& result, ProgressInterrupter* progress) {
+    progress->start("load project");
+    result.projectPath = path;
     const tx::AnchorSet set = tx::read_anchors(path.toStdString());
     std::vector<tx::ResolvedAnchor> resolved;
     try {
-      resolved = tx::resolve_anchors(set, m_cloud.positions);
+      resolved = tx::resolve_anchors(set, *positions);
     } catch (const levelset::Error& e) { // names the anchor; the file is ours to say
-      if (error) *error = QStringLiteral("%1: %2").arg(path, QString::fromUtf8(e.what()));
-      return false;
+      result.error = QStringLiteral("%1: %2").arg(path, QString::fromUtf8(e.what()));
+      return;
     }
-    // Every image first: one that fails leaves the whole state as it was.
-    std::vector<std::pair<int, QImage>> images;
+    for (const tx::ResolvedAnchor& a : resolved)
+      result.anchors.push_back({int(a.surfel), a.texture, QPointF(a.uv.x, a.uv.y)});
+    // Every image before anything changes: one that fails leaves the whole state as it was.
     for (const auto& [id, image] : set.textures) {
       const QString imagePath = QString::fromStdString(image);
       QString imageError;
-      const QImage preview = loadTexturePreview(imagePath, kTexturePreviewSide, &imageError);
+      QImage preview = loadTexturePreview(imagePath, kTexturePreviewSide, &imageError);
       if (preview.isNull()) {
-        if (error) *error = tr("%1: texture %2: %3").arg(path).arg(id).arg(imageError);
-        return false;
+        result.error = tr("%1: texture %2: %3").arg(path).arg(id).arg(imageError);
+        return;
       }
-      images.emplace_back(id, preview);
+      result.textures.push_back({id, QFileInfo(imagePath).absoluteFilePath(), std::move(preview)});
+      if (progress->was_interrupted(100.0 * double(result.textures.size()) / double(set.textures.size())))
+        throw levelset::Cancelled();
     }
-    std::vector<AnchorItem> items;
-    for (const tx::ResolvedAnchor& a : resolved)
-      items.push_back({int(a.surfel), a.texture, QPointF(a.uv.x, a.uv.y)});
-    replaceAnchors(std::move(items), tr("Load anchors from %1").arg(QFileInfo(path).fileName()));
-    for (auto& [id, image] : images) {
-      m_texturePaths[std::size_t(id)] = QFileInfo(QString::fromStdString(set.textures.at(id))).absoluteFilePath();
-      m_textureImages[std::size_t(id)] = std::move(image);
-      emit textureChanged(id);
-    }
-    if (set.options) {
-      m_options = set.options->pipeline;
-      m_textureOptions = set.options->texture;
-      if (m_param) m_param->layout = m_options.sphere.layout;
-      emit optionsChanged();
-    }
-    return true;
-  } catch (const std::exception& e) {
-    if (error) *error = QString::fromUtf8(e.what());
-    return false;
+    result.options = set.options;
+    result.projectLoaded = true;
+  });
+  if (!started) m_jobError = tr("busy");
+  return started;
+}
+
+bool TextureMapModel::loadAnchors(const QString& path, QString* error) {
+  const bool started = startLoadAnchors(path);
+  if (started) waitForWorker();
+  const bool ok = started && m_jobError.isEmpty();
+  if (!ok && error) *error = m_jobError;
+  return ok;
+}
+
+void TextureMapModel::finishLoadProject(WorkerResult& result, bool cancelled) {
+  if (cancelled || !result.projectLoaded) {
+    m_jobError = cancelled ? tr("%1: cancelled").arg(result.projectPath) : result.error;
+    emit projectLoadFinished(false, m_jobError);
+    return;
   }
+  replaceAnchors(std::move(result.anchors), tr("Load anchors from %1").arg(QFileInfo(result.projectPath).fileName()));
+  for (LoadedTexture& t : result.textures) {
+    m_texturePaths[std::size_t(t.id)] = t.path;
+    m_textureImages[std::size_t(t.id)] = std::move(t.image);
+    emit textureChanged(t.id);
+  }
+  if (result.options) {
+    m_options = result.options->pipeline;
+    m_textureOptions = result.options->texture;
+    if (m_param) m_param->layout = m_options.sphere.layout;
+    emit optionsChanged();
+  }
+  emit progressChanged(100, tr("done"));
+  emit projectLoadFinished(true, tr("loaded %n anchor(s) from %1", nullptr, anchorCount()).arg(result.projectPath));
 }
 
 // --- textures ----------------------------------------------------------------------
@@ -406,6 +439,7 @@ void TextureMapModel::onWorkerFinished() {
   case Job::Parameterize: return finishParameterization(*result, cancelled);
   case Job::Apply: return finishApply(*result, cancelled);
   case Job::LoadTexture: return finishLoadTexture(*result, cancelled);
+  case Job::LoadProject: return finishLoadProject(*result, cancelled);
   }
 }
 
@@ -454,9 +488,9 @@ std::vector<std::array<int, 3>> TextureMapModel::triangulation(int id) const {
 // --- mapping -----------------------------------------------------------------------
 
 bool TextureMapModel::startApply() {
-  m_lastApplyError.clear();
+  m_jobError.clear();
   if (!m_scene || !m_param) {
-    m_lastApplyError = tr("parameterize the model first");
+    m_jobError = tr("parameterize the model first");
     return false;
   }
   // The worker maps copies: edits in the GUI meanwhile do not reach it.
@@ -469,7 +503,8 @@ bool TextureMapModel::startApply() {
   for (int id = 0; id < kTextureSlots; ++id)
     if (!m_texturePaths[std::size_t(id)].isEmpty())
       images.emplace_back(id, m_texturePaths[std::size_t(id)].toStdString());
-  const bool started = startJob(Job::Apply, [=](WorkerResult& result, ProgressInterrupter* progress) {
+  const bool started = startJob(Job::Apply, [scene, cloud, param, anchors, options, images](
+                                                WorkerResult& result, ProgressInterrupter* progress) {
     tx::TextureSet textures(options);
     {
       const levelset::StageScope stage(progress, "load textures");
@@ -480,7 +515,7 @@ bool TextureMapModel::startApply() {
     tx::store_result(*result.mapped, mapped);
   });
   if (!started) {
-    m_lastApplyError = tr("busy");
+    m_jobError = tr("busy");
     return false;
   }
   emit applyStarted();
@@ -490,15 +525,15 @@ bool TextureMapModel::startApply() {
 bool TextureMapModel::apply(QString* error) {
   const bool started = startApply();
   if (started) waitForWorker();
-  const bool ok = started && m_lastApplyError.isEmpty();
-  if (!ok && error) *error = m_lastApplyError;
+  const bool ok = started && m_jobError.isEmpty();
+  if (!ok && error) *error = m_jobError;
   return ok;
 }
 
 void TextureMapModel::finishApply(WorkerResult& result, bool cancelled) {
   if (cancelled || !result.mapped) {
-    m_lastApplyError = cancelled ? tr("cancelled") : result.error;
-    emit applyFinished(false, m_lastApplyError);
+    m_jobError = cancelled ? tr("cancelled") : result.error;
+    emit applyFinished(false, m_jobError);
     return;
   }
   *m_scene = std::move(*result.mapped);

@@ -4,7 +4,8 @@
 /// slots, the anchors (every edit a QUndoCommand on undoStack(); uv drags merge into one
 /// step), the parameterization and the mapping, each one call of the library that
 /// `surfeltex` calls, with the same options. Parameterize, Apply and texture loading run in
-/// one worker thread, one job at a time, with progress and cancellation.
+/// one worker thread, one job at a time, with progress and cancellation; so does loading a
+/// project file, images included.
 /// The project file is the anchor JSON with the texture paths and the options.
 /// Widgets only translate events into calls of this class; tests drive it directly.
 
@@ -99,9 +100,12 @@ public:
   /// Writes the project file: the anchor JSON that `surfeltex map --anchors` reads, with the
   /// texture paths (relative to its folder) and the options.
   bool saveAnchors(const QString& path, QString* error);
-  /// Reads a project / anchor JSON file and restores what it holds: the anchors (resolved
-  /// against the model; one undo step), the textures it names and its options. On any error
-  /// (bad JSON, an anchor on no surfel, an unreadable image) nothing changes.
+  /// Reads a project / anchor JSON file in the worker and restores what it holds: the
+  /// anchors (resolved against the model; one undo step), the textures it names and its
+  /// options. On any error (bad JSON, an anchor on no surfel, an unreadable image) nothing
+  /// changes. End: projectLoadFinished(). False while a job runs.
+  bool startLoadAnchors(const QString& path);
+  /// startLoadAnchors() and waitForWorker(): true once loaded, else the reason in `error`.
   bool loadAnchors(const QString& path, QString* error);
   /// Where saveSfl() puts the project file beside an SFL: OUT.anchors.json for OUT.sfl.
   static QString projectPathFor(const QString& sflPath);
@@ -148,8 +152,9 @@ public:
   /// them with the anchors (parameterization needed). End: applyFinished(), and applied()
   /// once the result is stored in the working scene. False while a job runs.
   bool startApply();
-  /// Why the last startApply() did not start or its job failed (empty after a success).
-  const QString& applyError() const { return m_lastApplyError; }
+  /// Why the last startApply() / startLoadAnchors() did not start or its job failed (empty
+  /// after a success).
+  const QString& jobError() const { return m_jobError; }
   /// startApply() and waitForWorker(): true once applied, else the reason in `error`.
   bool apply(QString* error);
   bool isApplied() const { return m_applied; }
@@ -176,11 +181,13 @@ signals:
   void applied();
   void textureLoadStarted(int id);
   void textureLoadFinished(int id, bool ok, const QString& message);
+  /// The end of startLoadAnchors(); `message` names the file (and what is wrong in it).
+  void projectLoadFinished(bool ok, const QString& message);
   /// pipelineOptions() / textureOptions() were replaced (a project was loaded).
   void optionsChanged();
 
 private:
-  enum class Job { Parameterize, Apply, LoadTexture };
+  enum class Job { Parameterize, Apply, LoadTexture, LoadProject };
   struct WorkerResult;
   /// Runs `work` in the worker thread as `job`; false if a job runs already.
   bool startJob(Job job, std::function<void(WorkerResult&, ProgressInterrupter*)> work);
@@ -188,6 +195,7 @@ private:
   void finishParameterization(WorkerResult& result, bool cancelled);
   void finishApply(WorkerResult& result, bool cancelled);
   void finishLoadTexture(WorkerResult& result, bool cancelled);
+  void finishLoadProject(WorkerResult& result, bool cancelled);
   void pollProgress();
 
   std::shared_ptr<sfl::Scene> m_scene;
@@ -206,7 +214,7 @@ private:
   std::shared_ptr<ProgressInterrupter> m_interrupter;
   QFutureWatcher<std::shared_ptr<WorkerResult>>* m_watcher = nullptr;
   Job m_job = Job::Parameterize;
-  QString m_lastApplyError;
+  QString m_jobError;
   QTimer m_progressTimer;
 };
 

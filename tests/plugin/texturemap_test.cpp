@@ -130,6 +130,8 @@ private slots:
 
 private:
   bool parameterize();
+  /// Loads a project file as the dock does (in the worker); true if it loaded.
+  bool loadProject(const QString& path);
   /// Front-facing surfels whose click picks them, with their pixels (front view).
   std::vector<std::pair<int, QPointF>> visibleSurfels() const;
 
@@ -167,6 +169,13 @@ bool TextureMapTest::parameterize() {
   QSignalSpy finished(m_model, &TextureMapModel::parameterizationFinished);
   if (!m_model->startParameterization()) return false;
   if (!finished.wait(120000)) return false;
+  return finished.at(0).at(0).toBool();
+}
+
+bool TextureMapTest::loadProject(const QString& path) {
+  QSignalSpy finished(m_model, &TextureMapModel::projectLoadFinished);
+  if (!m_dock->loadProject(path)) return false;
+  if (!finished.wait(60000)) return false;
   return finished.at(0).at(0).toBool();
 }
 
@@ -774,7 +783,7 @@ void TextureMapTest::projectFileRestoresTheWholeState() {
   const QString earth = kDataDir + QStringLiteral("/textures/earth.jpg");
   QVERIFY2(m_model->loadTexture(0, earth, &error), qPrintable(error));
 
-  QVERIFY(m_dock->loadProject(project));
+  QVERIFY(loadProject(project));
   QVERIFY(m_model->anchors() == anchors);
   QCOMPARE(m_model->texturePath(0), QFileInfo(kTexture).absoluteFilePath());
   QCOMPARE(m_model->textureImage(0), loadTexturePreview(kTexture, kTexturePreviewSide, nullptr));
@@ -828,7 +837,7 @@ void TextureMapTest::badProjectFilesChangeNothing() {
   for (const auto& c : cases) {
     const QString path = write(QLatin1String(c.name), c.text);
     QVERIFY(!path.isEmpty());
-    QVERIFY(!m_dock->loadProject(path));
+    QVERIFY(!loadProject(path));
     QVERIFY2(status->text().contains(path) && status->text().contains(c.expected), qPrintable(status->text()));
     QVERIFY(m_model->anchors() == anchors);
     QCOMPARE(m_model->texturePath(0), texture);
@@ -836,7 +845,7 @@ void TextureMapTest::badProjectFilesChangeNothing() {
     QCOMPARE(m_model->pipelineOptions().sphere.projection, projection);
   }
   // The truncated file's message says where: JSON's line and column.
-  QVERIFY(!m_dock->loadProject(m_dir.filePath(QStringLiteral("truncated.json"))));
+  QVERIFY(!loadProject(m_dir.filePath(QStringLiteral("truncated.json"))));
   QVERIFY2(status->text().contains(QStringLiteral("line 1")), qPrintable(status->text()));
   // A bad image through the dialog's path (the worker): a message naming it, the slot kept.
   QSignalSpy loaded(m_model, &TextureMapModel::textureLoadFinished);
@@ -885,7 +894,7 @@ void TextureMapTest::openingATexturedModelOffersItsProject() {
     if (auto* box = qobject_cast<QMessageBox*>(modal)) box->button(QMessageBox::Yes)->click();
   });
   QVERIFY(m_window->openFile(out, true));
-  QVERIFY(m_model->anchors() == anchors);
+  QTRY_VERIFY_WITH_TIMEOUT(!m_model->isBusy() && m_model->anchors() == anchors, 60000);
   QCOMPARE(m_model->texturePath(0), QFileInfo(kTexture).absoluteFilePath());
   // An untextured model is not asked about.
   QVERIFY(m_window->openFile(kStarSfl, true));
