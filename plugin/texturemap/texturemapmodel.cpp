@@ -286,7 +286,10 @@ bool TextureMapModel::startLoadAnchors(const QString& path) {
 }
 
 bool TextureMapModel::loadAnchors(const QString& path, QString* error) {
-  const bool started = startLoadAnchors(path);
+  return finishedWithoutError(startLoadAnchors(path), error);
+}
+
+bool TextureMapModel::finishedWithoutError(bool started, QString* error) {
   if (started) waitForWorker();
   const bool ok = started && m_jobError.isEmpty();
   if (!ok && error) *error = m_jobError;
@@ -522,13 +525,7 @@ bool TextureMapModel::startApply() {
   return true;
 }
 
-bool TextureMapModel::apply(QString* error) {
-  const bool started = startApply();
-  if (started) waitForWorker();
-  const bool ok = started && m_jobError.isEmpty();
-  if (!ok && error) *error = m_jobError;
-  return ok;
-}
+bool TextureMapModel::apply(QString* error) { return finishedWithoutError(startApply(), error); }
 
 void TextureMapModel::finishApply(WorkerResult& result, bool cancelled) {
   if (cancelled || !result.mapped) {

@@ -192,6 +192,8 @@ private:
   /// Runs `work` in the worker thread as `job`; false if a job runs already.
   bool startJob(Job job, std::function<void(WorkerResult&, ProgressInterrupter*)> work);
   void onWorkerFinished();
+  /// Waits for a job that `started`; true if it ended well, else jobError() in `error`.
+  bool finishedWithoutError(bool started, QString* error);
   void finishParameterization(WorkerResult& result, bool cancelled);
   void finishApply(WorkerResult& result, bool cancelled);
   void finishLoadTexture(WorkerResult& result, bool cancelled);
