@@ -83,7 +83,8 @@ sm::PipelineOptions ParameterizeCli::options() const {
 }
 
 void MapCli::add_to(CLI::App& app) {
-  app.add_option("-t,--texture", textures, "Texture image as ID=IMAGE (ID 0-7), repeatable");
+  app.add_option("-t,--texture", textures,
+                 "Texture image as ID=IMAGE (ID 0-7), repeatable; without it, the images the anchor file names");
   app.add_option("-a,--anchors", anchors, "Anchor file (JSON, see docs/anchors.md)")->check(CLI::ExistingFile);
   add_enum_option(app, "--layout", layout, sm::uv_layout_names(), "Default coordinates");
   add_enum_option(app, "--wrap", wrap, tx::texture_wrap_names(), "Texture wrap mode");
@@ -108,10 +109,18 @@ tx::TextureOptions MapCli::texture_options() const {
   return o;
 }
 
+std::map<int, std::string> MapCli::anchor_file_textures() const {
+  return anchors.empty() ? std::map<int, std::string>() : tx::read_anchors(anchors).textures;
+}
+
 std::vector<std::string> MapCli::files() const {
   std::vector<std::string> paths;
   for (const std::string& t : textures) paths.push_back(tx::parse_texture_argument(t).second);
-  if (!anchors.empty()) paths.push_back(anchors);
+  if (!anchors.empty()) {
+    paths.push_back(anchors);
+    if (textures.empty())
+      for (const auto& [id, image] : anchor_file_textures()) paths.push_back(image);
+  }
   return paths;
 }
 
@@ -122,6 +131,8 @@ MappingInputs MapCli::load() const {
     inputs.textures.load(id, image);
   }
   if (!anchors.empty()) inputs.anchors = tx::read_anchors(anchors);
+  if (textures.empty()) // the command line wins; else the images of the project file
+    for (const auto& [id, image] : inputs.anchors.textures) inputs.textures.load(id, image);
   return inputs;
 }
 
@@ -158,8 +169,8 @@ std::vector<std::string> PipelineCli::read_also() const {
 }
 
 void PipelineCli::require_textures(const std::string& command) const {
-  if (with_map && map.textures.empty())
-    throw levelset::usage_error(command + ": give at least one --texture ID=IMAGE");
+  if (with_map && map.textures.empty() && map.anchor_file_textures().empty())
+    throw levelset::usage_error(command + ": give at least one --texture ID=IMAGE (or an --anchors file naming textures)");
 }
 
 } // namespace surfeltex::cli

@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <span>
 #include <string>
@@ -78,9 +79,12 @@ struct MapCli {
 
   void add_to(CLI::App& app);
   [[nodiscard]] levelset::texturemap::TextureOptions texture_options() const;
-  /// The image files of --texture and the anchor file. @throw Error (Usage) for a malformed ID=IMAGE
+  /// The images the --anchors file names per ID (its "textures"), none without one.
+  [[nodiscard]] std::map<int, std::string> anchor_file_textures() const;
+  /// The image files of --texture (else those the anchor file names) and the anchor file. @throw Error (Usage) for a malformed ID=IMAGE
   [[nodiscard]] std::vector<std::string> files() const;
-  /// The textures of --texture (each decoded once, within --max-texels) and the anchors.
+  /// The textures of --texture, else those the anchor file names (each decoded once, within
+  /// --max-texels), and the anchors.
   /// @throw Error (Usage) for a malformed ID=IMAGE, (BadInput) naming a file that cannot be read
   [[nodiscard]] MappingInputs load() const;
 };
@@ -107,7 +111,8 @@ struct PipelineCli {
   /// Adds the batch options (`output_help` for -o), the mapping options if `mapping`, then
   /// the parameterization options to `app`.
   void add_to(CLI::App& app, const std::string& output_help, bool mapping);
-  /// @throw Error (Usage) naming `command` if the mapping options are on and no --texture was given
+  /// @throw Error (Usage) naming `command` if the mapping options are on and neither --texture
+  /// nor the --anchors file gives a texture
   void require_textures(const std::string& command) const;
   /// The files read besides the inputs: textures and anchors (when mapping), --mesh.
   [[nodiscard]] std::vector<std::string> read_also() const;

@@ -1,5 +1,6 @@
 // Anchor JSON I/O and resolution of anchors to surfels.
 #include "levelset/texturemap/anchors.h"
+#include "anchors_project.h"
 #include "levelset/base/error.h"
 
 #include "levelset/base/atomic_file.h"
@@ -95,13 +96,16 @@ AnchorSet parse_anchors(std::string_view text, const std::string& source) {
   }
   if (!list->is_array()) throw bad_input(source + ": \"anchors\" must be an array");
   AnchorSet set;
+  if (doc.is_object()) detail::read_project_keys(doc, source, set);
   for (std::size_t i = 0; i < list->size(); ++i) set.anchors.push_back(parse_one((*list)[i], anchor_label(source, i)));
   return set;
 }
 
 AnchorSet read_anchors(const std::string& path) {
   // An anchor file is small: a bound of 256 MiB keeps a wrong file name from filling the memory.
-  return parse_anchors(surfels::read_input_file(path, std::uint64_t(256) << 20), path);
+  AnchorSet set = parse_anchors(surfels::read_input_file(path, std::uint64_t(256) << 20), path);
+  detail::texture_paths_from_folder(set, std::filesystem::path(path).parent_path());
+  return set;
 }
 
 std::string anchors_to_json(const AnchorSet& anchors) {
@@ -117,11 +121,14 @@ std::string anchors_to_json(const AnchorSet& anchors) {
   json doc;
   doc["version"] = 1;
   doc["anchors"] = std::move(list);
+  detail::write_project_keys(anchors, doc);
   return doc.dump(2) + "\n";
 }
 
 void write_anchors(const AnchorSet& anchors, const std::string& path) {
-  write_file_atomically(path, anchors_to_json(anchors));
+  AnchorSet stored = anchors;
+  detail::texture_paths_to_folder(stored, std::filesystem::path(path).parent_path());
+  write_file_atomically(path, anchors_to_json(stored));
 }
 
 std::vector<ResolvedAnchor> resolve_anchors(const AnchorSet& anchors, const std::vector<Vec3>& positions,
