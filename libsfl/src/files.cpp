@@ -216,6 +216,10 @@ fs::path temp_name(const fs::path& target, unsigned attempt) {
 AtomicFile::AtomicFile(const fs::path& target) : target_(target) {
   if (target_.empty() || !target_.has_filename())
     throw Error(ErrorKind::Usage, target_.string(), Error::kNoOffset, "not a file name");
+  // The rename would replace a device node, a FIFO or a folder's entry with a regular file.
+  struct stat existing {};
+  if (::stat(target_.c_str(), &existing) == 0 && !S_ISREG(existing.st_mode))
+    throw Error(ErrorKind::Usage, target_.string(), Error::kNoOffset, "exists and is not a regular file");
   for (unsigned attempt = 0; fd_ < 0; ++attempt) {
     temp_ = temp_name(target_, attempt);
     // 0666 like any new file (the umask applies), exclusive so no other file is reused.

@@ -208,6 +208,20 @@ TEST(AtomicFile, AnUncommittedWriterLeavesNothing) {
   fs::remove_all(dir);
 }
 
+TEST(AtomicFile, RefusesATargetThatIsNotARegularFile) {
+  // The rename would replace the FIFO (or a device node) with a regular file.
+  auto dir = sfl_test::temp_dir("atomic_fifo");
+  const fs::path fifo = dir / "pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  expect_error([&] { sfl::AtomicFile f(fifo); }, sfl::ErrorKind::Usage, fifo, "exists and is not a regular file");
+  expect_error([&] { sfl::AtomicFile f(dir); }, sfl::ErrorKind::Usage, dir, "exists and is not a regular file");
+  struct stat st {};
+  ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  EXPECT_EQ(folder_entries(dir), std::vector<std::string>{"pipe"});
+  fs::remove_all(dir);
+}
+
 /// Runs `write` in a child process whose files may not grow beyond `limit` bytes
 /// (RLIMIT_FSIZE, SIGXFSZ ignored so the write fails with EFBIG instead of killing
 /// the child). True when the child saw an sfl::Error of kind Io naming `target`.

@@ -216,3 +216,68 @@ def test_progress_callback_and_interrupt():
 
     with pytest.raises(RuntimeError, match="stop here"):
         surfeltex.parameterize(cloud, progress=fail)
+
+
+def huge_png_header(width, height):
+    """A valid PNG signature and IHDR chunk declaring width x height RGB, then no pixels."""
+    import struct
+    import zlib
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    chunk = struct.pack(">I", len(ihdr)) + b"IHDR" + ihdr + struct.pack(">I", zlib.crc32(b"IHDR" + ihdr))
+    return b"\x89PNG\r\n\x1a\n" + chunk
+
+
+def torus(around=108, across=38):
+    """Points and outward normals on a torus (major radius 1, minor 0.35), on a staggered grid
+    about as fine around the tube as along it."""
+    u, v = np.meshgrid(2 * np.pi * (np.arange(across) + 0.5) / across,
+                       2 * np.pi * (np.arange(around) + 0.5) / around, indexing="ij")
+    u = (u + np.pi / across * (np.arange(around) % 2)[None, :]).ravel()
+    v = v.ravel()
+    normals = np.stack([np.cos(v) * np.cos(u), np.sin(v) * np.cos(u), np.sin(u)], axis=1)
+    centres = np.stack([np.cos(v), np.sin(v), np.zeros_like(v)], axis=1)
+    return centres + 0.35 * normals, normals
+
+
+def test_the_hostile_corpus_raises_through_the_module(tmp_path):
+    """The reliability work's hostile inputs, through the module: each raises an exception that
+    names the file (never blocks, never crashes the interpreter), and no output replaces a
+    file that is not a regular one."""
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    for name in ("model.sfl", "model.ply", "model.xyzn", "model.off"):
+        (tmp_path / name).symlink_to(fifo)
+        with pytest.raises(surfeltex.BadInputError) as e:
+            surfeltex.read(str(tmp_path / name))
+        assert name in str(e.value), name
+    (tmp_path / "zero.sfl").symlink_to("/dev/zero")
+    with pytest.raises(surfeltex.BadInputError, match="zero.sfl"):
+        surfeltex.read(str(tmp_path / "zero.sfl"))
+    (tmp_path / "folder.sfl").mkdir()
+    with pytest.raises(surfeltex.BadInputError, match="folder.sfl"):
+        surfeltex.read(str(tmp_path / "folder.sfl"))
+    bomb = tmp_path / "bomb.off"
+    bomb.write_text("OFF\n1000000000 1000000000 0\n0 0 0\n")
+    with pytest.raises(surfeltex.BadInputError, match="bomb.off"):
+        surfeltex.read(str(bomb))
+
+    cloud = surfeltex.read(STAR)
+    param = surfeltex.parameterize(cloud)
+    huge = tmp_path / "huge.png"
+    huge.write_bytes(huge_png_header(100000, 100000))
+    with pytest.raises(surfeltex.BadInputError, match="huge.png"):
+        surfeltex.map_textures(cloud, param, textures={0: str(huge)})
+
+    with pytest.raises(surfeltex.Error) as e:
+        surfeltex.write(str(fifo), cloud)
+    assert "fifo" in str(e.value)
+    assert stat_is_fifo(fifo)
+
+    points, normals = torus()
+    with pytest.raises(surfeltex.BadInputError, match="genus 1"):
+        surfeltex.parameterize(surfeltex.Cloud(points, normals=normals))
+
+
+def stat_is_fifo(path):
+    import stat
+    return stat.S_ISFIFO(os.lstat(path).st_mode)

@@ -21,6 +21,10 @@ namespace {
 } // namespace
 
 AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)) {
+  // The rename would replace a device node, a FIFO or a folder's entry with a regular file.
+  struct stat existing {};
+  if (::stat(target_.c_str(), &existing) == 0 && !S_ISREG(existing.st_mode))
+    throw usage_error(target_.string() + ": exists and is not a regular file");
   std::filesystem::path folder = target_.parent_path();
   if (folder.empty()) folder = ".";
   const std::string extension = target_.extension().string();
@@ -29,7 +33,6 @@ AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)
   if (fd_ < 0) fail(target_, "cannot create a temporary file in the target folder");
   temporary_ = name;
   // Keep the permissions of a file being replaced; a new file gets the usual 0644.
-  struct stat existing {};
   ::fchmod(fd_, ::stat(target_.c_str(), &existing) == 0 ? existing.st_mode & 07777 : 0644);
 }
 

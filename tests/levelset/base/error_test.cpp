@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -60,5 +61,16 @@ TEST(AtomicFile, WritesWholeFilesAndLeavesNoTemporary) {
   EXPECT_EQ(kept.str(), "second");
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1);
   EXPECT_THROW(write_file_atomically(dir / "no" / "such" / "folder.txt", "x"), Error);
+  // A FIFO (or a device node) is never replaced by a regular file.
+  const auto fifo = dir / "pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  try {
+    write_file_atomically(fifo, "x");
+    ADD_FAILURE() << "wrote onto a FIFO";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::Usage);
+    EXPECT_NE(std::string(e.what()).find("pipe: exists and is not a regular file"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(std::filesystem::is_fifo(fifo));
   std::filesystem::remove_all(dir);
 }
