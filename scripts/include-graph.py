@@ -37,7 +37,7 @@ MODULES = {
 # What each module may include besides itself: the layers below it.
 ALLOWED = {
     "sfl": set(),
-    "base": set(),
+    "base": {"sfl"},
     "surfels": {"base", "sfl"},
     "numerics": {"base", "surfels"},
     "surfelgraph": {"base", "surfels"},

@@ -192,8 +192,8 @@ void check_outputs(std::span<const fs::path> inputs, std::span<const fs::path> o
 
 namespace {
 
-/// A fresh name for the temporary file: the target's name behind a dot (hidden) and
-/// a suffix unique in this process and very likely across processes.
+/// A fresh name for the temporary file: the target's name behind a dot (hidden), a
+/// suffix unique in this process and very likely across processes, and the extension.
 fs::path temp_name(const fs::path& target, unsigned attempt) {
   static std::atomic<unsigned> counter{0};
   static constexpr char kAlphabet[] = "abcdefghijklmnopqrstuvwxyz0123456789";
@@ -207,7 +207,8 @@ fs::path temp_name(const fs::path& target, unsigned attempt) {
     suffix += kAlphabet[(seed >> 33) % 36];
   }
   fs::path folder = target.parent_path();
-  std::string leaf = "." + target.filename().string() + ".tmp" + suffix;
+  // The target's extension ends the name too, for writers that pick the format from it.
+  std::string leaf = "." + target.filename().string() + ".tmp" + suffix + target.extension().string();
   return folder.empty() ? fs::path(leaf) : folder / leaf;
 }
 

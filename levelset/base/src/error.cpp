@@ -1,5 +1,7 @@
 #include "levelset/base/error.h"
 
+#include <sfl/error.h>
+
 namespace levelset {
 
 std::string_view to_string(ErrorKind kind) {
@@ -19,6 +21,12 @@ Error::Error(ErrorKind kind, std::string message, ErrorContext context)
   if (context_.byte_offset) what_ += "byte " + std::to_string(*context_.byte_offset) + ": ";
   if (context_.surfel) what_ += "surfel " + std::to_string(*context_.surfel) + ": ";
   what_ += message_;
+}
+
+Error from_sfl_error(const sfl::Error& error, ErrorKind kind) {
+  ErrorContext context{.file = error.file()};
+  if (error.offset() != sfl::Error::kNoOffset) context.byte_offset = error.offset();
+  return Error(kind, error.message(), std::move(context));
 }
 
 } // namespace levelset

@@ -13,12 +13,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-Error from_sfl(const sfl::Error& e, ErrorKind kind) {
-  ErrorContext context{.file = e.file()};
-  if (e.offset() != sfl::Error::kNoOffset) context.byte_offset = e.offset();
-  return Error(kind, e.message(), std::move(context));
-}
-
 /// Whether the folder `path` would be written in exists.
 bool folder_exists(const fs::path& path) {
   std::error_code ec;
@@ -32,7 +26,7 @@ void check_input_file(const fs::path& path) {
   try {
     sfl::check_input_file(path);
   } catch (const sfl::Error& e) {
-    throw from_sfl(e, ErrorKind::BadInput);
+    throw from_sfl_error(e, ErrorKind::BadInput);
   }
 }
 
@@ -45,7 +39,7 @@ std::string read_input_file(const fs::path& path, std::uint64_t max_bytes) {
                       {.file = path.string()});
     return file.read_text();
   } catch (const sfl::Error& e) {
-    throw from_sfl(e, ErrorKind::BadInput);
+    throw from_sfl_error(e, ErrorKind::BadInput);
   } catch (const std::bad_alloc&) {
     throw bad_input("out of memory while reading the file", {.file = path.string()});
   }
@@ -72,7 +66,7 @@ void check_outputs(std::span<const fs::path> inputs, std::span<const fs::path> o
   try {
     sfl::check_outputs(inputs, in_existing_folders);
   } catch (const sfl::Error& e) {
-    throw from_sfl(e, ErrorKind::Usage);
+    throw from_sfl_error(e, ErrorKind::Usage);
   }
 }
 

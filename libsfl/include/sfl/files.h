@@ -78,7 +78,8 @@ void check_outputs(std::span<const std::filesystem::path> inputs,
                    std::span<const std::filesystem::path> outputs);
 
 /// One file written atomically: the bytes go to a new temporary file in the target's
-/// folder (`.NAME.tmpXXXXXX`, created exclusively, permissions of the file it replaces
+/// folder (`.NAME.tmpXXXXXX.EXT`, the target's extension kept for writers that pick the
+/// format from it; created exclusively, permissions of the file it replaces
 /// or 0666 minus the umask), and commit() syncs it to disk, renames it over the target
 /// and syncs the folder. Until commit() succeeds the target is untouched; the
 /// destructor removes the temporary file of an uncommitted writer (an exception, an

@@ -1,9 +1,12 @@
 #pragma once
 /// @file atomic_file.h
-/// @brief The one way the levelset libraries and their programs write a file: into a
-/// temporary file of a unique name in the target's folder, flushed to disk and renamed over
-/// the target at the end, so a reader never sees half a file and a failed write leaves the
-/// old file (or none) and no temporary behind.
+/// @brief The levelset libraries' face of sfl::AtomicFile, the project's one atomic writer: a
+/// temporary file of a unique name beside the target (its extension kept, so a writer that
+/// picks the format from it, such as OpenImageIO, sees the target's), flushed to disk and
+/// renamed over the target at the end. A reader never sees half a file; a failed write leaves
+/// the old file (or none) and no temporary behind. Failures are levelset::Error.
+
+#include <sfl/files.h>
 
 #include <filesystem>
 #include <string_view>
@@ -12,18 +15,13 @@ namespace levelset {
 
 class AtomicFile {
 public:
-  /// Creates the temporary file ".NAME.XXXXXX.EXT" beside `target` (the extension kept, so a
-  /// writer that picks the format from it, such as OpenImageIO, sees the target's).
-  /// @throw Error (Internal) naming the target if it cannot be created
-  explicit AtomicFile(std::filesystem::path target);
-  /// Removes the temporary file unless commit() succeeded.
-  ~AtomicFile();
-  AtomicFile(const AtomicFile&) = delete;
-  AtomicFile& operator=(const AtomicFile&) = delete;
+  /// @throw Error (Usage) for a target that exists and is not a regular file, (Internal)
+  ///        naming the target if the temporary file cannot be created
+  explicit AtomicFile(const std::filesystem::path& target);
 
-  [[nodiscard]] const std::filesystem::path& target() const { return target_; }
+  [[nodiscard]] const std::filesystem::path& target() const { return file_.target(); }
   /// Where to write (for writers that open a file by name).
-  [[nodiscard]] const std::filesystem::path& temporary_path() const { return temporary_; }
+  [[nodiscard]] const std::filesystem::path& temporary_path() const { return file_.temp_path(); }
   /// Appends bytes to the temporary file. @throw Error (Internal) on a failed write
   void write(std::string_view bytes);
   /// Flushes the temporary file to disk and renames it over the target.
@@ -31,10 +29,7 @@ public:
   void commit();
 
 private:
-  std::filesystem::path target_;
-  std::filesystem::path temporary_;
-  int fd_ = -1;
-  bool committed_ = false;
+  sfl::AtomicFile file_;
 };
 
 /// Writes `bytes` to `target` through an AtomicFile.

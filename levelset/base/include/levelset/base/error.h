@@ -14,6 +14,10 @@
 #include <string>
 #include <string_view>
 
+namespace sfl {
+class Error;
+}
+
 namespace levelset {
 
 enum class ErrorKind {
@@ -59,6 +63,9 @@ private:
 [[nodiscard]] inline Error internal_error(std::string message, ErrorContext context = {}) {
   return Error(ErrorKind::Internal, std::move(message), std::move(context));
 }
+
+/// An sfl::Error as an Error of `kind`: its file and byte offset become the context.
+[[nodiscard]] Error from_sfl_error(const sfl::Error& error, ErrorKind kind);
 
 /// Thrown by an algorithm that was cancelled through its Interrupter.
 class Cancelled final : public Error {
