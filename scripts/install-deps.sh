@@ -7,7 +7,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config git python3   # python3: scripts/include-graph.py (a test)
-  time                                 # /usr/bin/time for peak memory in scripts/bench-sfl2text.sh
+  time                                 # /usr/bin/time: peak memory in scripts/bench-sfl2text.sh and the hostile corpus
   clang libclang-rt-14-dev             # fuzzer and sanitizer runtime
   libgtest-dev libgmock-dev libbenchmark-dev
   libglm-dev libnanoflann-dev libomp-dev

@@ -281,7 +281,7 @@ void SplatTest::imagesAreUpright() {
 
 void SplatTest::largeSplatsKeepTheirSize() {
   // One disc facing the camera, projected about 310 pixels wide: beyond llvmpipe's
-  // point-size limit of 255, which used to clamp it into a smaller square.
+  // point-size limit of 255, which clamps a point sprite into a smaller square.
   SurfelData data;
   data.cloud.positions = {levelset::Vec3(0, 0, 0)};
   data.cloud.normals = {levelset::Vec3(0, 0, 1)};

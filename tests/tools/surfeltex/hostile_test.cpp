@@ -1,8 +1,10 @@
 // Hostile inputs and outputs for every program (surfeltex, sfl2text, text2sfl), crafted at
 // test time: FIFOs, device nodes, folders, image headers declaring huge images, PLY/OFF count
 // bombs, outputs that are inputs by any spelling, batch name collisions, writes that fail.
-// Every case must exit 1 or 2 with a message naming the file; a hang is caught by `timeout`
-// (exit 124); inputs and previous outputs stay byte for byte; no temporary file remains.
+// Every case must exit 1 or 2 with a message naming the file within the bounds of
+// bounded_run.h; inputs and previous outputs stay byte for byte; no temporary file remains.
+#include "bounded_run.h"
+
 #include <gtest/gtest.h>
 
 #include <sys/stat.h>
@@ -22,18 +24,8 @@ namespace fs = std::filesystem;
 namespace {
 
 using Strings = std::vector<std::string>;
-
-struct Result {
-  int code = -1;
-  std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using bounded_run::Result;
+using bounded_run::slurp;
 
 void spit(const fs::path& p, const std::string& bytes) {
   std::ofstream out(p, std::ios::binary);
@@ -98,17 +90,9 @@ protected:
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  /// Runs `program args` in the test folder through bash, after `setup` (e.g. a file size
-  /// limit), stopped after 60 s: a hang guard, not a timing assert (a refusal costs what
-  /// `surfeltex --help` costs, the start of the process).
+  /// Runs `program args` in the test folder (bounded_run::run).
   Result run(const std::string& program, const std::string& args, const std::string& setup = "") const {
-    spit(dir_ / "cmd.sh", "cd '" + dir_.string() + "' || exit 99\n" + setup + "\nexec timeout -k 5 60 " + program +
-                              " " + args + " >stdout 2>stderr\n");
-    const int status = std::system(("bash '" + (dir_ / "cmd.sh").string() + "'").c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.err = slurp(dir_ / "stderr");
-    return r;
+    return bounded_run::run(dir_, program, args, setup);
   }
   Result surfeltex(const std::string& args, const std::string& setup = "") const {
     return run(SURFELTEX_EXE, args, setup);

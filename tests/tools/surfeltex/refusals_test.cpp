@@ -1,20 +1,18 @@
 // surfeltex refuses, before any work, what it cannot map: models that are not one closed
 // genus-0 surface (unless --allow-open), non-finite or out-of-range options (exit 2),
 // degenerate anchors (exit 1), each with what was found.
+#include "bounded_run.h"
 #include "levelset/surfels/xyzn.h"
 #include "support/surface_samples.h"
 
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
-#include <sstream>
 #include <string>
 
 namespace fs = std::filesystem;
@@ -22,10 +20,7 @@ namespace ss = surface_samples;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string err;
-};
+using bounded_run::Result;
 
 class Refusals : public ::testing::Test {
 protected:
@@ -38,14 +33,8 @@ protected:
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  Result run(const std::string& args) const {
-    const std::string err = (dir_ / "stderr").string();
-    const int status = std::system((std::string(SURFELTEX_EXE) + " " + args + " -q >/dev/null 2>" + err).c_str());
-    std::ifstream in(err);
-    std::stringstream s;
-    s << in.rdbuf();
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
-  }
+  /// Runs `surfeltex ARGS -q` in the test folder (bounded_run::run).
+  Result run(const std::string& args) const { return bounded_run::run(dir_, SURFELTEX_EXE, args + " -q"); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
   std::string write(const std::string& name, const levelset::surfels::SurfelCloud& m) const {
     levelset::surfels::write_xyzn(m, path(name));
