@@ -285,7 +285,8 @@ std::vector<Vec3> hierarchical_directions(const std::vector<Vec3>& positions, co
 
 std::vector<Vec3> hierarchical_directions(const surfelgraph::SurfaceFans& fans, const std::vector<Vec3>& positions,
                                           const std::vector<Vec3>& normals, const Vec3& center,
-                                          Interrupter* interrupter, HierarchicalStats* stats_out) {
+                                          Interrupter* interrupter, HierarchicalStats* stats_out,
+                                          const surfelgraph::PlanarSurfelGraph* prebuilt) {
   const std::size_t n = positions.size();
   if (normals.size() != n || fans.size() != n)
     throw usage_error("hierarchical embedding: " + std::to_string(n) + " positions but " +
@@ -295,8 +296,14 @@ std::vector<Vec3> hierarchical_directions(const surfelgraph::SurfaceFans& fans, 
   HierarchicalStats stats;
   if (interrupter != nullptr) interrupter->start("hierarchical embedding");
   const auto t0 = Clock::now();
-  surfelgraph::SurfelGraphStats graph_stats;
-  const surfelgraph::SurfelGraph graph = surfelgraph::planar_surfel_graph(fans, positions, normals, interrupter, graph_stats);
+  surfelgraph::PlanarSurfelGraph built;
+  if (prebuilt == nullptr)
+    built.graph = surfelgraph::planar_surfel_graph(fans, positions, normals, interrupter, built.stats);
+  else if (prebuilt->graph.size() != n)
+    throw usage_error("hierarchical embedding: a graph of " + std::to_string(prebuilt->graph.size()) +
+                      " surfels for " + std::to_string(n));
+  const surfelgraph::SurfelGraph& graph = prebuilt != nullptr ? prebuilt->graph : built.graph;
+  const surfelgraph::SurfelGraphStats& graph_stats = prebuilt != nullptr ? prebuilt->stats : built.stats;
   stats.graph_edges = graph_stats.edges;
   std::vector<Ring> rings;
   try {

@@ -156,7 +156,8 @@ SphereFrame sphere_frame(const TrackedSurface& surface, const ParameterizationOp
 } // namespace
 
 Parameterization parameterize(const TrackedSurface& surface, const ParameterizationOptions& options,
-                              Interrupter* interrupter, ProjectionStats* stats, const surfelgraph::SurfaceFans* fans) {
+                              Interrupter* interrupter, ProjectionStats* stats, const surfelgraph::SurfaceFans* fans,
+                              const surfelgraph::PlanarSurfelGraph* graph) {
   const std::size_t n = surface.positions.size();
   if (n == 0) throw usage_error("parameterize: no surfels");
   if (surface.normals.size() != n)
@@ -181,7 +182,7 @@ Parameterization parameterize(const TrackedSurface& surface, const Parameterizat
   if (options.projection == SphereProjection::Tutte) {
     TutteStats* tutte = stats != nullptr ? &stats->tutte : nullptr;
     result.directions = fans != nullptr
-                            ? tutte_directions(*fans, surface.positions, surface.normals, c, interrupter, tutte)
+                            ? tutte_directions(*fans, surface.positions, surface.normals, c, interrupter, tutte, graph)
                             : tutte_directions(surface.positions, surface.normals, c, interrupter, tutte);
     return result;
   }
@@ -189,7 +190,7 @@ Parameterization parameterize(const TrackedSurface& surface, const Parameterizat
     HierarchicalStats* hierarchical = stats != nullptr ? &stats->hierarchical : nullptr;
     result.directions =
         fans != nullptr
-            ? hierarchical_directions(*fans, surface.positions, surface.normals, c, interrupter, hierarchical)
+            ? hierarchical_directions(*fans, surface.positions, surface.normals, c, interrupter, hierarchical, graph)
             : hierarchical_directions(surface.positions, surface.normals, c, interrupter, hierarchical);
     return result;
   }

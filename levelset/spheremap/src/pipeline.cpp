@@ -58,9 +58,10 @@ bool maps_any_genus0(SphereProjection p) {
 /// The projections that embed the surfel graph (and so take the input surface's fans).
 bool maps_the_graph(SphereProjection p) { return p == SphereProjection::Tutte || p == SphereProjection::Hierarchical; }
 
-/// What a pipeline run shares between its stages: the input surface and its fans, built at
-/// most once (for the fold counts of the star-shaped flow, the repair, the graph embeddings
-/// and the judge).
+/// What a pipeline run shares between its stages: the input surface, its fans and its planar
+/// surfel graph, each built at most once (the fans for the surface check, the fold counts of
+/// the star-shaped flow, the repair, the graph embeddings and the judge; the graph for the
+/// surface check and the graph embeddings).
 class Surface {
 public:
   Surface(const surfels::SurfelCloud& model, const PipelineOptions& options, Interrupter* interrupter)
@@ -81,6 +82,20 @@ public:
   }
   [[nodiscard]] double seconds_fans() const { return seconds_fans_; }
 
+  /// Checks the surface, keeping the planar surfel graph the check builds.
+  [[nodiscard]] surfelgraph::SurfaceCheck check(const surfelgraph::SurfaceCheckOptions& options) {
+    return surfelgraph::check_surface(fans(), model_.positions, model_.normals, options, interrupter_, &graph_);
+  }
+  /// The planar surfel graph of the fans: the surface check's, else built on first use.
+  [[nodiscard]] const surfelgraph::PlanarSurfelGraph& graph() {
+    if (!graph_) {
+      graph_.emplace();
+      graph_->graph = surfelgraph::planar_surfel_graph(fans(), model_.positions, model_.normals, interrupter_,
+                                                       graph_->stats);
+    }
+    return *graph_;
+  }
+
   /// The candidate's map on its directions as stored.
   [[nodiscard]] Judgement judge(const Parameterization& param) {
     const std::vector<Vec3> stored = surfels::round_to_stored(param.directions);
@@ -93,6 +108,7 @@ private:
   Interrupter* interrupter_;
   TrackedSurface input_;
   std::optional<surfelgraph::SurfaceFans> fans_;
+  std::optional<surfelgraph::PlanarSurfelGraph> graph_;
   double seconds_fans_ = 0.0;
 };
 
@@ -259,8 +275,7 @@ ModelParameterization parameterize_model(const surfels::SurfelCloud& model, cons
   {
     const auto t0 = Clock::now();
     const StageScope stage(interrupter, "surface check");
-    out.surface = surfelgraph::check_surface(surface.fans(), model.positions, model.normals, options.surface_check,
-                                             interrupter);
+    out.surface = surface.check(options.surface_check);
     out.seconds_check = seconds_since(t0);
   }
   if (!out.surface.closed_genus0() && !options.allow_open)
@@ -286,8 +301,9 @@ ModelParameterization parameterize_model(const surfels::SurfelCloud& model, cons
     sphere.projection = c.projection;
     const auto t0 = Clock::now();
     Attempt a;
-    a.param = parameterize(mapped, sphere, interrupter, &projection_stats,
-                           on_input && maps_the_graph(c.projection) ? &surface.fans() : nullptr);
+    const bool graph = on_input && maps_the_graph(c.projection);
+    a.param = parameterize(mapped, sphere, interrupter, &projection_stats, graph ? &surface.fans() : nullptr,
+                           graph ? &surface.graph() : nullptr);
     if (c.projection == SphereProjection::Harmonic) out.harmonic = projection_stats.harmonic;
     if (c.projection == SphereProjection::Tutte) out.tutte = projection_stats.tutte;
     if (c.projection == SphereProjection::Hierarchical) out.hierarchical = projection_stats.hierarchical;

@@ -139,7 +139,7 @@ std::vector<Vec3> tutte_directions(const std::vector<Vec3>& positions, const std
 
 std::vector<Vec3> tutte_directions(const surfelgraph::SurfaceFans& fans, const std::vector<Vec3>& positions,
                                    const std::vector<Vec3>& normals, const Vec3& center, Interrupter* interrupter,
-                                   TutteStats* stats_out) {
+                                   TutteStats* stats_out, const surfelgraph::PlanarSurfelGraph* prebuilt) {
   const std::size_t n = positions.size();
   if (normals.size() != n || fans.size() != n)
     throw usage_error("Tutte embedding: " + std::to_string(n) + " positions but " +
@@ -149,8 +149,14 @@ std::vector<Vec3> tutte_directions(const surfelgraph::SurfaceFans& fans, const s
   TutteStats stats;
   const auto t0 = Clock::now();
   if (interrupter != nullptr) interrupter->start("tutte embedding");
-  surfelgraph::SurfelGraphStats graph_stats;
-  const surfelgraph::SurfelGraph graph = surfelgraph::planar_surfel_graph(fans, positions, normals, interrupter, graph_stats);
+  surfelgraph::PlanarSurfelGraph built;
+  if (prebuilt == nullptr)
+    built.graph = surfelgraph::planar_surfel_graph(fans, positions, normals, interrupter, built.stats);
+  else if (prebuilt->graph.size() != n)
+    throw usage_error("Tutte embedding: a graph of " + std::to_string(prebuilt->graph.size()) + " surfels for " +
+                      std::to_string(n));
+  const surfelgraph::SurfelGraph& graph = prebuilt != nullptr ? prebuilt->graph : built.graph;
+  const surfelgraph::SurfelGraphStats& graph_stats = prebuilt != nullptr ? prebuilt->stats : built.stats;
   stats.candidate_edges = graph_stats.candidate_edges;
   stats.crossing_edges = graph_stats.crossing_edges;
   stats.twisted_edges = graph_stats.twisted_edges;

@@ -83,7 +83,7 @@ std::string SurfaceCheck::summary() const {
 
 SurfaceCheck check_surface(const SurfaceFans& fans, const std::vector<Vec3>& positions,
                            const std::vector<Vec3>& normals, const SurfaceCheckOptions& options,
-                           Interrupter* interrupter) {
+                           Interrupter* interrupter, std::optional<PlanarSurfelGraph>* whole_graph) {
   SurfaceCheck c;
   c.surfels = positions.size();
   c.min_surfels = options.min_surfels;
@@ -101,7 +101,8 @@ SurfaceCheck check_surface(const SurfaceFans& fans, const std::vector<Vec3>& pos
     else c.stray_surfels += size[l];
   }
   if (c.components != 1) return c;
-  SurfelGraphStats stats;
+  PlanarSurfelGraph built;
+  const SurfelGraphStats& stats = built.stats;
   std::vector<std::uint8_t> open_sided;
   std::vector<Vec3> rim_normals;
   auto graph = [&](const SurfaceFans& f, const std::vector<Vec3>& p, const std::vector<Vec3>& n) {
@@ -109,7 +110,7 @@ SurfaceCheck check_surface(const SurfaceFans& fans, const std::vector<Vec3>& pos
     open_sided.assign(f.size(), 0);
     for (std::size_t i = 0; i < f.size(); ++i)
       for (std::uint32_t k = f.offsets[i]; k < f.offsets[i + 1]; ++k) open_sided[i] |= std::uint8_t(f.closed[k] == 0);
-    (void)planar_surfel_graph(f, p, n, interrupter, stats);
+    built.graph = planar_surfel_graph(f, p, n, interrupter, built.stats);
   };
   if (c.stray_surfels == 0) {
     graph(fans, positions, normals);
@@ -131,6 +132,7 @@ SurfaceCheck check_surface(const SurfaceFans& fans, const std::vector<Vec3>& pos
     if (double(open) >= options.min_hole_open_rim * double(face.rim.size()) && facing <= options.max_hole_rim_facing)
       ++c.holes, c.boundary_edges += face.sides;
   }
+  if (whole_graph != nullptr && c.stray_surfels == 0) *whole_graph = std::move(built);
   return c;
 }
 

@@ -35,6 +35,7 @@
 #include "levelset/base/vec.h"
 #include "levelset/base/interrupter.h"
 #include "levelset/surfelgraph/fans.h"
+#include "levelset/surfelgraph/surfel_graph.h"
 
 #include <cstddef>
 #include <vector>
@@ -55,12 +56,14 @@ struct HierarchicalStats {
 
 /// Unit sphere directions of the surfels. @param center the sphere's centre (for the final
 /// rotation only, as for the Tutte embedding). @param fans build_surface_fans of these surfels.
+/// @param graph planar_surfel_graph of the same, if built already (else built here)
 /// @throw Error (Usage) on mismatched sizes or fewer than 4 surfels,
 /// (Internal) if the graph is not a triangulated sphere, levelset::Cancelled
 [[nodiscard]] std::vector<Vec3> hierarchical_directions(const surfelgraph::SurfaceFans& fans, const std::vector<Vec3>& positions,
                                                         const std::vector<Vec3>& normals, const Vec3& center,
                                                         Interrupter* interrupter = nullptr,
-                                                        HierarchicalStats* stats = nullptr);
+                                                        HierarchicalStats* stats = nullptr,
+                                                        const surfelgraph::PlanarSurfelGraph* graph = nullptr);
 
 /// The same, with the fans built with FanOptions' defaults.
 [[nodiscard]] std::vector<Vec3> hierarchical_directions(const std::vector<Vec3>& positions,

@@ -131,11 +131,13 @@ struct ProjectionStats {
 /// @throw levelset::Cancelled if `interrupter` asks to stop
 /// @param stats  figures of the harmonic and Tutte projections (may be null)
 /// @param fans   the surface's fans for the Tutte and hierarchical projections (built from `surface` if null)
+/// @param graph  the planar surfel graph of those fans, if built already (used only with `fans`)
 [[nodiscard]] Parameterization parameterize(const TrackedSurface& surface,
                                             const ParameterizationOptions& options = {},
                                             Interrupter* interrupter = nullptr,
                                             ProjectionStats* stats = nullptr,
-                                            const surfelgraph::SurfaceFans* fans = nullptr);
+                                            const surfelgraph::SurfaceFans* fans = nullptr,
+                                            const surfelgraph::PlanarSurfelGraph* graph = nullptr);
 
 /// The parameterization given by directions computed earlier (e.g. read back from a file:
 /// surfels::stored_directions()), in the frame of `options`: centre (default: the centroid of

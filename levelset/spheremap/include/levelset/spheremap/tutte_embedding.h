@@ -33,6 +33,7 @@
 #include "levelset/base/vec.h"
 #include "levelset/base/interrupter.h"
 #include "levelset/surfelgraph/fans.h"
+#include "levelset/surfelgraph/surfel_graph.h"
 
 #include <cstddef>
 #include <vector>
@@ -74,9 +75,11 @@ struct TutteStats {
                                                  const Vec3& center, Interrupter* interrupter = nullptr,
                                                  TutteStats* stats = nullptr);
 
-/// The same from fans built already (build_surface_fans of these positions and normals).
+/// The same from fans built already (build_surface_fans of these positions and normals) and,
+/// if not null, their planar surfel graph built already (planar_surfel_graph of the same).
 [[nodiscard]] std::vector<Vec3> tutte_directions(const surfelgraph::SurfaceFans& fans, const std::vector<Vec3>& positions,
                                                  const std::vector<Vec3>& normals, const Vec3& center,
-                                                 Interrupter* interrupter = nullptr, TutteStats* stats = nullptr);
+                                                 Interrupter* interrupter = nullptr, TutteStats* stats = nullptr,
+                                                 const surfelgraph::PlanarSurfelGraph* graph = nullptr);
 
 } // namespace levelset::spheremap

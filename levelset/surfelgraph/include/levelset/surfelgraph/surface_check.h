@@ -31,8 +31,10 @@
 #include "levelset/base/interrupter.h"
 #include "levelset/base/vec.h"
 #include "levelset/surfelgraph/fans.h"
+#include "levelset/surfelgraph/surfel_graph.h"
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -73,9 +75,12 @@ struct SurfaceCheck {
 };
 
 /// Checks the model sampled by `fans` (of `positions`, `normals`). Builds the planar surfel
-/// graph when the model has one component (its cost: the graph embeddings'). @throw Cancelled
+/// graph when the model has one component (its cost: the graph embeddings'); when that graph
+/// spans every surfel (no stray ones), it is left in `whole_graph` (if given) for the
+/// embeddings to reuse. @throw Cancelled
 [[nodiscard]] SurfaceCheck check_surface(const SurfaceFans& fans, const std::vector<Vec3>& positions,
                                          const std::vector<Vec3>& normals, const SurfaceCheckOptions& options = {},
-                                         Interrupter* interrupter = nullptr);
+                                         Interrupter* interrupter = nullptr,
+                                         std::optional<PlanarSurfelGraph>* whole_graph = nullptr);
 
 } // namespace levelset::surfelgraph

@@ -89,6 +89,13 @@ struct SurfelGraphStats {
 ///    cotangent weights raised to 0.01 where a skipped flip leaves them smaller (Tutte's
 ///    theorem wants positive weights). The cotangent weights' map distorts angles several
 ///    times less than the mean value weights'.
+/// A planar surfel graph with the figures of its construction: built once per model, shared by
+/// the surface check and the graph embeddings.
+struct PlanarSurfelGraph {
+  SurfelGraph graph;
+  SurfelGraphStats stats;
+};
+
 [[nodiscard]] SurfelGraph planar_surfel_graph(const SurfaceFans& fans, const std::vector<Vec3>& positions,
                                               const std::vector<Vec3>& normals, Interrupter* interrupter,
                                               SurfelGraphStats& stats);
