@@ -33,6 +33,13 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(SurfeltexWarnings)
 include(SurfeltexSanitizers)
+if(SURFELTEX_BUILD_FUZZ)
+  # Coverage instrumentation and the sanitizers for every library, so the fuzzers in tests/fuzz
+  # run the code the programs run.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # What the tests read (golden SFL files, small models, textures; tests/data/README.md) and
 # what the demo reads (data/README.md): both inside the repository.

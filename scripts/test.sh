@@ -34,15 +34,15 @@ cmake --build build-asan -j "$jobs"
 # Leak checking is off for the driver-level GUI tests only (Mesa keeps its allocations).
 ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}" UBSAN_OPTIONS="print_stacktrace=1" run_ctest build-asan
 
-echo "== fuzzing the SFL, PLY and image readers"
+echo "== fuzzing the SFL, PLY, image and anchors readers"
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DSURFELTEX_BUILD_FUZZ=ON \
-      -DSURFELTEX_BUILD_LEVELSET=OFF -DSURFELTEX_BUILD_TOOLS=OFF -DSURFELTEX_BUILD_PLUGIN=OFF \
+      -DSURFELTEX_BUILD_TOOLS=OFF -DSURFELTEX_BUILD_PLUGIN=OFF -DSURFELTEX_BUILD_PYTHON=OFF \
       -DSURFELTEX_BUILD_TESTS=OFF -DSURFELTEX_BUILD_BENCH=OFF
 cmake --build build-fuzz -j "$jobs"
 if [[ -x build-fuzz/tests/fuzz/sfl_read_fuzzer ]]; then
   bash tests/fuzz/run_fuzzer.sh build-fuzz/tests/fuzz/sfl_read_fuzzer "${SURFELTEX_FUZZ_SECONDS:-60}"
-  for reader in ply image; do
+  for reader in ply image anchors; do
     bash tests/fuzz/run_fuzzer.sh "build-fuzz/tests/fuzz/${reader}_read_fuzzer" "${SURFELTEX_FUZZ_SECONDS:-60}" \
       "tests/fuzz/seeds/$reader"
   done
