@@ -1,4 +1,5 @@
-// surfeltex quality OUT.sfl... [--mesh M.off] [--json]: quality of the stored parameterization.
+// surfeltex quality OUT.sfl... [--mesh M.off] [--json]: quality of the stored parameterization and,
+// for a mapped model, the distortion of its texture mapping per texture.
 #include "command.h"
 #include "steps.h"
 
@@ -7,7 +8,9 @@
 #include "levelset/surfelgraph/surface_check.h"
 #include "levelset/surfels/sfl_bridge.h"
 #include "levelset/texturemap/stats_json.h"
+#include "levelset/texturemap/texture_distortion.h"
 
+#include <cstdio>
 #include <memory>
 #include <optional>
 
@@ -41,6 +44,22 @@ Runner setup(CLI::App& app) {
       const auto param = levelset::spheremap::parameterization_from_directions(
           levelset::surfels::stored_directions(model.scene), model.cloud.positions);
       const auto q = measure(model, param, o->mesh, bar, stats);
+      std::string texture_summary;
+      const auto uv = levelset::surfels::stored_texture_uvs(model.scene);
+      const auto ids = levelset::surfels::stored_texture_ids(model.scene);
+      if (!uv.empty() && !ids.empty()) { // a mapped model: how its texture mapping distorts, per texture
+        const levelset::StageScope stage(&bar, "texture distortion");
+        const auto& cloud = model.cloud;
+        const auto fans = levelset::surfelgraph::build_surface_fans(cloud.positions, cloud.normals, {}, &bar);
+        for (const auto& [id, d] :
+             levelset::texturemap::texture_distortion_by_id(fans.consensus, cloud.positions, ids, uv)) {
+          stats["quality"]["texture_mapping"][std::to_string(id)] = levelset::texturemap::to_json(d);
+          char line[160];
+          std::snprintf(line, sizeof line, "; texture %d: angle distortion mean %.2f deg p95 %.2f deg, area mean %.3f",
+                        id, d.angle_mean, d.angle_p95, d.area_mean);
+          texture_summary += line;
+        }
+      }
       std::optional<levelset::surfelgraph::SurfaceCheck> surface;
       if (o->strict) {
         const levelset::StageScope stage(&bar, "surface check");
@@ -55,7 +74,7 @@ Runner setup(CLI::App& app) {
         j["input"] = input;
         say(false, j.dump());
       } else {
-        say(false, input + ": " + q.summary());
+        say(false, input + ": " + q.summary() + texture_summary);
       }
       if (surface && !surface->closed_genus0())
         throw levelset::bad_input("quality check failed: not one closed genus-0 surface: " + surface->summary());

@@ -100,6 +100,9 @@ void MapCli::add_to(CLI::App& app) {
       ->expected(3)
       ->check(CLI::Range(0.0, 1.0) & finite_number())
       ->capture_default_str();
+  add_enum_option(app, "--patch-map", patch_map, tx::patch_map_names(),
+                  "Where anchored patches take (u, v) from, for every texture [default: each texture's \"patch_map\" "
+                  "of the anchor file, else " + std::string(tx::to_string(tx::PatchMapOptions{}.mode)) + "]");
 }
 
 tx::TextureOptions MapCli::texture_options() const {
@@ -125,7 +128,7 @@ std::vector<std::string> MapCli::files() const {
 }
 
 MappingInputs MapCli::load() const {
-  MappingInputs inputs{tx::TextureSet(texture_options()), {}};
+  MappingInputs inputs{tx::TextureSet(texture_options()), {}, {}};
   for (const std::string& t : textures) {
     const auto [id, image] = tx::parse_texture_argument(t);
     inputs.textures.load(id, image);
@@ -133,6 +136,7 @@ MappingInputs MapCli::load() const {
   if (!anchors.empty()) inputs.anchors = tx::read_anchors(anchors);
   if (textures.empty()) // the command line wins; else the images of the project file
     for (const auto& [id, image] : inputs.anchors.textures) inputs.textures.load(id, image);
+  if (!patch_map.empty()) inputs.patches.per_texture.fill(tx::patch_map_from_string(patch_map));
   return inputs;
 }
 

@@ -9,6 +9,7 @@
 #include "levelset/base/enum_names.h"
 #include "levelset/spheremap/pipeline.h"
 #include "levelset/texturemap/anchors.h"
+#include "levelset/texturemap/patch_map.h"
 #include "levelset/surfels/model.h"
 #include "levelset/texturemap/textures.h"
 
@@ -64,6 +65,7 @@ struct ParameterizeCli {
 struct MappingInputs {
   levelset::texturemap::TextureSet textures;
   levelset::texturemap::AnchorSet anchors;
+  levelset::texturemap::PatchMapOptions patches; ///< --patch-map for every texture, when given
 };
 
 /// Options of the texture mapping (map, run).
@@ -76,6 +78,7 @@ struct MapCli {
   std::uint64_t max_texels = levelset::texturemap::kDefaultMaxTexels;
   std::string alpha = "premultiplied";
   std::vector<double> background{1.0, 1.0, 1.0}; ///< --background R,G,B of --alpha background
+  std::string patch_map; ///< --patch-map; "": each texture's from the anchor file, else the library's default
 
   void add_to(CLI::App& app);
   [[nodiscard]] levelset::texturemap::TextureOptions texture_options() const;

@@ -68,7 +68,9 @@ sm::QualityReport measure(const su::LoadedModel& model, const sm::Parameterizati
 
 void map(su::LoadedModel& model, const sm::Parameterization& param, const MappingInputs& inputs, ProgressBar& bar,
          nlohmann::json& stats) {
-  const tx::MapResult result = tx::map_textures(model.cloud, param, inputs.anchors, inputs.textures, {}, &bar);
+  tx::MapOptions options;
+  options.patches = inputs.patches;
+  const tx::MapResult result = tx::map_textures(model.cloud, param, inputs.anchors, inputs.textures, options, &bar);
   tx::store_result(model.scene, result);
   model.cloud.colours = result.colours;
   model.textures = tx::texture_names(inputs.textures);

@@ -226,6 +226,18 @@ std::vector<Vec2> stored_texture_uvs(const sfl::Scene& scene) {
   return uvs;
 }
 
+std::vector<std::uint8_t> stored_texture_ids(const sfl::Scene& scene) {
+  std::vector<std::uint8_t> ids;
+  bool all = true;
+  for_each_resolution(scene, [&](const sfl::SurfelSet& set, std::size_t) {
+    const auto flags = set.default_resolution().flags();
+    if (flags.size() != set.default_resolution().size()) all = false;
+    for (const std::uint32_t f : flags) ids.push_back(std::uint8_t((f & kFlagsTextureMask) >> kFlagsTextureShift));
+  });
+  if (!all) ids.clear();
+  return ids;
+}
+
 void store_colours(sfl::Scene& scene, std::span<const Vec3> colours) {
   check_size(scene, colours.size(), "the colours");
   for_each_resolution(scene, [&](sfl::SurfelSet& set, std::size_t first) {

@@ -139,6 +139,16 @@ void read_project_keys(const json& doc, const std::string& source, AnchorSet& se
     }
   }
   if (doc.contains("options")) set.options = read_options(doc.at("options"), source);
+  if (doc.contains("patch_map")) {
+    const json& m = doc.at("patch_map");
+    if (!m.is_object()) throw bad_input(source + ": \"patch_map\" must be an object of ID: mode");
+    for (const auto& [key, value] : m.items()) {
+      const std::string where = source + ": \"patch_map\".\"" + key + "\"";
+      if (key.size() != 1 || key[0] < '0' || key[0] >= char('0' + kMaxTextures))
+        throw bad_input(where + ": texture ID outside 0-7");
+      set.patch_maps[key[0] - '0'] = choice_value(value, where, patch_map_from_string);
+    }
+  }
 }
 
 void write_project_keys(const AnchorSet& set, json& doc) {
@@ -148,6 +158,11 @@ void write_project_keys(const AnchorSet& set, json& doc) {
     doc["textures"] = std::move(t);
   }
   if (set.options) doc["options"] = write_options(*set.options);
+  if (!set.patch_maps.empty()) {
+    json m = json::object();
+    for (const auto& [id, mode] : set.patch_maps) m[std::to_string(id)] = to_string(mode);
+    doc["patch_map"] = std::move(m);
+  }
 }
 
 void texture_paths_from_folder(AnchorSet& set, const std::filesystem::path& folder) {

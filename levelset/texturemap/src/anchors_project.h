@@ -10,9 +10,9 @@
 
 namespace levelset::texturemap::detail {
 
-/// Reads "textures" and "options" of `doc` (an object) into `set`. @throw Error (BadInput) naming the key
+/// Reads "textures", "options" and "patch_map" of `doc` (an object) into `set`. @throw Error (BadInput) naming the key
 void read_project_keys(const nlohmann::json& doc, const std::string& source, AnchorSet& set);
-/// Adds "textures" (if any) and "options" (if set) to `doc`.
+/// Adds "textures", "patch_map" (if any) and "options" (if set) to `doc`.
 void write_project_keys(const AnchorSet& set, nlohmann::json& doc);
 
 /// Relative texture paths read from a file in `folder`, as paths from the working folder.

@@ -31,6 +31,16 @@ MapResult map_textures(const surfels::SurfelCloud& cloud, const spheremap::Param
   MapResult result;
   result.anchors = resolved.size();
   result.mapping = map_coordinates(param, resolved, &cloud.positions, interrupter);
+  PatchMapOptions patches = options.patches;
+  for (int id = 0; id < kMaxTextures; ++id) {
+    auto& choice = patches.per_texture[std::size_t(id)];
+    if (const auto named = anchors.patch_maps.find(id); !choice && named != anchors.patch_maps.end())
+      choice = named->second;
+    const glm::ivec2 size = textures.size(id);
+    if (size.x > 0 && size.y > 0) patches.aspects[std::size_t(id)] = double(size.x) / double(size.y);
+  }
+  result.patches = apply_patch_maps(cloud.positions, cloud.normals, param, resolved, patches, result.mapping,
+                                    interrupter);
   std::vector<Vec2> footprints;
   if (textures.options().filter == TextureFilter::Mipmap) {
     if (interrupter != nullptr) interrupter->start("footprints");

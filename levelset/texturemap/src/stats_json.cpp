@@ -58,6 +58,29 @@ nlohmann::json hierarchical_json(const spheremap::HierarchicalStats& h) {
 
 } // namespace
 
+nlohmann::json to_json(const TextureDistortion& d) {
+  return {{"triangles", d.triangles},          {"inverted", d.inverted},
+          {"angle_distortion_deg_mean", d.angle_mean}, {"angle_distortion_deg_p95", d.angle_p95},
+          {"area_distortion_mean", d.area_mean},       {"area_distortion_p95", d.area_p95}};
+}
+
+nlohmann::json to_json(const PatchReport& r) {
+  nlohmann::json j;
+  j["requested"] = std::string(to_string(r.requested));
+  j["used"] = std::string(to_string(r.used));
+  if (!r.fallback.empty()) j["fallback"] = r.fallback;
+  j["surfels"] = r.surfels;
+  j["margin_surfels"] = r.margin;
+  j["distortion"]["sphere"] = to_json(r.sphere);
+  if (r.surface_built) j["distortion"]["surface"] = to_json(r.surface);
+  const PatchContinuity& c = r.continuity;
+  j["continuity"] = {{"inside_edges", c.inside_edges}, {"inside_uv_step_mean", c.inside_mean},
+                     {"inside_uv_step_max", c.inside_max}, {"border_edges", c.border_edges},
+                     {"border_uv_jump_mean", c.border_mean}, {"border_uv_jump_max", c.border_max},
+                     {"border_shift_from_sphere_mean", c.shift_mean}, {"border_shift_from_sphere_max", c.shift_max}};
+  return j;
+}
+
 nlohmann::json to_json(const surfelgraph::SurfaceCheck& c) {
   return {{"closed_genus0", c.closed_genus0()}, {"summary", c.summary()},  {"components", c.components},
           {"stray_surfels", c.stray_surfels},   {"genus", c.handles},      {"holes", c.holes},
@@ -145,6 +168,9 @@ nlohmann::json to_json(const MapResult& result, const TextureSet& textures) {
   for (int id = 0; id < kMaxTextures; ++id)
     if (textures.has(id)) files[std::to_string(id)] = textures.path(id);
   m["textures"] = files;
+  nlohmann::json patches = nlohmann::json::object();
+  for (const PatchReport& r : result.patches) patches[std::to_string(r.texture)] = to_json(r);
+  m["patches"] = patches;
   return m;
 }
 

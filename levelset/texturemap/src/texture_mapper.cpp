@@ -136,6 +136,33 @@ Vec2 AnchorTriangulation::interpolate(const Hit& hit) const {
   return hit.barycentric.x * uvs_[t[0]] + hit.barycentric.y * uvs_[t[1]] + hit.barycentric.z * uvs_[t[2]];
 }
 
+std::optional<AnchorTriangulation> texture_triangulation(const spheremap::Parameterization& param,
+                                                         const std::vector<ResolvedAnchor>& anchors,
+                                                         const std::vector<Vec3>* positions, int texture) {
+  const std::size_t n = param.size();
+  std::vector<Vec3> dirs;
+  std::vector<Vec2> uvs;
+  std::vector<double> distances;
+  for (const ResolvedAnchor& a : anchors) {
+    if (a.texture != texture) continue;
+    if (a.surfel >= n)
+      throw bad_input("anchor on surfel " + std::to_string(a.surfel) + " out of range (" + std::to_string(n) +
+                      " surfels)");
+    dirs.push_back(param.directions[a.surfel]);
+    uvs.push_back(a.uv);
+    if (positions != nullptr) distances.push_back(glm::length((*positions)[a.surfel] - param.frame.center));
+  }
+  if (dirs.empty()) return std::nullopt;
+  if (dirs.size() < 3)
+    throw bad_input("texture " + std::to_string(texture) + " has " + std::to_string(dirs.size()) +
+                    " anchor(s); a patch needs at least 3");
+  try {
+    return AnchorTriangulation(std::move(dirs), std::move(uvs), std::move(distances));
+  } catch (const Error& e) {
+    throw bad_input("texture " + std::to_string(texture) + ": " + e.message());
+  }
+}
+
 SurfelMapping map_coordinates(const spheremap::Parameterization& param, const std::vector<ResolvedAnchor>& anchors,
                               const std::vector<Vec3>* positions, Interrupter* interrupter) {
   const std::size_t n = param.size();
@@ -149,28 +176,8 @@ SurfelMapping map_coordinates(const spheremap::Parameterization& param, const st
   parallel_for(0, std::int64_t(n), 4096, [&](std::int64_t i) { m.uv[std::size_t(i)] = param.default_uv(std::size_t(i)); });
 
   for (int id = 0; id < kMaxTextures; ++id) { // ascending: the higher ID overwrites
-    std::vector<Vec3> dirs;
-    std::vector<Vec2> uvs;
-    std::vector<double> distances;
-    for (const ResolvedAnchor& a : anchors) {
-      if (a.texture != id) continue;
-      if (a.surfel >= n)
-        throw bad_input("anchor on surfel " + std::to_string(a.surfel) + " out of range (" + std::to_string(n) +
-                          " surfels)");
-      dirs.push_back(param.directions[a.surfel]);
-      uvs.push_back(a.uv);
-      if (positions != nullptr) distances.push_back(glm::length((*positions)[a.surfel] - param.frame.center));
-    }
-    if (dirs.empty()) continue;
-    if (dirs.size() < 3)
-      throw bad_input("texture " + std::to_string(id) + " has " + std::to_string(dirs.size()) +
-                        " anchor(s); a patch needs at least 3");
-    std::optional<AnchorTriangulation> tri;
-    try {
-      tri.emplace(std::move(dirs), std::move(uvs), std::move(distances));
-    } catch (const Error& e) {
-      throw bad_input("texture " + std::to_string(id) + ": " + e.message());
-    }
+    const std::optional<AnchorTriangulation> tri = texture_triangulation(param, anchors, positions, id);
+    if (!tri) continue;
     const std::int64_t block = 16384;
     for (std::int64_t begin = 0; begin < std::int64_t(n); begin += block) {
       check_interrupt(interrupter, 100.0 * (double(id) + double(begin) / double(n)) / kMaxTextures);

@@ -65,6 +65,8 @@ void store_directions(sfl::Scene& scene, std::span<const Vec3> directions);
 
 /// Texture coordinates stored in every set (#S), or empty.
 [[nodiscard]] std::vector<Vec2> stored_texture_uvs(const sfl::Scene& scene);
+/// Texture IDs stored in every set's FLAGS (bits 28-30, #S), or empty.
+[[nodiscard]] std::vector<std::uint8_t> stored_texture_ids(const sfl::Scene& scene);
 /// Stores sRGB colours in [0, 1] (#S) as DIFFUSE_COLOR (RGB added where a set has no colour).
 void store_colours(sfl::Scene& scene, std::span<const Vec3> colours);
 /// Stores texture coordinates (#S) as TEXTURE_UV.

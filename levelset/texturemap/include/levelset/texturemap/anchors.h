@@ -22,12 +22,15 @@
 ///   "textures": { "0": "stone.png", "1": "/data/wood.exr" },
 ///   "options": { "projection": "radial", "pole": [0, 0, 1], "no-repair": false, "wrap": "clamp" }
 /// @endcode
+/// and a texture's patch map (patch_map.h), per ID: `"patch_map": { "1": "surface", "2": "sphere" }`
+/// (an ID not named takes the caller's choice, `surfeltex map --patch-map`).
 /// "textures" names the image of each ID, relative to the JSON file's folder unless absolute.
 /// "options" holds the options of `surfeltex run` under their long names (without "--"), the
 /// choices spelt as the library's enum tables spell them; a missing option keeps its default.
 
 #include "levelset/base/vec.h"
 #include "levelset/spheremap/pipeline.h"
+#include "levelset/texturemap/patch_mode.h"
 #include "levelset/texturemap/textures.h"
 
 #include <glm/vec2.hpp>
@@ -68,6 +71,7 @@ struct AnchorSet {
   /// file's folder prepended to relative ones); write_anchors stores them relative to the file.
   std::map<int, std::string> textures;
   std::optional<ProjectOptions> options; ///< written only when set
+  std::map<int, PatchMap> patch_maps;    ///< "patch_map": a texture's own patch map
 };
 
 /// Parses anchor JSON. @param source name used in messages. @throw Error (BadInput, naming the anchor)

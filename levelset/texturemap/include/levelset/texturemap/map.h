@@ -15,6 +15,7 @@
 #include "levelset/spheremap/parameterization.h"
 #include "levelset/surfels/cloud.h"
 #include "levelset/texturemap/anchors.h"
+#include "levelset/texturemap/patch_map.h"
 #include "levelset/texturemap/texture_mapper.h"
 #include "levelset/texturemap/textures.h"
 
@@ -27,15 +28,19 @@ namespace levelset::texturemap {
 
 struct MapOptions {
   AnchorResolveOptions anchors; ///< how position anchors snap to surfels
+  /// Each patch's map: `patches.per_texture`, else the anchor set's "patch_map", else
+  /// `patches.mode`. Its aspects are taken from the loaded images.
+  PatchMapOptions patches;
 };
 
 struct MapResult {
   SurfelMapping mapping;     ///< texture ID, (u, v) and anchored flag per surfel
   std::vector<Vec3> colours; ///< looked-up sRGB colour per surfel
   std::size_t anchors = 0;   ///< anchors resolved
+  std::vector<PatchReport> patches; ///< per texture with anchors: the patch map used, its distortion
 };
 
-/// Maps the textures onto the cloud: resolve_anchors -> map_coordinates -> texture_footprints
+/// Maps the textures onto the cloud: resolve_anchors -> map_coordinates -> apply_patch_maps -> texture_footprints
 /// (for TextureFilter::Mipmap) -> lookup_colours. Surfels in no anchor triangle of a loaded
 /// texture keep the texture-0 default coordinates; where texture 0 is not loaded, their own
 /// colour (mid grey without one).

@@ -20,8 +20,12 @@ namespace levelset::texturemap {
 [[nodiscard]] nlohmann::json to_json(const spheremap::QualityReport& quality);
 /// What the surface check found: closed_genus0, summary, components, genus, holes, ...
 [[nodiscard]] nlohmann::json to_json(const surfelgraph::SurfaceCheck& check);
-/// Anchors, surfels in anchor triangles and per texture, the texture files.
+/// Anchors, surfels in anchor triangles and per texture, the texture files, the patches.
 [[nodiscard]] nlohmann::json to_json(const MapResult& result, const TextureSet& textures);
+/// A texture mapping's distortion: triangles, inverted, angle and area distortion.
+[[nodiscard]] nlohmann::json to_json(const TextureDistortion& distortion);
+/// A patch's map: requested and used mode, why it fell back, both modes' distortion, continuity.
+[[nodiscard]] nlohmann::json to_json(const PatchReport& report);
 /// Figures of an evolution run (`surfeltex evolve`).
 [[nodiscard]] nlohmann::json to_json(const numerics::EvolveStats& stats);
 

@@ -53,6 +53,7 @@ public:
   /// Corner anchor indices of every triangle, counter-clockwise seen from outside.
   [[nodiscard]] const std::vector<std::array<std::size_t, 3>>& triangles() const { return triangles_; }
   [[nodiscard]] const std::vector<Vec3>& directions() const { return directions_; }
+  [[nodiscard]] const std::vector<Vec2>& uvs() const { return uvs_; }
 
 private:
   std::vector<Vec3> directions_;
@@ -70,6 +71,14 @@ struct SurfelMapping {
   std::vector<std::uint8_t> anchored; ///< #S: 1 if inside an anchor triangle, 0 if default coordinates
   std::array<std::size_t, kMaxTextures> per_texture{}; ///< surfels per texture ID
 };
+
+/// The triangulation of the anchors of one texture ID (in the order of `anchors`), none if it
+/// has no anchors. @param positions as for map_coordinates (may be null)
+/// @throw AnchorError if it has 1 or 2 anchors, or they are degenerate.
+[[nodiscard]] std::optional<AnchorTriangulation> texture_triangulation(const spheremap::Parameterization& param,
+                                                                       const std::vector<ResolvedAnchor>& anchors,
+                                                                       const std::vector<Vec3>* positions,
+                                                                       int texture);
 
 /// Assigns every surfel a texture ID and (u, v) from the anchors (see file comment).
 /// @param positions the surfels' positions on the surface (#S), for perspective-correct
