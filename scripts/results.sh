@@ -5,7 +5,9 @@
 #                (EXTRA_TITLE: its heading);
 #   sfl2text.md  scripts/bench-sfl2text.sh (1 M surfels);
 #   viewer.md    scripts/viewer-benchmark.sh (it starts its own virtual X server);
-#   every other scripts/bench-*.sh that writes a page there.
+#   every other scripts/bench-*.sh that writes a page there (bench-patches.sh: patches.md and
+#                the eye pictures, when PATCH_MODELS and PATCH_TEXTURES name the models and
+#                textures the project does not ship).
 # Usage: scripts/results.sh [BUILD_DIR]   (a Release build; default build)
 # Env: ONLY="models sfl2text ..." to regenerate some pages only.
 set -euo pipefail
