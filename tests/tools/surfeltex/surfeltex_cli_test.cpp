@@ -273,3 +273,33 @@ TEST_F(SurfeltexCli, MapTakesTheTexturesOfAProjectFileUnlessGiven) {
   std::ofstream(path("plain.json")) << R"({"anchors": []})";
   EXPECT_EQ(run(common + path("none.sfl") + " --anchors " + path("plain.json")).code, 2);
 }
+
+// --patch-map picks each patch's map for every texture, over the anchor file's "patch_map";
+// the stats report both modes' distortion and quality measures the mapped file's.
+TEST_F(SurfeltexCli, PatchMapOptionOverridesTheAnchorFileAndIsReported) {
+  std::ofstream(path("a.json")) << R"({"anchors": [
+      {"position": [10, 0, 0], "texture": 1, "uv": [0, 0]}, {"position": [0, 10, 0], "texture": 1, "uv": [1, 0]},
+      {"position": [0, 0, 10], "texture": 1, "uv": [0.5, 1]}], "patch_map": {"1": "sphere"}})";
+  const std::string common = "map -q " + model("sphere.xyzn") + " --first-evolution none --texture 0=" +
+                             texture("bricks.png") + " --texture 1=" + texture("earth.jpg") + " --anchors " +
+                             path("a.json");
+  auto patch = [&](const std::string& name) {
+    return nlohmann::json::parse(slurp(dir_ / (name + ".json")))["inputs"][0]["mapping"]["patches"]["1"];
+  };
+  ASSERT_EQ(run(common + " -o " + path("file.sfl") + " --stats " + path("file.json")).code, 0);
+  EXPECT_EQ(patch("file")["requested"], "sphere");
+  EXPECT_EQ(patch("file")["used"], "sphere");
+  const Result forced = run(common + " --patch-map surface -o " + path("forced.sfl") + " --stats " + path("forced.json"));
+  ASSERT_EQ(forced.code, 0) << forced.err;
+  const auto surface = patch("forced");
+  EXPECT_EQ(surface["used"], "surface") << surface.dump();
+  EXPECT_GT(surface["surfels"].get<int>(), 50);
+  EXPECT_GT(surface["distortion"]["sphere"]["triangles"].get<int>(), 50);
+  EXPECT_EQ(surface["distortion"]["surface"]["inverted"], 0);
+  EXPECT_NE(slurp(path("file.sfl")), slurp(path("forced.sfl")));
+  EXPECT_EQ(run(common + " --patch-map plane -o " + path("bad.sfl")).code, 2);
+  const Result quality = run("quality -q --json " + path("forced.sfl"));
+  ASSERT_EQ(quality.code, 0) << quality.err;
+  const auto measured = nlohmann::json::parse(quality.out)["texture_mapping"];
+  EXPECT_TRUE(measured.contains("0") && measured.contains("1")) << quality.out;
+}
