@@ -27,11 +27,12 @@
 ///     margin close the surface, reach an open border, or leave an anchor out), the patch
 ///     keeps the sphere mode's (u, v) and the report says why.
 ///
-/// Default: the surface mode. Measured on bent patches (a cylinder, a face's cheek and eye) its
-/// angle distortion of the texture mapping is several times lower than the sphere mode's and a
-/// circle stays a circle; on flat patches both give the same affine map. The sphere mode stays
-/// for maps whose patch must continue the default coordinates without a seam (anchors on
-/// texture 0 matching them), since the surface mode's patch need not meet them at its border.
+/// Default: the surface mode. Measured on bent patches (a cylinder, a face's cheek) its angle
+/// distortion of the texture mapping is lower than the sphere mode's, by orders of magnitude on
+/// a developable patch, and rows and circles keep their shape; on flat patches both give the
+/// same affine map, and where the anchors' own layout dominates (a deep eye socket) the two are
+/// alike. The sphere mode stays for patches that must continue the default coordinates of their
+/// texture without a seam, since the surface mode's patch need not meet them at its border.
 ///
 /// Both modes are measured for every patch (texture_distortion.h), so the stats JSON and the
 /// quality report compare them; continuity across the patch border is reported too.
