@@ -83,22 +83,30 @@ sm::PipelineOptions ParameterizeCli::options() const {
 }
 
 void MapCli::add_to(CLI::App& app) {
+  add_sources_to(app);
+  add_enum_option(app, "--layout", layout, sm::uv_layout_names(), "Default coordinates");
+  add_lookup_to(app);
+  add_enum_option(app, "--alpha", alpha, tx::alpha_mode_names(), "Alpha channel of the textures");
+  app.add_option("--background", background, "Background colour of --alpha background, sRGB R,G,B in [0, 1]")
+      ->delimiter(',')
+      ->expected(3)
+      ->check(CLI::Range(0.0, 1.0) & finite_number())
+      ->capture_default_str();
+}
+
+void MapCli::add_sources_to(CLI::App& app) {
   app.add_option("-t,--texture", textures,
                  "Texture image as ID=IMAGE (ID 0-7), repeatable; without it, the images the anchor file names");
   app.add_option("-a,--anchors", anchors, "Anchor file (JSON, see docs/anchors.md)")->check(CLI::ExistingFile);
-  add_enum_option(app, "--layout", layout, sm::uv_layout_names(), "Default coordinates");
+}
+
+void MapCli::add_lookup_to(CLI::App& app) {
   add_enum_option(app, "--wrap", wrap, tx::texture_wrap_names(), "Texture wrap mode");
   add_enum_option(app, "--filter", filter, tx::texture_filter_names(), "Texture filter");
   app.add_option("--max-texels", max_texels,
                  "Budget per texture image: width x height x channels its header may declare, checked before "
                  "any pixel is read")
       ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  add_enum_option(app, "--alpha", alpha, tx::alpha_mode_names(), "Alpha channel of the textures");
-  app.add_option("--background", background, "Background colour of --alpha background, sRGB R,G,B in [0, 1]")
-      ->delimiter(',')
-      ->expected(3)
-      ->check(CLI::Range(0.0, 1.0) & finite_number())
       ->capture_default_str();
 }
 

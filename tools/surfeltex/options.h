@@ -78,6 +78,10 @@ struct MapCli {
   std::vector<double> background{1.0, 1.0, 1.0}; ///< --background R,G,B of --alpha background
 
   void add_to(CLI::App& app);
+  /// Only --texture and --anchors: where the images come from.
+  void add_sources_to(CLI::App& app);
+  /// Only --wrap, --filter and --max-texels: how the images are looked up.
+  void add_lookup_to(CLI::App& app);
   [[nodiscard]] levelset::texturemap::TextureOptions texture_options() const;
   /// The images the --anchors file names per ID (its "textures"), none without one.
   [[nodiscard]] std::map<int, std::string> anchor_file_textures() const;

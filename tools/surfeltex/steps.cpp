@@ -76,12 +76,18 @@ void map(su::LoadedModel& model, const sm::Parameterization& param, const Mappin
 }
 
 void render(const su::LoadedModel& model, const tx::RenderOptions& options, const std::string& path,
-            ProgressBar& bar) {
+            ProgressBar& bar, const tx::TextureSet* textures) {
   tx::SplatInput in;
   in.positions = &model.cloud.positions;
   in.normals = &model.cloud.normals;
   in.radii = &model.cloud.radii;
   in.colours = &model.cloud.colours;
+  std::optional<tx::SurfelTexturing> texturing;
+  if (textures != nullptr) {
+    texturing = tx::stored_texturing(model, &bar);
+    in.texturing = &*texturing;
+    in.textures = textures;
+  }
   const tx::RgbImage image = tx::render_surfels(in, options, &bar);
   const levelset::StageScope stage(&bar, "write image");
   const std::filesystem::path parent = std::filesystem::path(path).parent_path();

@@ -46,9 +46,11 @@ levelset::spheremap::QualityReport measure(const levelset::surfels::LoadedModel&
 void map(levelset::surfels::LoadedModel& model, const levelset::spheremap::Parameterization& param,
          const MappingInputs& inputs, ProgressBar& bar, nlohmann::json& stats);
 
-/// texturemap::render_surfels of the model with its colours, written to an image. Stage "render".
+/// texturemap::render_surfels of the model with its colours, or with `textures` at their
+/// resolution (its stored texturing, texturemap::stored_texturing), written to an image.
+/// Stage "render". @throw Error (BadInput) for textures on a model without TEXTURE_UV
 void render(const levelset::surfels::LoadedModel& model, const levelset::texturemap::RenderOptions& options,
-            const std::string& path, ProgressBar& bar);
+            const std::string& path, ProgressBar& bar, const levelset::texturemap::TextureSet* textures = nullptr);
 
 /// --view and --size as render options. @throw Error (Usage) if either is malformed
 [[nodiscard]] levelset::texturemap::RenderOptions render_options(const std::string& view, const std::string& size);

@@ -206,6 +206,10 @@ glm::ivec2 TextureSet::size(int id) const {
 const TextureOptions& TextureSet::options() const { return impl_->options; }
 
 glm::dvec3 TextureSet::sample(int id, const glm::dvec2& uv, const glm::dvec2& footprint) const {
+  return sample(id, uv, {footprint.x, 0.0}, {0.0, footprint.y});
+}
+
+glm::dvec3 TextureSet::sample(int id, const glm::dvec2& uv, const glm::dvec2& duv_dx, const glm::dvec2& duv_dy) const {
   check_id(id);
   const Slot& slot = impl_->slots[std::size_t(id)];
   if (slot.path.empty()) throw bad_input("texture " + std::to_string(id) + " is not loaded");
@@ -214,11 +218,11 @@ glm::dvec3 TextureSet::sample(int id, const glm::dvec2& uv, const glm::dvec2& fo
                                                                : OIIO::TextureOpt::WrapClamp;
   opt.swrap = wrap;
   opt.twrap = wrap;
-  float ds = float(footprint.x), dt = float(footprint.y);
+  float dsdx = float(duv_dx.x), dtdx = float(duv_dx.y), dsdy = float(duv_dy.x), dtdy = float(duv_dy.y);
   if (impl_->options.filter == TextureFilter::Bilinear) {
     opt.mipmode = OIIO::TextureOpt::MipModeNoMIP;
     opt.interpmode = OIIO::TextureOpt::InterpBilinear;
-    ds = dt = 0.0f;
+    dsdx = dtdx = dsdy = dtdy = 0.0f;
   } else {
     opt.mipmode = OIIO::TextureOpt::MipModeTrilinear;
     opt.interpmode = OIIO::TextureOpt::InterpBilinear;
@@ -226,7 +230,7 @@ glm::dvec3 TextureSet::sample(int id, const glm::dvec2& uv, const glm::dvec2& fo
   const int colour_channels = std::min(slot.alpha_channel >= 0 ? slot.alpha_channel : slot.channels, 3);
   const int channels = slot.alpha_channel >= 0 ? std::max(colour_channels, slot.alpha_channel + 1) : colour_channels;
   float result[4] = {0, 0, 0, 1};
-  if (channels > 4 || !impl_->ts->texture(slot.name, opt, float(uv.x), float(uv.y), ds, 0.0f, 0.0f, dt, channels, result))
+  if (channels > 4 || !impl_->ts->texture(slot.name, opt, float(uv.x), float(uv.y), dsdx, dtdx, dsdy, dtdy, channels, result))
     throw bad_input(slot.path + ": texture lookup failed: " + impl_->ts->geterror());
   glm::dvec3 c = colour_channels >= 3 ? glm::dvec3(result[0], result[1], result[2]) : glm::dvec3(result[0]);
   if (slot.alpha_channel >= 0) {

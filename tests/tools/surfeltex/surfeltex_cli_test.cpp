@@ -184,6 +184,19 @@ TEST_F(SurfeltexCli, ImportParameterizeQualityMapRender) {
   const Result img = run("render -q " + path("sphere.tex.sfl") + " -o " + path("v.png") + " --view 30,20 --size 64x48");
   ASSERT_EQ(img.code, 0) << img.err;
   EXPECT_TRUE(fs::exists(path("v.png")));
+  // Textured splats: the texture looked up per pixel, another image than one colour per surfel.
+  const std::string grid = " --texture 0=" + texture("uv_grid_numbered.png");
+  const Result textured = run("render -q " + path("sphere.tex.sfl") + " -o " + path("t.png") +
+                              " --view 30,20 --size 64x48 --textured" + grid);
+  ASSERT_EQ(textured.code, 0) << textured.err;
+  ASSERT_TRUE(fs::exists(path("t.png")));
+  EXPECT_NE(slurp(path("t.png")), slurp(path("v.png")));
+  EXPECT_EQ(run("render -q " + path("sphere.tex.sfl") + " -o " + path("u.png") + " --textured").code, 2); // no texture
+  EXPECT_EQ(run("render -q " + path("sphere.tex.sfl") + " -o " + path("u.png") + grid).code, 2); // no --textured
+  const Result unmapped = run("render -q " + path("sphere.param.sfl") + " -o " + path("u.png") + " --textured" + grid);
+  EXPECT_EQ(unmapped.code, 1);
+  EXPECT_NE(unmapped.err.find("TEXTURE_UV"), std::string::npos) << unmapped.err;
+  EXPECT_FALSE(fs::exists(path("u.png")));
   // Without a stored parameterization, quality is an input error.
   const Result none = run("quality " + path("sphere.sfl"));
   EXPECT_EQ(none.code, 1);

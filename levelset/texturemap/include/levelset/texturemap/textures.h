@@ -105,6 +105,10 @@ public:
   /// @param footprint size of the surfel in texture space (du, dv) (0: point sample, bilinear)
   /// @throw Error (BadInput) if `id` is not loaded or the lookup fails.
   [[nodiscard]] glm::dvec3 sample(int id, const glm::dvec2& uv, const glm::dvec2& footprint = {0, 0}) const;
+  /// Filtered colour at (u, v) of texture `id` over the footprint of a pixel: the changes of
+  /// (u, v) from one pixel to the next in x and in y (the MIP level and anisotropy follow).
+  /// @throw Error (BadInput) if `id` is not loaded or the lookup fails.
+  [[nodiscard]] glm::dvec3 sample(int id, const glm::dvec2& uv, const glm::dvec2& duv_dx, const glm::dvec2& duv_dy) const;
 
 private:
   void load_checked(int id, const std::string& path);
