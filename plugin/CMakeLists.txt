@@ -27,6 +27,7 @@ target_compile_features(surfeltex_viewer PUBLIC cxx_std_20)
 target_include_directories(surfeltex_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                    ${CMAKE_CURRENT_SOURCE_DIR}/host)
 target_link_libraries(surfeltex_viewer PUBLIC Qt5::Widgets Qt5::Gui Qt5::OpenGL sfl::sfl levelset::surfels
+                                              levelset::texturemap
                                        PRIVATE surfeltex_warnings)
 set_target_properties(surfeltex_viewer PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin

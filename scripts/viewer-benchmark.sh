@@ -4,9 +4,13 @@
 # server, mouse moves every 8 ms for the drag), RUNS times on the machine as it is, then RUNS
 # times beside one CPU-bound job (a shell busy loop) this script starts and stops. Each row
 # gives the median over the runs and the load averages seen; the runs themselves are listed,
-# and the off-screen figures of --benchmark-frames (per splat mode and level) follow.
+# and the off-screen figures of --benchmark-frames (per splat mode and level) follow. With
+# TEXTURED_MODEL (a closed model file, e.g. igea.sfl) the textured splat mode is measured too:
+# the model mapped with TEXTURED_IMAGE by `surfeltex run` (its default coordinates), then
+# --benchmark-frames of it (the camera orbits a little each frame) with that image.
 # Usage: scripts/viewer-benchmark.sh [VIEWER] [OUT.md]
-# Env: SURFELS (default 500000), SIZE (1280x800), RUNS (3), DRAG_SECONDS (4).
+# Env: SURFELS (default 500000), SIZE (1280x800), RUNS (3), DRAG_SECONDS (4), TEXTURED_MODEL,
+#      TEXTURED_IMAGE (data/textures/uv_grid_numbered.png), SURFELTEX (build/tools/surfeltex/surfeltex).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 viewer=${1:-build/bin/surfeltex-viewer}
@@ -44,9 +48,18 @@ busy=""
 xvfb-run -a -s "-screen 0 1280x1024x24" "$viewer" --sphere "$surfels" --benchmark-frames 10 --size "$size" \
   2>/dev/null >"$work/offscreen.txt"
 gl=$(head -1 "$work/offscreen.txt" | sed -e 's/.*per second (//' -e 's/):$//')
-python3 - "$work" "$out" "$surfels" "$size" "$runs" "$drag" "$gl" "$(nproc)" <<'PY'
-import statistics, sys
-work, out, surfels, size, runs, drag, gl, cores = sys.argv[1:]
+textured_model=${TEXTURED_MODEL:-}
+textured_image=${TEXTURED_IMAGE:-data/textures/uv_grid_numbered.png}
+if [[ -n $textured_model ]]; then
+  "${SURFELTEX:-build/tools/surfeltex/surfeltex}" run -q "$textured_model" --texture 0="$textured_image" \
+    -o "$work/textured.sfl"
+  xvfb-run -a -s "-screen 0 1280x1024x24" "$viewer" "$work/textured.sfl" --texture 0="$textured_image" \
+    --benchmark-frames 10 --size "$size" 2>/dev/null >"$work/textured.txt"
+fi
+python3 - "$work" "$out" "$surfels" "$size" "$runs" "$drag" "$gl" "$(nproc)" "$(basename "$textured_model")" \
+  "$(basename "$textured_image")" <<'PY'
+import os, statistics, sys
+work, out, surfels, size, runs, drag, gl, cores, textured_model, textured_image = sys.argv[1:]
 def runs_of(name):
     rows = []
     for line in open(f"{work}/{name}.txt"):
@@ -86,6 +99,13 @@ lines += ["", "Off screen (`--benchmark-frames 10`, no job started; median frame
           "10 frames, `glFinish` after each):", "", "```"]
 lines += [line.rstrip() for line in open(f"{work}/offscreen.txt")]
 lines += ["```"]
+if textured_model and os.path.exists(f"{work}/textured.txt"):
+    lines += ["", f"Textured splats: {textured_model} mapped with {textured_image} by `surfeltex run` "
+              f"(default coordinates), `surfeltex-viewer {textured_model} --texture 0={textured_image} "
+              f"--benchmark-frames 10 --size {size}` (the camera orbits a little each frame; the "
+              "`textured` row is the still frame of Textured Splats, the others as above):", "", "```"]
+    lines += [line.rstrip() for line in open(f"{work}/textured.txt")]
+    lines += ["```"]
 open(out, "w").write("\n".join(lines) + "\n")
 print("\n".join(lines))
 PY

@@ -15,6 +15,7 @@
 
 #include "levelset/base/error.h"
 #include "levelset/base/view.h"
+#include "levelset/texturemap/textures.h"
 
 #include <QApplication>
 #include <QCommandLineParser>
@@ -25,6 +26,7 @@
 #include <QTimer>
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <exception>
 #include <vector>
@@ -197,7 +199,8 @@ int main(int argc, char** argv) {
       QStringLiteral("N"));
   const QCommandLineOption splatsOption(
       QStringLiteral("splats"),
-      QStringLiteral("Splats of --screenshot: blended (default), exact or fast."),
+      QStringLiteral("Splats of --screenshot: blended (default), exact, fast or textured (the "
+                     "images of --texture at their resolution)."),
       QStringLiteral("MODE"), QStringLiteral("blended"));
   const QCommandLineOption benchWindowOption(
       QStringLiteral("benchmark-window"),
@@ -211,9 +214,14 @@ int main(int argc, char** argv) {
       QStringLiteral("level"),
       QStringLiteral("Level of detail of --screenshot: 0 is the coarsest (default: all surfels)."),
       QStringLiteral("L"), QStringLiteral("-1"));
+  const QCommandLineOption textureOption(
+      QStringLiteral("texture"),
+      QStringLiteral("Image of texture ID for the textured splats of --screenshot and "
+                     "--benchmark-frames, as ID=IMAGE (repeatable)."),
+      QStringLiteral("ID=IMAGE"));
   parser.addOptions({screenshotOption, sizeOption, viewOption, pluginDirOption, listOption,
                      benchOption, sphereOption, splatsOption, levelOption, benchWindowOption,
-                     dragSecondsOption});
+                     dragSecondsOption, textureOption});
   if (!parser.parse(QCoreApplication::arguments())) return usageError(parser.errorText());
   if (parser.isSet(QStringLiteral("help"))) {
     std::printf("%s", qPrintable(parser.helpText()));
@@ -237,14 +245,24 @@ int main(int argc, char** argv) {
   }
   const QString splats = parser.value(splatsOption);
   if (splats != QLatin1String("blended") && splats != QLatin1String("exact") &&
-      splats != QLatin1String("fast"))
+      splats != QLatin1String("fast") && splats != QLatin1String("textured"))
     return usageError(QStringLiteral("unknown --splats '%1'").arg(splats));
+  std::array<QString, 8> textureImages;
+  for (const QString& argument : parser.values(textureOption)) {
+    try {
+      const auto [id, image] = levelset::texturemap::parse_texture_argument(argument.toStdString());
+      textureImages[std::size_t(id)] = QString::fromStdString(image);
+    } catch (const levelset::Error& e) {
+      return usageError(QString::fromUtf8(e.what()));
+    }
+  }
   bool levelOk = false;
   const int level = parser.value(levelOption).toInt(&levelOk);
   if (!levelOk || level < -1) return usageError(QStringLiteral("--level wants L >= 0"));
-  const SplatMode splatMode = splats == QLatin1String("fast")    ? SplatMode::Fast
-                              : splats == QLatin1String("exact") ? SplatMode::Exact
-                                                                 : SplatMode::Blended;
+  const SplatMode splatMode = splats == QLatin1String("fast")       ? SplatMode::Fast
+                              : splats == QLatin1String("exact")    ? SplatMode::Exact
+                              : splats == QLatin1String("textured") ? SplatMode::Textured
+                                                                    : SplatMode::Blended;
   QSize size;
   if (!parseSize(parser.value(sizeOption), &size))
     return usageError(QStringLiteral("--size wants WxH with 16..8192 pixels each, got '%1'")
@@ -290,6 +308,7 @@ int main(int argc, char** argv) {
     } catch (const std::exception& e) {
       return inputError(QString::fromUtf8(e.what()));
     }
+    data.textureImages = textureImages;
     OffscreenRenderer renderer;
     QString error;
     if (!renderer.initialize(&error)) return inputError(QStringLiteral("OpenGL: ") + error);
@@ -304,9 +323,12 @@ int main(int argc, char** argv) {
       std::printf("%d surfels, %dx%d, %d frames, median frames per second (%s):\n",
                   scene.surfelCount(), size.width(), size.height(), frames,
                   qPrintable(renderer.glInfo()));
-      const std::pair<const char*, SplatMode> modes[] = {
-          {"blended", SplatMode::Blended}, {"exact", SplatMode::Exact}, {"fast", SplatMode::Fast}};
+      const std::pair<const char*, SplatMode> modes[] = {{"blended", SplatMode::Blended},
+                                                         {"exact", SplatMode::Exact},
+                                                         {"fast", SplatMode::Fast},
+                                                         {"textured", SplatMode::Textured}};
       for (const auto& [name, mode] : modes) {
+        if (mode == SplatMode::Textured && !renderer.hasTexturing()) continue;
         const auto r = renderer.benchmark(camera, size, frames, mode);
         std::printf("  %-8s %9d splats  %7.2f fps\n", name, r.splats, r.medianFps);
       }

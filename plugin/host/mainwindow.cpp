@@ -39,6 +39,7 @@ const char* const kLightingKey = "view/lighting";
 const char* const kRadiusScaleKey = "view/splatScale";
 const char* const kBackgroundKey = "view/background";
 const char* const kBlendingKey = "view/blending";
+const char* const kTexturedKey = "view/textured";
 const char* const kFrameRateKey = "view/frameRate";
 constexpr float kRadiusStep = 1.25f;
 
@@ -155,6 +156,18 @@ void MainWindow::createActions() {
   connect(blend, &QAction::toggled, this, [this](bool on) {
     m_view->setBlending(on);
     QSettings().setValue(QLatin1String(kBlendingKey), on);
+  });
+  QAction* textured = viewMenu->addAction(tr("&Textured Splats"));
+  textured->setObjectName(QStringLiteral("texturedAction"));
+  textured->setCheckable(true);
+  textured->setChecked(settings.value(QLatin1String(kTexturedKey), false).toBool());
+  textured->setShortcut(Qt::Key_T);
+  textured->setToolTip(tr("Still views draw the textures at their resolution: every pixel of a splat "
+                          "looks its texture up (blended like Blend Splats); needs mapped texture "
+                          "coordinates and the images"));
+  connect(textured, &QAction::toggled, this, [this](bool on) {
+    m_view->setTextured(on);
+    QSettings().setValue(QLatin1String(kTexturedKey), on);
   });
   QAction* lighting = viewMenu->addAction(tr("&Lighting"));
   lighting->setObjectName(QStringLiteral("lightingAction"));
@@ -475,6 +488,7 @@ void MainWindow::updateRecentMenu() {
 void MainWindow::loadViewSettings() {
   QSettings settings;
   m_view->setBlending(settings.value(QLatin1String(kBlendingKey), true).toBool());
+  m_view->setTextured(settings.value(QLatin1String(kTexturedKey), false).toBool());
   m_view->setLighting(settings.value(QLatin1String(kLightingKey), true).toBool());
   m_view->setRadiusScale(float(settings.value(QLatin1String(kRadiusScaleKey), 1.0).toDouble()));
   const QColor background(settings.value(QLatin1String(kBackgroundKey)).toString());

@@ -122,6 +122,8 @@ OffscreenRenderer::BenchmarkResult OffscreenRenderer::benchmark(Camera camera, c
 
 const SplatLevels& OffscreenRenderer::levels() const { return m_impl->renderer.levels(); }
 
+bool OffscreenRenderer::hasTexturing() const { return m_impl->renderer.hasTexturing(); }
+
 QString OffscreenRenderer::glInfo() const { return m_impl->info; }
 
 } // namespace surfeltex

@@ -49,6 +49,8 @@ public:
                             int level = -1, FrameBudget* budget = nullptr);
   /// The levels of detail of the scene.
   const SplatLevels& levels() const;
+  /// Whether the scene has texture coordinates and images for SplatMode::Textured.
+  bool hasTexturing() const;
   QString glInfo() const;
 
 private:

@@ -1,5 +1,9 @@
 #include "splatrenderer.h"
 
+#include "levelset/surfels/sfl_bridge.h"
+#include "levelset/texturemap/texture_jacobian.h"
+
+#include <QImage>
 #include <QOpenGLContext>
 #include <QOpenGLFunctions>
 #include <QtMath>
@@ -29,10 +33,22 @@ struct GpuSurfel {
   float normal[3];
 };
 
+/// What the textured mode reads per surfel; a texture ID of -1: the surfel's colour.
+struct GpuTexturing {
+  float uv[2];
+  float textureId;
+  float gradientU[3]; ///< d u / d x on the surface (model coordinates)
+  float gradientV[3];
+};
+constexpr int kTextureUnits = 8;
+
 // What a splat carries from the vertex stage to the fragments (constant over a splat).
 const char* const kSplatBlock = R"(
 #ifdef FAST
 #define SPLAT_MEMBERS flat vec3 color;
+#elif defined(TEXTURED)
+#define SPLAT_MEMBERS flat vec3 center; flat vec3 normal; flat float radius; flat vec3 color; \
+  flat vec3 uvId; flat vec3 gradientU; flat vec3 gradientV;
 #else
 #define SPLAT_MEMBERS flat vec3 center; flat vec3 normal; flat float radius; flat vec3 color;
 #endif
@@ -62,6 +78,11 @@ layout(location = 0) in vec3 aPosition;
 layout(location = 1) in float aRadius;
 layout(location = 2) in vec3 aNormal;
 layout(location = 3) in vec3 aColor;
+#ifdef TEXTURED
+layout(location = 4) in vec3 aUvId;      // u, v, texture ID (-1: none)
+layout(location = 5) in vec3 aGradientU;
+layout(location = 6) in vec3 aGradientV;
+#endif
 uniform mat4 uModelView;
 uniform mat4 uProjection;
 uniform float uPixelScale;   // pixels per unit length at distance 1
@@ -87,6 +108,12 @@ void main() {
   vs.center = eye.xyz;
   vs.normal = n;
   vs.radius = radius;
+#endif
+#ifdef TEXTURED
+  // The view is rigid: a gradient turns with the surface.
+  vs.uvId = aUvId;
+  vs.gradientU = mat3(uModelView) * aGradientU;
+  vs.gradientV = mat3(uModelView) * aGradientV;
 #endif
   // Culled: back faces, and splats whose bounding sphere lies outside the view (a quad
   // is drawn whatever its centre; beside the view and near the eye it would be huge).
@@ -141,6 +168,11 @@ void main() {
     gs.normal = vs[0].normal;
     gs.radius = vs[0].radius;
 #endif
+#ifdef TEXTURED
+    gs.uvId = vs[0].uvId;
+    gs.gradientU = vs[0].gradientU;
+    gs.gradientV = vs[0].gradientV;
+#endif
     EmitVertex();
   }
   EndPrimitive();
@@ -157,10 +189,35 @@ uniform vec2 uTanHalfFov;    // tan of half the horizontal / vertical field of v
 uniform mat4 uProjection;
 uniform float uEpsilon;      // in splat radii
 out vec4 fragColor;
+#ifdef TEXTURED
+uniform sampler2D uTextures[8];
+// GLSL 3.30 indexes sampler arrays by constants only.
+vec3 lookUp(int id, vec2 uv, vec2 dx, vec2 dy) {
+  switch (id) {
+  case 0: return textureGrad(uTextures[0], uv, dx, dy).rgb;
+  case 1: return textureGrad(uTextures[1], uv, dx, dy).rgb;
+  case 2: return textureGrad(uTextures[2], uv, dx, dy).rgb;
+  case 3: return textureGrad(uTextures[3], uv, dx, dy).rgb;
+  case 4: return textureGrad(uTextures[4], uv, dx, dy).rgb;
+  case 5: return textureGrad(uTextures[5], uv, dx, dy).rgb;
+  case 6: return textureGrad(uTextures[6], uv, dx, dy).rgb;
+  default: return textureGrad(uTextures[7], uv, dx, dy).rgb;
+  }
+}
+#endif
 void main() {
   vec2 ndc = gl_FragCoord.xy / uViewport * 2.0 - 1.0;
   vec3 dir = normalize(vec3(ndc * uTanHalfFov, -1.0));
   float denom = dot(dir, s.normal);
+#ifdef TEXTURED
+  // (u, v) on the disc's plane and its screen derivatives, before any fragment is
+  // discarded: every pixel of the square lies on the plane, so the derivatives are the
+  // Jacobian's (a grazing plane is taken at a bounded slope).
+  float safeDenom = denom < 0.0 ? min(denom, -0.05) : max(denom, 0.05);
+  vec3 onPlane = (dot(s.center, s.normal) / safeDenom) * dir - s.center;
+  vec2 uv = s.uvId.xy + vec2(dot(s.gradientU, onPlane), dot(s.gradientV, onPlane));
+  vec2 uvDx = dFdx(uv), uvDy = dFdy(uv);
+#endif
   if (abs(denom) < 1e-5) discard;
   vec3 hit = (dot(s.center, s.normal) / denom) * dir;
   vec3 d = hit - s.center;
@@ -174,7 +231,12 @@ void main() {
 #if PASS == 1
   fragColor = vec4(0.0);
 #else
-  vec3 color = shade(s.color, s.normal, -dir);
+#ifdef TEXTURED
+  vec3 base = s.uvId.z >= 0.0 ? lookUp(int(s.uvId.z + 0.5), uv, uvDx, uvDy) : s.color;
+#else
+  vec3 base = s.color;
+#endif
+  vec3 color = shade(base, s.normal, -dir);
 #if PASS == 2
   float w = 1.0 - r2;
   w = 1e-3 + w * w;          // smooth falloff to the rim, never 0 inside the disc
@@ -263,8 +325,10 @@ bool SplatRenderer::initialize(QString* error) {
     p.depth = buildProgram(variant + "#define PASS 1\n", kVertexShader, geometry, kDiscFragmentShader, error);
     p.accumulate =
         buildProgram(variant + "#define PASS 2\n", kVertexShader, geometry, kDiscFragmentShader, error);
+    p.textured = buildProgram(variant + "#define PASS 2\n#define TEXTURED 1\n", kVertexShader, geometry,
+                              kDiscFragmentShader, error);
     p.fast = buildProgram(variant + "#define FAST 1\n", kVertexShader, geometry, kFastFragmentShader, error);
-    ok = ok && p.exact && p.depth && p.accumulate && p.fast;
+    ok = ok && p.exact && p.depth && p.accumulate && p.textured && p.fast;
   }
   m_normalize = buildProgram("", kFullScreenVertexShader, nullptr, kNormalizeFragmentShader, error);
   if (!ok || !m_normalize) {
@@ -276,7 +340,7 @@ bool SplatRenderer::initialize(QString* error) {
   m_maxPointSize = sizeRange[1];
   m_vao.create();
   m_emptyVao.create();
-  for (QOpenGLBuffer* buffer : {&m_surfels, &m_colors}) {
+  for (QOpenGLBuffer* buffer : {&m_surfels, &m_colors, &m_texturing}) {
     buffer->create();
     buffer->setUsagePattern(QOpenGLBuffer::StaticDraw);
   }
@@ -323,7 +387,87 @@ void SplatRenderer::upload(const SurfelData& data) {
   glEnableVertexAttribArray(3);
   glVertexAttribPointer(3, 4, GL_UNSIGNED_BYTE, GL_TRUE, 4, nullptr);
   m_colors.release();
+  m_texturing.bind();
+  m_texturing.allocate(static_cast<int>(data.size() * sizeof(GpuTexturing)));
+  const auto texturingStride = GLsizei(sizeof(GpuTexturing));
+  glEnableVertexAttribArray(4);
+  glVertexAttribPointer(4, 3, GL_FLOAT, GL_FALSE, texturingStride,
+                        reinterpret_cast<const void*>(offsetof(GpuTexturing, uv)));
+  glEnableVertexAttribArray(5);
+  glVertexAttribPointer(5, 3, GL_FLOAT, GL_FALSE, texturingStride,
+                        reinterpret_cast<const void*>(offsetof(GpuTexturing, gradientU)));
+  glEnableVertexAttribArray(6);
+  glVertexAttribPointer(6, 3, GL_FLOAT, GL_FALSE, texturingStride,
+                        reinterpret_cast<const void*>(offsetof(GpuTexturing, gradientV)));
+  m_texturing.release();
   uploadColors(data);
+  uploadTexturing(data);
+}
+
+void SplatRenderer::uploadTexturing(const SurfelData& data) {
+  if (!m_initialized) return;
+  if (static_cast<int>(data.size()) != m_count) return upload(data);
+  releaseTextures();
+  std::vector<GpuTexturing> texturing(data.size(), GpuTexturing{{0.0f, 0.0f}, -1.0f, {0, 0, 0}, {0, 0, 0}});
+  if (!data.uvs.empty()) {
+    for (int id = 0; id < kTextureUnits; ++id) {
+      const QString& path = data.textureImages[std::size_t(id)];
+      if (path.isEmpty()) continue;
+      const QImage image = QImage(path).convertToFormat(QImage::Format_RGBA8888);
+      if (image.isNull()) continue;
+      GLuint texture = 0;
+      glGenTextures(1, &texture);
+      glBindTexture(GL_TEXTURE_2D, texture);
+      // Row 0 of the image (v = 0) at t = 0: the texture coordinates need no flip.
+      glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+      glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, image.width(), image.height(), 0, GL_RGBA,
+                   GL_UNSIGNED_BYTE, image.constBits());
+      glGenerateMipmap(GL_TEXTURE_2D);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT); // across the seam u = 0 / 1
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+      glBindTexture(GL_TEXTURE_2D, 0);
+      m_textures[std::size_t(id)] = texture;
+      m_textureMask |= 1u << id;
+    }
+  }
+  if (m_textureMask != 0) {
+    const std::size_t n = data.size();
+    std::vector<levelset::Vec2> uvs(n);
+    for (std::size_t i = 0; i < n; ++i) uvs[i] = levelset::Vec2(data.uvs[i].x(), data.uvs[i].y());
+    const std::vector<std::uint8_t> ids =
+        data.source ? levelset::surfels::stored_texture_ids(*data.source) : std::vector<std::uint8_t>(n, 0);
+    const std::vector<levelset::texturemap::UvGradient> gradients = levelset::texturemap::estimate_uv_gradients(
+        data.cloud.positions, data.cloud.normals, uvs, ids.size() == n ? ids : std::vector<std::uint8_t>(n, 0));
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = m_levels.order[k];
+      const int id = ids.size() == n ? ids[i] : 0;
+      if ((m_textureMask & (1u << id)) == 0) continue;
+      const auto& g = gradients[i];
+      texturing[k] = {{float(uvs[i].x), float(uvs[i].y)},
+                      float(id),
+                      {float(g.u.x), float(g.u.y), float(g.u.z)},
+                      {float(g.v.x), float(g.v.y), float(g.v.z)}};
+    }
+  }
+  m_texturing.bind();
+  m_texturing.write(0, texturing.data(), static_cast<int>(texturing.size() * sizeof(GpuTexturing)));
+  m_texturing.release();
+}
+
+void SplatRenderer::releaseTextures() {
+  for (GLuint& texture : m_textures)
+    if (texture != 0) glDeleteTextures(1, &texture), texture = 0;
+  m_textureMask = 0;
+}
+
+bool SplatRenderer::blends(const SplatFrame& frame) const {
+  return frame.mode == SplatMode::Blended || frame.mode == SplatMode::Textured;
+}
+
+bool SplatRenderer::drawsTextures(const SplatFrame& frame) const {
+  return frame.mode == SplatMode::Textured && m_textureMask != 0;
 }
 
 void SplatRenderer::uploadColors(const SurfelData& data) {
@@ -372,7 +516,8 @@ QOpenGLShaderProgram& SplatRenderer::program(const SplatFrame& frame, int pass) 
   Programs& p = frame.quads ? m_quads : m_points;
   if (frame.mode == SplatMode::Fast) return *p.fast;
   if (frame.mode == SplatMode::Exact) return *p.exact;
-  return pass == kSplatPass ? *p.depth : *p.accumulate;
+  if (pass == kSplatPass) return *p.depth;
+  return drawsTextures(frame) ? *p.textured : *p.accumulate;
 }
 
 void SplatRenderer::drawSplats(QOpenGLShaderProgram& program, const SplatFrame& frame, int first,
@@ -393,9 +538,22 @@ void SplatRenderer::drawSplats(QOpenGLShaderProgram& program, const SplatFrame& 
   program.setUniformValue("uTanHalfFov", QVector2D(tanY * aspect, tanY));
   program.setUniformValue("uNearPlane", camera.nearPlane());
   program.setUniformValue("uEpsilon", kBlendEpsilon);
+  const bool textured = drawsTextures(frame) && &program == (frame.quads ? m_quads : m_points).textured.get();
+  if (textured)
+    for (int id = 0; id < kTextureUnits; ++id) {
+      glActiveTexture(GLenum(GL_TEXTURE0 + id));
+      glBindTexture(GL_TEXTURE_2D, m_textures[std::size_t(id)]);
+      program.setUniformValue(qPrintable(QStringLiteral("uTextures[%1]").arg(id)), id);
+    }
   {
     QOpenGLVertexArrayObject::Binder binder(&m_vao);
     glDrawArrays(GL_POINTS, first, count);
+  }
+  if (textured) {
+    for (int id = kTextureUnits - 1; id >= 0; --id) {
+      glActiveTexture(GLenum(GL_TEXTURE0 + id));
+      glBindTexture(GL_TEXTURE_2D, 0);
+    }
   }
   program.release();
 }
@@ -416,7 +574,7 @@ void SplatRenderer::begin(SplatFrame& frame) {
   glClearColor(background.redF(), background.greenF(), background.blueF(), 1.0f);
   glClearDepth(1.0);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  if (frame.mode == SplatMode::Blended && frame.splats > 0) {
+  if (blends(frame) && frame.splats > 0) {
     ensureBlendTargets(frame.size);
     glBindFramebuffer(GL_FRAMEBUFFER, m_blendFbo);
     glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
@@ -428,7 +586,7 @@ void SplatRenderer::begin(SplatFrame& frame) {
 bool SplatRenderer::step(SplatFrame& frame, int maxSplats) {
   if (frame.finished) return true;
   if (!m_initialized || frame.splats == 0) return frame.finished = true;
-  const bool blended = frame.mode == SplatMode::Blended;
+  const bool blended = blends(frame);
   if (frame.pass == kNormalizePass) {
     normalize(frame);
     return frame.finished = true;
@@ -548,8 +706,10 @@ void SplatRenderer::releaseBlendTargets() {
 void SplatRenderer::release() {
   if (!m_initialized) return;
   releaseBlendTargets();
+  releaseTextures();
   m_surfels.destroy();
   m_colors.destroy();
+  m_texturing.destroy();
   m_vao.destroy();
   m_emptyVao.destroy();
   m_points = {}, m_quads = {}, m_normalize.reset();

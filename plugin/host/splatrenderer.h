@@ -12,6 +12,13 @@
 ///    radial falloff) into an RGBA32F target, (3) a full-screen pass divides by the weight
 ///    and writes the front surface's depth into the target.
 ///    Overlapping splats of one surface blend smoothly; hidden ones never show through.
+///  - Textured: the blended passes, each fragment's colour looked up in its surfel's texture
+///    at the surfel's (u, v) plus its texture-space Jacobian (levelset/texturemap/
+///    texture_jacobian.h, estimated from the neighbours at upload) times the fragment's
+///    offset on the disc, filtered by textureGrad with the Jacobian's screen derivatives
+///    (mipmapped GL textures, one sampler unit per texture ID), so texture detail finer than
+///    a surfel shows. Surfels without coordinates or whose image is not loaded keep their
+///    colour; without any, the mode draws as Blended.
 ///  - Fast: a screen-aligned square of the splat's projected size with the centre's
 ///    depth and per-splat lighting, no ray casting: the cheap mode while the view moves.
 /// The squares are point sprites while every splat fits the point-size limit of the
@@ -36,11 +43,12 @@
 #include <QOpenGLVertexArrayObject>
 #include <QString>
 
+#include <array>
 #include <memory>
 
 namespace surfeltex {
 
-enum class SplatMode { Fast, Exact, Blended };
+enum class SplatMode { Fast, Exact, Blended, Textured };
 
 /// The viewer's default background.
 inline const QColor kDefaultBackground(40, 44, 52);
@@ -82,6 +90,12 @@ public:
   void upload(const SurfelData& data);
   /// Uploads the colours only (same surfel count as the last upload()).
   void uploadColors(const SurfelData& data);
+  /// Uploads what the textured mode draws (same surfel count as the last upload()): the
+  /// texture coordinates, their Jacobians and the texture images data.textureImages names.
+  /// Images that cannot be read are left out (their surfels keep their colours).
+  void uploadTexturing(const SurfelData& data);
+  /// True when the textured mode has coordinates and at least one image to draw.
+  bool hasTexturing() const { return m_textureMask != 0; }
   /// Draws a whole frame into the bound framebuffer; `viewportPixels` in device pixels.
   /// `level` < 0 or the last level: every surfel; else the spatially even subset of that
   /// level, with radii of at least its grid spacing so it covers the surface.
@@ -110,7 +124,7 @@ public:
 
 private:
   struct Programs {
-    std::unique_ptr<QOpenGLShaderProgram> exact, depth, accumulate, fast;
+    std::unique_ptr<QOpenGLShaderProgram> exact, depth, accumulate, textured, fast;
   };
   int clampLevel(int level) const;
   bool needsQuads(const SplatFrame& frame) const;
@@ -119,6 +133,9 @@ private:
   void normalize(const SplatFrame& frame);
   void ensureBlendTargets(const QSize& size);
   void releaseBlendTargets();
+  void releaseTextures();
+  bool blends(const SplatFrame& frame) const;
+  bool drawsTextures(const SplatFrame& frame) const;
 
   bool m_initialized = false;
   int m_count = 0;
@@ -133,6 +150,9 @@ private:
   QOpenGLVertexArrayObject m_emptyVao; ///< for the full-screen pass (core profile needs one)
   QOpenGLBuffer m_surfels{QOpenGLBuffer::VertexBuffer}; ///< position, radius, normal (LOD order)
   QOpenGLBuffer m_colors{QOpenGLBuffer::VertexBuffer};  ///< RGBA8 (LOD order)
+  QOpenGLBuffer m_texturing{QOpenGLBuffer::VertexBuffer}; ///< (u, v), texture ID, Jacobian (LOD order)
+  std::array<GLuint, 8> m_textures{};  ///< mipmapped image per texture ID, 0 where none
+  unsigned m_textureMask = 0;          ///< bit per texture ID with an image
   GLuint m_blendFbo = 0, m_accumTexture = 0, m_depthTexture = 0;
   QSize m_blendSize;
 };

@@ -39,11 +39,19 @@ void SurfelScene::setTextureCoordinates(std::vector<QVector2D> uvs) {
     throw std::invalid_argument("texture coordinate count differs from the surfel count");
   m_data.uvs = std::move(uvs);
   setModified(true);
+  emit texturingChanged();
+}
+
+void SurfelScene::setTextureImages(const std::array<QString, 8>& images) {
+  if (images == m_data.textureImages) return;
+  m_data.textureImages = images;
+  emit texturingChanged();
 }
 
 void SurfelScene::setSource(std::shared_ptr<const sfl::Scene> source) {
   m_data.source = std::move(source);
   setModified(true);
+  emit texturingChanged(); // the texture IDs are the source's
 }
 
 void SurfelScene::setFileName(const QString& fileName) {

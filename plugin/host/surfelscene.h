@@ -31,6 +31,9 @@ struct SurfelData {
   levelset::surfels::SurfelCloud cloud; ///< positions, normals, radii (and the file's colours) in world coordinates
   std::vector<Rgb> colors;         ///< displayed diffuse colour per surfel
   std::vector<QVector2D> uvs;      ///< texture coordinates, empty if none
+  /// The image of every texture ID ("" where none): what the textured splat mode draws at
+  /// the coordinates (the texture IDs are the source scene's, FLAGS bits 28-30).
+  std::array<QString, 8> textureImages;
   bool hasColors = false;          ///< colours came from the file or a plug-in (else a default grey)
   QString title;                   ///< scene / set name
   /// The SFL scene the surfels came from (the default resolutions of all its sets, in
@@ -64,8 +67,10 @@ public:
   void setData(SurfelData data, const QString& fileName);
   /// Replaces the colours (size must match). Emits colorsChanged().
   void setColors(std::vector<Rgb> colors);
-  /// Replaces the texture coordinates (size must match or be empty).
+  /// Replaces the texture coordinates (size must match or be empty). Emits texturingChanged().
   void setTextureCoordinates(std::vector<QVector2D> uvs);
+  /// Replaces the image files by texture ID. Emits texturingChanged() when they differ.
+  void setTextureImages(const std::array<QString, 8>& images);
   /// Replaces the SFL scene kept for saving (same surfel count), e.g. after a plug-in
   /// stored its results in it.
   void setSource(std::shared_ptr<const sfl::Scene> source);
@@ -76,6 +81,7 @@ public:
 signals:
   void geometryChanged();
   void colorsChanged();
+  void texturingChanged();
   void modifiedChanged(bool modified);
   void fileNameChanged(const QString& fileName);
 

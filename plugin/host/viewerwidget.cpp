@@ -124,6 +124,7 @@ ViewerWidget::ViewerWidget(SurfelScene* scene, QWidget* parent)
   layout->addWidget(m_container);
   connect(m_scene, &SurfelScene::geometryChanged, this, &ViewerWidget::onGeometryChanged);
   connect(m_scene, &SurfelScene::colorsChanged, this, &ViewerWidget::onColorsChanged);
+  connect(m_scene, &SurfelScene::texturingChanged, this, &ViewerWidget::onTexturingChanged);
   m_camera.setViewportSize(size());
   m_camera.setPreset(ViewPreset::Front);
   m_settle.setSingleShot(true);
@@ -213,6 +214,18 @@ void ViewerWidget::setBlending(bool on) {
   invalidateFrame();
 }
 
+void ViewerWidget::setTextured(bool on) {
+  if (on == m_textured) return;
+  m_textured = on;
+  m_fullSeconds = -1.0;
+  invalidateFrame();
+}
+
+SplatMode ViewerWidget::fullMode() const {
+  if (m_textured && m_renderer.hasTexturing()) return SplatMode::Textured;
+  return m_blending ? SplatMode::Blended : SplatMode::Exact;
+}
+
 void ViewerWidget::setLighting(bool on) {
   if (on == m_style.lighting) return;
   m_style.lighting = on;
@@ -266,6 +279,11 @@ void ViewerWidget::onGeometryChanged() {
 
 void ViewerWidget::onColorsChanged() {
   m_colorsDirty = true;
+  invalidateFrame();
+}
+
+void ViewerWidget::onTexturingChanged() {
+  m_texturingDirty = true;
   invalidateFrame();
 }
 
@@ -329,12 +347,12 @@ void ViewerWidget::renderQuickFrame(GLuint target) {
   if (!toDisplay) return;
   m_displayKey = m_frameKey;
   m_displayCamera = m_camera;
-  m_displayFull = !m_blending && mode == SplatMode::Exact;
+  m_displayFull = fullMode() == SplatMode::Exact && mode == SplatMode::Exact;
 }
 
 void ViewerWidget::renderFullFrame() {
   const QSize pixels = pixelSize();
-  const SplatMode mode = m_blending ? SplatMode::Blended : SplatMode::Exact;
+  const SplatMode mode = fullMode();
   m_gl->glBindFramebuffer(GL_FRAMEBUFFER, m_display->fbo);
   QElapsedTimer timer;
   timer.start();
@@ -343,7 +361,7 @@ void ViewerWidget::renderFullFrame() {
   m_fullSeconds = double(timer.nsecsElapsed()) * 1e-9;
   m_quickSeconds = 0.0;
   // A blended frame is about two exact ones (two splat passes and a cheap one).
-  m_exactTooSlow = (mode == SplatMode::Blended ? m_fullSeconds / 2.0 : m_fullSeconds) > m_budget.budget();
+  m_exactTooSlow = (mode != SplatMode::Exact ? m_fullSeconds / 2.0 : m_fullSeconds) > m_budget.budget();
   m_lastMode = mode;
   m_lastMinRadius = 0.0f;
   m_displayKey = m_frameKey;
@@ -358,7 +376,7 @@ void ViewerWidget::startFullFrameSteps() {
   SplatFrame frame;
   frame.camera = m_camera;
   frame.size = pixelSize();
-  frame.mode = m_blending ? SplatMode::Blended : SplatMode::Exact;
+  frame.mode = fullMode();
   frame.style = m_style;
   m_pending->ensure(*m_gl, frame.size);
   frame.target = m_pending->fbo;
@@ -393,7 +411,7 @@ void ViewerWidget::stepFullFrame() {
     m_fullSeconds = m_jobSeconds;
     m_quickSeconds = 0.0;
     m_exactTooSlow =
-        (m_job->mode == SplatMode::Blended ? m_jobSeconds / 2.0 : m_jobSeconds) > m_budget.budget();
+        (m_job->mode != SplatMode::Exact ? m_jobSeconds / 2.0 : m_jobSeconds) > m_budget.budget();
     m_job.reset();
     m_stepTimer.stop();
     requestFrame();
@@ -403,7 +421,8 @@ void ViewerWidget::stepFullFrame() {
 
 void ViewerWidget::onSettled() {
   m_interacting = false;
-  if (!m_glReady || m_geometryDirty || m_colorsDirty || !fullFrameIsSlow()) return requestFrame();
+  if (!m_glReady || m_geometryDirty || m_colorsDirty || m_texturingDirty || !fullFrameIsSlow())
+    return requestFrame();
   // The last moving frame stays on screen (the view has not changed since) while the full
   // one is drawn in steps.
   m_surface->makeCurrent();
@@ -436,6 +455,11 @@ void ViewerWidget::paintGL() {
     m_renderer.uploadColors(m_scene->data());
     m_colorsDirty = false;
   }
+  if (m_texturingDirty) {
+    abortFullFrame();
+    m_renderer.uploadTexturing(m_scene->data());
+  }
+  m_texturingDirty = false;
   if (m_job && m_jobKey != m_frameKey) abortFullFrame();
   const QSize pixels = pixelSize();
   m_display->ensure(*m_gl, pixels);
@@ -506,8 +530,9 @@ void ViewerWidget::paintOverlays(QPainter& painter) {
                              .arg(frameRate(), 0, 'f', 1)
                              .arg(m_lastSplats)
                              .arg(m_lastMode == SplatMode::Fast      ? tr("fast")
-                                  : m_lastMode == SplatMode::Blended ? tr("blended")
-                                                                     : tr("exact"));
+                                  : m_lastMode == SplatMode::Blended  ? tr("blended")
+                                  : m_lastMode == SplatMode::Textured ? tr("textured")
+                                                                      : tr("exact"));
     const QRect box = painter.fontMetrics().boundingRect(text).adjusted(-6, -3, 6, 3);
     const QRect placed = box.translated(8 - box.left(), 8 - box.top());
     painter.fillRect(placed, QColor(0, 0, 0, 150));
@@ -542,7 +567,7 @@ bool ViewerWidget::isSurfelVisible(int index) {
     m_surface->makeCurrent();
     if (m_geometryDirty) {
       m_renderer.upload(m_scene->data());
-      m_geometryDirty = m_colorsDirty = false;
+      m_geometryDirty = m_colorsDirty = m_texturingDirty = false;
     }
     m_display->ensure(*m_gl, pixelSize());
     renderQuickFrame(m_display->fbo);
@@ -578,9 +603,9 @@ QImage ViewerWidget::grabFrame() {
   m_surface->makeCurrent();
   if (!fullFrameShown() || m_display->size != pixelSize()) {
     abortFullFrame();
-    if (m_geometryDirty || m_colorsDirty) {
+    if (m_geometryDirty || m_colorsDirty || m_texturingDirty) {
       m_renderer.upload(m_scene->data());
-      m_geometryDirty = m_colorsDirty = false;
+      m_geometryDirty = m_colorsDirty = m_texturingDirty = false;
     }
     m_display->ensure(*m_gl, pixelSize());
     renderFullFrame();

@@ -76,6 +76,9 @@ public:
 
   /// Still views blend the splats (SplatMode::Blended; default) or draw them exactly.
   bool blending() const { return m_blending; }
+  /// Still views draw the textures at their resolution (SplatMode::Textured) when the scene
+  /// has texture coordinates and images; off by default.
+  bool textured() const { return m_textured; }
   const SplatStyle& style() const { return m_style; }
   /// Frame rate and splat count drawn in the view's corner.
   bool showsFrameRate() const { return m_showFrameRate; }
@@ -101,6 +104,7 @@ public slots:
   void setViewPreset(ViewPreset preset);
   void setView(const levelset::View& view);
   void setBlending(bool on);
+  void setTextured(bool on);
   void setLighting(bool on);
   void setRadiusScale(float scale);
   void setBackground(const QColor& colour);
@@ -139,6 +143,9 @@ private:
 
   void onGeometryChanged();
   void onColorsChanged();
+  void onTexturingChanged();
+  /// The mode of a full-quality frame: textured, blended or exact.
+  SplatMode fullMode() const;
   void invalidateFrame();
   void markInteracting();
   void updateHover(const QPointF& pos);
@@ -170,6 +177,7 @@ private:
   quint64 m_frameKey = 1;
   bool m_geometryDirty = true;
   bool m_colorsDirty = false;
+  bool m_texturingDirty = false;
   bool m_glReady = false;
   std::unique_ptr<Target> m_display;  ///< the frame on screen
   std::unique_ptr<Target> m_pending;  ///< the full frame being drawn in steps
@@ -194,6 +202,7 @@ private:
 
   // Settings and measurements
   bool m_blending = true;
+  bool m_textured = false;
   SplatStyle m_style;
   bool m_showFrameRate = false;
   bool m_exactTooSlow = false;       ///< a full exact frame does not fit the frame budget

@@ -45,10 +45,18 @@ void TextureMapPlugin::attach(ViewerHost* host) {
   connect(&m_model, &TextureMapModel::anchorRemoved, this, repaint);
   connect(&m_model, &TextureMapModel::anchorChanged, this, repaint);
   connect(&m_model, &TextureMapModel::currentAnchorChanged, this, repaint);
-  connect(&m_model, &TextureMapModel::applied, this, [this, scene] {
+  // The images the textured splat mode draws: the model's, whenever one changes.
+  auto showTextures = [this, scene] {
+    std::array<QString, kTextureSlots> images;
+    for (int id = 0; id < kTextureSlots; ++id) images[std::size_t(id)] = m_model.texturePath(id);
+    scene->setTextureImages(images);
+  };
+  connect(&m_model, &TextureMapModel::textureChanged, this, showTextures);
+  connect(&m_model, &TextureMapModel::applied, this, [this, scene, showTextures] {
     scene->setColors(m_model.colors());
     scene->setTextureCoordinates(m_model.textureCoordinates());
     scene->setSource(m_model.scene());
+    showTextures();
     m_host->showStatusMessage(tr("texture mapping applied"));
   });
 }

@@ -2,7 +2,8 @@
 // that picks a level, and the three splat modes rendered off screen: images upright,
 // blending smooths without letting hidden surfaces through, a coarse level leaves no
 // holes, splats beyond the point-size limit keep their size, lighting never saturates,
-// unlit splats show the stored colours, a frame drawn in steps equals the whole frame.
+// unlit splats show the stored colours, a frame drawn in steps equals the whole frame, the
+// textured mode draws texture detail finer than a splat.
 #include "offscreenrenderer.h"
 #include "splatlod.h"
 #include "surfelio.h"
@@ -13,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 
 using namespace surfeltex;
@@ -91,6 +93,7 @@ private slots:
   void lightingNeverSaturates();
   void unlitSplatsShowTheStoredColours();
   void frameInStepsEqualsTheWholeFrame();
+  void texturedSplatsShowTheTexture();
 
 private:
   /// Shows `data`; returns the fitted camera.
@@ -366,6 +369,64 @@ void SplatTest::frameInStepsEqualsTheWholeFrame() {
     QVERIFY(coverage(whole) > 0.05);
     QVERIFY2(m_renderer.render(camera, size, mode, -1, {}, 997) == whole, qPrintable(QString::number(int(mode))));
   }
+}
+
+void SplatTest::texturedSplatsShowTheTexture() {
+  // 5 x 5 big grey splats on the plane z = 0 with (u, v) = ((x + 1) / 2, (1 - y) / 2): the
+  // numbered grid (16 x 8 cells, black lines) spans the lattice, about three cells a splat.
+  SurfelData data;
+  for (int j = -2; j <= 2; ++j)
+    for (int i = -2; i <= 2; ++i) {
+      const double x = 0.4 * i, y = 0.4 * j;
+      data.cloud.positions.emplace_back(x, y, 0.0);
+      data.cloud.normals.emplace_back(0.0, 0.0, 1.0);
+      data.cloud.radii.push_back(0.3);
+      data.colors.push_back({128, 128, 128});
+      data.uvs.emplace_back(float((x + 1.0) / 2.0), float((1.0 - y) / 2.0));
+    }
+  const QString grid = QStringLiteral(SURFELTEX_DATA_DIR) + QStringLiteral("/textures/uv_grid_numbered.png");
+  data.textureImages[0] = grid;
+  const QSize size(400, 400);
+  const Camera camera = show(data, size, ViewPreset::Front);
+  QVERIFY(m_renderer.hasTexturing());
+  SplatStyle unlit;
+  unlit.lighting = false;
+  const QImage textured = m_renderer.render(camera, size, SplatMode::Textured, -1, unlit);
+  const QImage blended = m_renderer.render(camera, size, SplatMode::Blended, -1, unlit);
+  // What the pixel should show: the texture where its ray meets the plane, the image scaled
+  // to about its size on screen (the MIP level a pixel reads).
+  const std::optional<QPointF> left = camera.project(QVector3D(-1, 0, 0)), right = camera.project(QVector3D(1, 0, 0));
+  QVERIFY(left && right);
+  const double screenWidth = right->x() - left->x(); // pixels across u = 0..1
+  const QImage texture = QImage(grid).scaled(int(screenWidth), int(screenWidth / 2), Qt::IgnoreAspectRatio,
+                                             Qt::SmoothTransformation);
+  double texturedError = 0.0, blendedError = 0.0;
+  int count = 0;
+  for (int y = 0; y < size.height(); ++y)
+    for (int x = 0; x < size.width(); ++x) {
+      const Ray ray = camera.rayThrough(QPointF(x + 0.5, y + 0.5));
+      const QVector3D hit = ray.origin - ray.direction * (ray.origin.z() / ray.direction.z());
+      if (std::abs(hit.x()) > 0.8f || std::abs(hit.y()) > 0.8f) continue; // inside the lattice
+      const int tx = std::clamp(int((hit.x() + 1.0f) / 2.0f * float(texture.width())), 0, texture.width() - 1);
+      const int ty = std::clamp(int((1.0f - hit.y()) / 2.0f * float(texture.height())), 0, texture.height() - 1);
+      const int expected = qGray(texture.pixel(tx, ty));
+      texturedError += std::abs(qGray(textured.pixel(x, y)) - expected);
+      blendedError += std::abs(qGray(blended.pixel(x, y)) - expected);
+      ++count;
+    }
+  QVERIFY(count > 10000);
+  texturedError /= count;
+  blendedError /= count;
+  qInfo("mean |grey difference| to the texture: textured %.1f, blended %.1f", texturedError, blendedError);
+  QVERIFY2(texturedError < 0.4 * blendedError,
+           qPrintable(QStringLiteral("textured %1, blended %2").arg(texturedError).arg(blendedError)));
+  // The grid lines inside the splats: far more high-frequency detail than one colour a splat.
+  QVERIFY(laplacianEnergy(textured, textured) > 20.0 * laplacianEnergy(blended, blended) + 1.0);
+  // Without an image the mode draws as Blended.
+  data.textureImages[0].clear();
+  m_renderer.setScene(data);
+  QVERIFY(!m_renderer.hasTexturing());
+  QCOMPARE(m_renderer.render(camera, size, SplatMode::Textured, -1, unlit), blended);
 }
 
 int main(int argc, char** argv) {

@@ -214,6 +214,16 @@ std::vector<Vec3> round_to_stored(std::span<const Vec3> directions) {
   return rounded;
 }
 
+std::vector<std::uint8_t> stored_texture_ids(const sfl::Scene& scene) {
+  std::vector<std::uint8_t> ids(surfel_count(scene), 0);
+  for_each_resolution(scene, [&](const sfl::SurfelSet& set, std::size_t first) {
+    const auto flags = set.default_resolution().flags();
+    for (std::size_t i = 0; i < flags.size(); ++i)
+      if ((flags[i] & kFlagsMapped) != 0) ids[first + i] = std::uint8_t((flags[i] & kFlagsTextureMask) >> kFlagsTextureShift);
+  });
+  return ids;
+}
+
 std::vector<Vec2> stored_texture_uvs(const sfl::Scene& scene) {
   std::vector<Vec2> uvs;
   bool all = true;

@@ -5,7 +5,6 @@
 #include "levelset/base/parallel.h"
 #include "levelset/surfels/neighbor_query.h"
 #include "levelset/surfels/sfl_bridge.h"
-#include "levelset/surfels/surfel_table.h"
 
 #include <cmath>
 #include <string>
@@ -80,16 +79,11 @@ std::vector<UvGradient> estimate_uv_gradients(std::span<const Vec3> positions,
 }
 
 SurfelTexturing stored_texturing(const surfels::LoadedModel& model, Interrupter* interrupter) {
-  const surfels::SurfelTable table = surfels::table_from_model(model);
-  if (table.uvs.empty())
-    throw bad_input("the model stores no texture coordinates (TEXTURE_UV): map it first");
   SurfelTexturing t;
-  t.uvs = table.uvs;
-  t.texture_ids.assign(table.size(), 0);
-  for (std::size_t i = 0; i < table.flags.size(); ++i)
-    if ((table.flags[i] & surfels::kFlagsMapped) != 0)
-      t.texture_ids[i] = std::uint8_t((table.flags[i] & surfels::kFlagsTextureMask) >>
-                                      surfels::kFlagsTextureShift);
+  t.uvs = surfels::stored_texture_uvs(model.scene);
+  if (t.uvs.empty())
+    throw bad_input("the model stores no texture coordinates (TEXTURE_UV): map it first");
+  t.texture_ids = surfels::stored_texture_ids(model.scene);
   t.gradients = estimate_uv_gradients(model.cloud.positions, model.cloud.normals, t.uvs,
                                       t.texture_ids, 8, interrupter);
   return t;

@@ -120,6 +120,9 @@ TEST(SflBridge, MappingIsStoredAndOtherValuesKept) {
   EXPECT_EQ(r.diffuse_colors()[7].g, 128);
   EXPECT_EQ(r.diffuse_colors()[7].b, 0);
   EXPECT_EQ(stored_texture_uvs(back).size(), 50u);
+  EXPECT_EQ(stored_texture_ids(back), texture);
+  // Without the mapped bit the FLAGS bits 28-30 are not a texture ID.
+  EXPECT_EQ(stored_texture_ids(before), std::vector<std::uint8_t>(50, 0));
   for (std::size_t i = 0; i < 50; ++i) {
     EXPECT_EQ(r.positions()[i], r0.positions()[i]);
     EXPECT_EQ(r.normals()[i], r0.normals()[i]);

@@ -63,6 +63,8 @@ void store_directions(sfl::Scene& scene, std::span<const Vec3> directions);
 /// precision collapses in both).
 [[nodiscard]] std::vector<Vec3> round_to_stored(std::span<const Vec3> directions);
 
+/// The texture ID of every surfel (#S): FLAGS bits 28-30 where bit 31 (mapped) is set, else 0.
+[[nodiscard]] std::vector<std::uint8_t> stored_texture_ids(const sfl::Scene& scene);
 /// Texture coordinates stored in every set (#S), or empty.
 [[nodiscard]] std::vector<Vec2> stored_texture_uvs(const sfl::Scene& scene);
 /// Stores sRGB colours in [0, 1] (#S) as DIFFUSE_COLOR (RGB added where a set has no colour).
