@@ -45,7 +45,7 @@ ALLOWED = {
     "texturemap": {"base", "surfels", "numerics", "surfelgraph", "spheremap", "sfl"},
     "sfl2text": {"sfl"},
     "surfeltex": {"base", "surfels", "numerics", "surfelgraph", "spheremap", "texturemap", "sfl"},
-    "viewer": {"base", "surfels", "sfl"},
+    "viewer": {"base", "surfels", "texturemap", "sfl"},  # texturemap: the textured splats' Jacobians
     "texturemap-plugin": {"viewer", "base", "surfels", "numerics", "surfelgraph", "spheremap", "texturemap", "sfl"},
 }
 # Layer names that public headers use in include paths.
