@@ -83,17 +83,9 @@ sm::PipelineOptions ParameterizeCli::options() const {
 }
 
 void MapCli::add_to(CLI::App& app) {
-  app.add_option("-t,--texture", textures,
-                 "Texture image as ID=IMAGE (ID 0-7), repeatable; without it, the images the anchor file names");
-  app.add_option("-a,--anchors", anchors, "Anchor file (JSON, see docs/anchors.md)")->check(CLI::ExistingFile);
+  add_sources_to(app);
   add_enum_option(app, "--layout", layout, sm::uv_layout_names(), "Default coordinates");
-  add_enum_option(app, "--wrap", wrap, tx::texture_wrap_names(), "Texture wrap mode");
-  add_enum_option(app, "--filter", filter, tx::texture_filter_names(), "Texture filter");
-  app.add_option("--max-texels", max_texels,
-                 "Budget per texture image: width x height x channels its header may declare, checked before "
-                 "any pixel is read")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  add_lookup_to(app);
   add_enum_option(app, "--alpha", alpha, tx::alpha_mode_names(), "Alpha channel of the textures");
   app.add_option("--background", background, "Background colour of --alpha background, sRGB R,G,B in [0, 1]")
       ->delimiter(',')
@@ -103,6 +95,22 @@ void MapCli::add_to(CLI::App& app) {
   add_enum_option(app, "--patch-map", patch_map, tx::patch_map_names(),
                   "Where anchored patches take (u, v) from, for every texture [default: each texture's \"patch_map\" "
                   "of the anchor file, else " + std::string(tx::to_string(tx::PatchMapOptions{}.mode)) + "]");
+}
+
+void MapCli::add_sources_to(CLI::App& app) {
+  app.add_option("-t,--texture", textures,
+                 "Texture image as ID=IMAGE (ID 0-7), repeatable; without it, the images the anchor file names");
+  app.add_option("-a,--anchors", anchors, "Anchor file (JSON, see docs/anchors.md)")->check(CLI::ExistingFile);
+}
+
+void MapCli::add_lookup_to(CLI::App& app) {
+  add_enum_option(app, "--wrap", wrap, tx::texture_wrap_names(), "Texture wrap mode");
+  add_enum_option(app, "--filter", filter, tx::texture_filter_names(), "Texture filter");
+  app.add_option("--max-texels", max_texels,
+                 "Budget per texture image: width x height x channels its header may declare, checked before "
+                 "any pixel is read")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
 }
 
 tx::TextureOptions MapCli::texture_options() const {

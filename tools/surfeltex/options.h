@@ -81,6 +81,10 @@ struct MapCli {
   std::string patch_map; ///< --patch-map; "": each texture's from the anchor file, else the library's default
 
   void add_to(CLI::App& app);
+  /// Only --texture and --anchors: where the images come from.
+  void add_sources_to(CLI::App& app);
+  /// Only --wrap, --filter and --max-texels: how the images are looked up.
+  void add_lookup_to(CLI::App& app);
   [[nodiscard]] levelset::texturemap::TextureOptions texture_options() const;
   /// The images the --anchors file names per ID (its "textures"), none without one.
   [[nodiscard]] std::map<int, std::string> anchor_file_textures() const;

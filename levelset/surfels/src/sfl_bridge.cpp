@@ -214,6 +214,16 @@ std::vector<Vec3> round_to_stored(std::span<const Vec3> directions) {
   return rounded;
 }
 
+std::vector<std::uint8_t> stored_texture_ids(const sfl::Scene& scene) {
+  std::vector<std::uint8_t> ids(surfel_count(scene), 0);
+  for_each_resolution(scene, [&](const sfl::SurfelSet& set, std::size_t first) {
+    const auto flags = set.default_resolution().flags();
+    for (std::size_t i = 0; i < flags.size(); ++i)
+      if ((flags[i] & kFlagsMapped) != 0) ids[first + i] = std::uint8_t((flags[i] & kFlagsTextureMask) >> kFlagsTextureShift);
+  });
+  return ids;
+}
+
 std::vector<Vec2> stored_texture_uvs(const sfl::Scene& scene) {
   std::vector<Vec2> uvs;
   bool all = true;
@@ -224,18 +234,6 @@ std::vector<Vec2> stored_texture_uvs(const sfl::Scene& scene) {
   });
   if (!all) uvs.clear();
   return uvs;
-}
-
-std::vector<std::uint8_t> stored_texture_ids(const sfl::Scene& scene) {
-  std::vector<std::uint8_t> ids;
-  bool all = true;
-  for_each_resolution(scene, [&](const sfl::SurfelSet& set, std::size_t) {
-    const auto flags = set.default_resolution().flags();
-    if (flags.size() != set.default_resolution().size()) all = false;
-    for (const std::uint32_t f : flags) ids.push_back(std::uint8_t((f & kFlagsTextureMask) >> kFlagsTextureShift));
-  });
-  if (!all) ids.clear();
-  return ids;
 }
 
 void store_colours(sfl::Scene& scene, std::span<const Vec3> colours) {
