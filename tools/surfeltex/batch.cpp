@@ -88,6 +88,11 @@ void say(bool quiet, const std::string& line) {
   std::cout << line << "\n" << std::flush;
 }
 
+void warn(const std::string& line) {
+  const std::lock_guard lock(print_mutex());
+  std::cerr << "surfeltex: warning: " << line << "\n" << std::flush;
+}
+
 std::function<int()> usage_guard(std::function<int()> runner) {
   return [runner = std::move(runner)]() {
     try {

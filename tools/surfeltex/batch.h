@@ -61,5 +61,7 @@ std::function<int()> usage_guard(std::function<int()> runner);
 
 /// Prints a line on stdout unless quiet (serialised across workers).
 void say(bool quiet, const std::string& line);
+/// Prints `surfeltex: warning: LINE` on stderr, also when quiet (serialised across workers).
+void warn(const std::string& line);
 
 } // namespace surfeltex::cli

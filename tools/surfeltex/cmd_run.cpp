@@ -22,6 +22,7 @@ Runner setup(CLI::App& app) {
   return usage_guard([o]() {
     o->require_textures("run");
     (void)o->param.options(); // usage errors before any input is read
+    const auto upsampling = o->map.upsample_options();
     const auto ro = render_options(o->view, o->size);
     // [0] the SFL, [1] the image of --render
     const OutputsOf outputs_of = [o](const std::string& input) {
@@ -32,7 +33,7 @@ Runner setup(CLI::App& app) {
     check_batch_files(o->batch, outputs_of, o->read_also());
     // Textures and anchors before the first parameterization: a bad one fails at once.
     const auto inputs = std::make_shared<const MappingInputs>(o->map.load());
-    return run_batch("run", o->batch, [o, ro, outputs_of, inputs](const std::string& input, ProgressBar& bar,
+    return run_batch("run", o->batch, [o, ro, outputs_of, inputs, upsampling](const std::string& input, ProgressBar& bar,
                                                                   nlohmann::json& stats) {
       const std::vector<std::string> outputs = outputs_of(input);
       const std::string& out = outputs[0];
@@ -40,7 +41,8 @@ Runner setup(CLI::App& app) {
       auto param = parameterize(model, o->param, bar, stats);
       param.layout = levelset::spheremap::uv_layout_from_string(o->map.layout);
       const auto q = measure(model, param, o->param.mesh, bar, stats);
-      map(model, param, *inputs, bar, stats);
+      const auto mapping = map(model, param, *inputs, bar, stats);
+      if (upsampling) upsample(model, param, mapping, *inputs, *upsampling, bar, stats);
       write_model(model, out, bar, o->output.save_options());
       stats["output"] = out;
       if (o->render) {

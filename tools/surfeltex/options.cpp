@@ -100,6 +100,25 @@ void MapCli::add_to(CLI::App& app) {
       ->expected(3)
       ->check(CLI::Range(0.0, 1.0) & finite_number())
       ->capture_default_str();
+  app.add_option("--upsample", upsample,
+                 "Insert surfels where one covers more than about a texel of its texture, so a renderer "
+                 "drawing one colour per surfel shows the texture's detail: auto (the default value: one texel "
+                 "per inserted surfel) or FACTOR in (1, " +
+                     std::to_string(int(tx::kMaxUpsampleFactor)) +
+                     "] (surfel spacing / FACTOR, at most one texel); the originals keep their values, the "
+                     "inserted ones carry FLAGS bit 27")
+      ->expected(0, 1)
+      ->default_str("auto");
+  app.add_option("--max-surfels", max_surfels,
+                 "Budget of --upsample: originals plus inserted surfels (auto widens the spacing to fit, a "
+                 "FACTOR that does not fit is refused)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+}
+
+std::optional<tx::UpsampleOptions> MapCli::upsample_options() const {
+  if (upsample.empty()) return std::nullopt;
+  return tx::UpsampleOptions{.factor = tx::parse_upsample_factor(upsample), .max_surfels = max_surfels};
 }
 
 tx::TextureOptions MapCli::texture_options() const {

@@ -11,6 +11,7 @@
 #include "levelset/texturemap/anchors.h"
 #include "levelset/surfels/model.h"
 #include "levelset/texturemap/textures.h"
+#include "levelset/texturemap/upsample.h"
 
 #include <CLI/CLI.hpp>
 
@@ -76,8 +77,12 @@ struct MapCli {
   std::uint64_t max_texels = levelset::texturemap::kDefaultMaxTexels;
   std::string alpha = "premultiplied";
   std::vector<double> background{1.0, 1.0, 1.0}; ///< --background R,G,B of --alpha background
+  std::string upsample; ///< --upsample FACTOR|auto ("" : off)
+  std::size_t max_surfels = levelset::texturemap::kDefaultMaxUpsampledSurfels;
 
   void add_to(CLI::App& app);
+  /// The options of --upsample, none without it. @throw Error (Usage) for a malformed FACTOR
+  [[nodiscard]] std::optional<levelset::texturemap::UpsampleOptions> upsample_options() const;
   [[nodiscard]] levelset::texturemap::TextureOptions texture_options() const;
   /// The images the --anchors file names per ID (its "textures"), none without one.
   [[nodiscard]] std::map<int, std::string> anchor_file_textures() const;

@@ -66,13 +66,31 @@ sm::QualityReport measure(const su::LoadedModel& model, const sm::Parameterizati
   return q;
 }
 
-void map(su::LoadedModel& model, const sm::Parameterization& param, const MappingInputs& inputs, ProgressBar& bar,
-         nlohmann::json& stats) {
-  const tx::MapResult result = tx::map_textures(model.cloud, param, inputs.anchors, inputs.textures, {}, &bar);
+tx::MapResult map(su::LoadedModel& model, const sm::Parameterization& param, const MappingInputs& inputs,
+                  ProgressBar& bar, nlohmann::json& stats) {
+  tx::MapResult result = tx::map_textures(model.cloud, param, inputs.anchors, inputs.textures, {}, &bar);
   tx::store_result(model.scene, result);
   model.cloud.colours = result.colours;
   model.textures = tx::texture_names(inputs.textures);
   stats["mapping"] = tx::to_json(result, inputs.textures);
+  return result;
+}
+
+void upsample(su::LoadedModel& model, const sm::Parameterization& param, const tx::MapResult& mapping,
+              const MappingInputs& inputs, const tx::UpsampleOptions& options, ProgressBar& bar,
+              nlohmann::json& stats) {
+  if (const std::size_t before = su::inserted_surfel_count(model.scene); before > 0)
+    throw levelset::bad_input(std::to_string(before) +
+                              " surfels of the model were inserted by an earlier --upsample (FLAGS bit 27); "
+                              "upsample the original model instead");
+  const tx::UpsampleResult result =
+      tx::upsample_surfels(model.cloud, param, mapping.mapping, inputs.textures, options, &bar);
+  su::insert_surfels(model.scene, result.inserted);
+  model.cloud = su::cloud_from_scene(model.scene);
+  stats["upsample"] = tx::to_json(result);
+  if (result.capped)
+    warn("--upsample auto is capped by --max-surfels " + std::to_string(options.max_surfels) +
+         ": the inserted surfels are " + std::to_string(result.spacing_scale) + " texels apart instead of 1");
 }
 
 void render(const su::LoadedModel& model, const tx::RenderOptions& options, const std::string& path,

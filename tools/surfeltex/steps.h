@@ -10,7 +10,9 @@
 #include "levelset/spheremap/pipeline.h"
 #include "levelset/spheremap/quality.h"
 #include "levelset/surfels/model.h"
+#include "levelset/texturemap/map.h"
 #include "levelset/texturemap/render.h"
+#include "levelset/texturemap/upsample.h"
 
 #include <nlohmann/json.hpp>
 
@@ -43,8 +45,17 @@ levelset::spheremap::QualityReport measure(const levelset::surfels::LoadedModel&
 
 /// texturemap::map_textures with the textures and anchors of MapCli::load(); the result stored
 /// in the scene (and the cloud's colours, the texture file names), stats["mapping"].
-void map(levelset::surfels::LoadedModel& model, const levelset::spheremap::Parameterization& param,
-         const MappingInputs& inputs, ProgressBar& bar, nlohmann::json& stats);
+levelset::texturemap::MapResult map(levelset::surfels::LoadedModel& model,
+                                     const levelset::spheremap::Parameterization& param, const MappingInputs& inputs,
+                                     ProgressBar& bar, nlohmann::json& stats);
+
+/// texturemap::upsample_surfels of a mapped model; the inserted surfels stored in the scene and
+/// the cloud rebuilt from it, stats["upsample"]; a warning on stderr when the budget capped auto.
+/// @throw Error (BadInput) for a model upsampled before (its inserted surfels would be refined again)
+void upsample(levelset::surfels::LoadedModel& model, const levelset::spheremap::Parameterization& param,
+              const levelset::texturemap::MapResult& mapping, const MappingInputs& inputs,
+              const levelset::texturemap::UpsampleOptions& options, ProgressBar& bar,
+              nlohmann::json& stats);
 
 /// texturemap::render_surfels of the model with its colours, written to an image. Stage "render".
 void render(const levelset::surfels::LoadedModel& model, const levelset::texturemap::RenderOptions& options,

@@ -270,4 +270,121 @@ void store_texture_mapping(sfl::Scene& scene, std::span<const std::uint8_t> text
   });
 }
 
+namespace {
+
+/// Copies every stored column of surfel `from` to surfel `to` of one resolution.
+void copy_surfel(sfl::Resolution& res, std::size_t from, std::size_t to) {
+  auto copy = [&]<typename T>(sfl::Property p) {
+    const auto column = res.mutable_column<T>(p);
+    column[to] = column[from];
+  };
+  for (const sfl::Property p : res.columns()) {
+    switch (p) {
+    case sfl::Property::Radius:
+    case sfl::Property::Weight:
+    case sfl::Property::Isovalue:
+    case sfl::Property::CameraDepth: copy.operator()<float>(p); break;
+    case sfl::Property::TextureUv:
+    case sfl::Property::NormalInfoThetaPhi: copy.operator()<sfl::Vec2f>(p); break;
+    case sfl::Property::AmbientColor:
+    case sfl::Property::DiffuseColor:
+    case sfl::Property::SpecularColor: copy.operator()<sfl::Rgba8>(p); break;
+    case sfl::Property::AmbientCoeff:
+    case sfl::Property::DiffuseCoeff:
+    case sfl::Property::SpecularCoeff:
+    case sfl::Property::Shininess:
+    case sfl::Property::CameraId: copy.operator()<std::uint8_t>(p); break;
+    case sfl::Property::Flags:
+    case sfl::Property::OriginCell: copy.operator()<std::uint32_t>(p); break;
+    case sfl::Property::TangentAxes: copy.operator()<sfl::TangentAxes>(p); break;
+    case sfl::Property::CameraXy: copy.operator()<sfl::Vec2u16>(p); break;
+    default: copy.operator()<sfl::Vec3f>(p); break; // positions, normals, sampling density, rays
+    }
+  }
+}
+
+/// Two unit vectors spanning the plane orthogonal to unit n.
+std::pair<Vec3, Vec3> tangents(const Vec3& n) {
+  const Vec3 helper = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+  const Vec3 t1 = glm::normalize(glm::cross(n, helper));
+  return {t1, glm::cross(n, t1)};
+}
+
+} // namespace
+
+void insert_surfels(sfl::Scene& scene, const InsertedSurfels& inserted) {
+  const std::size_t count = inserted.size(), existing = surfel_count(scene);
+  const SurfelCloud& added = inserted.surfels;
+  if (added.positions.size() != count || added.normals.size() != count || added.radii.size() != count ||
+      (!added.colours.empty() && added.colours.size() != count) ||
+      (!inserted.directions.empty() && inserted.directions.size() != count) ||
+      (!inserted.uvs.empty() && inserted.uvs.size() != count) ||
+      (!inserted.flags.empty() && inserted.flags.size() != count))
+    throw bad_input("insert_surfels: the arrays of the inserted surfels differ in size");
+  for (std::size_t k = 0; k < count; ++k)
+    if (inserted.parent[k] >= existing)
+      throw bad_input("insert_surfels: parent " + std::to_string(inserted.parent[k]) + " out of range (" +
+                      std::to_string(existing) + " surfels)");
+  // The inserted surfels of each set, in the given order.
+  std::vector<std::vector<std::size_t>> per_set(scene.sets.size());
+  std::vector<std::pair<std::size_t, std::size_t>> set_of; // (set, first surfel index) per set in scene order
+  for_each_resolution(scene, [&](sfl::SurfelSet& set, std::size_t first) {
+    set_of.emplace_back(std::size_t(&set - scene.sets.data()), first);
+  });
+  for (std::size_t k = 0; k < count; ++k) {
+    const auto it = std::upper_bound(set_of.begin(), set_of.end(), inserted.parent[k],
+                                     [](std::size_t i, const auto& entry) { return i < entry.second; });
+    per_set[std::prev(it)->first].push_back(k);
+  }
+  for (const auto& [set_index, first] : set_of) {
+    const std::vector<std::size_t>& mine = per_set[set_index];
+    if (mine.empty()) continue;
+    sfl::SurfelSet& set = scene.sets[set_index];
+    const SetTransform t = set_transform(set);
+    const glm::dmat3 to_object = glm::inverse(t.linear);
+    const glm::dmat3 to_object_normal = glm::transpose(t.linear);
+    sfl::Resolution& res = set.mutable_default_resolution();
+    const std::size_t old_size = res.size();
+    const sfl::NormalCompression compression = set.properties().normal_compression();
+    std::vector<std::uint32_t> codes = res.normal_codes(); // resize() drops them: the originals keep theirs
+    res.resize(old_size + mine.size());
+    for (std::size_t j = 0; j < mine.size(); ++j) {
+      const std::size_t k = mine[j], at = old_size + j;
+      copy_surfel(res, inserted.parent[k] - first, at);
+      res.mutable_positions()[at] = to_sfl(to_object * (added.positions[k] - t.translation));
+      Vec3 normal = to_object_normal * added.normals[k];
+      if (const double length = glm::length(normal); length > 0.0) normal /= length;
+      res.mutable_normals()[at] = to_sfl(normal);
+      if (!codes.empty()) codes.push_back(sfl::encode_normal(compression, normal.x, normal.y, normal.z));
+      const double radius = added.radii[k] / t.radius_scale;
+      if (res.has(sfl::Property::Radius)) res.mutable_radii()[at] = float(radius);
+      if (res.has(sfl::Property::TangentAxes)) {
+        const auto [t1, t2] = tangents(glm::normalize(added.normals[k]));
+        const Vec3 a = to_object * (added.radii[k] * t1), b = to_object * (added.radii[k] * t2);
+        res.mutable_tangent_axes()[at] = {to_sfl(a), to_sfl(b)};
+      }
+      if (!added.colours.empty() && res.has(sfl::Property::DiffuseColor)) {
+        sfl::Rgba8& c = res.mutable_diffuse_colors()[at];
+        c.r = to_byte(added.colours[k].x);
+        c.g = to_byte(added.colours[k].y);
+        c.b = to_byte(added.colours[k].z);
+      }
+      if (!inserted.directions.empty() && res.has(sfl::Property::NormalInfoThetaPhi))
+        res.mutable_column<sfl::Vec2f>(sfl::Property::NormalInfoThetaPhi)[at] = stored_angles(inserted.directions[k]);
+      if (!inserted.uvs.empty() && res.has(sfl::Property::TextureUv))
+        res.mutable_texture_uvs()[at] = {float(inserted.uvs[k].x), float(inserted.uvs[k].y)};
+      if (!inserted.flags.empty() && res.has(sfl::Property::Flags)) res.mutable_flags()[at] = inserted.flags[k];
+    }
+    if (!codes.empty()) res.set_normal_codes(compression, std::move(codes));
+  }
+}
+
+std::size_t inserted_surfel_count(const sfl::Scene& scene) {
+  std::size_t n = 0;
+  for_each_resolution(scene, [&](const sfl::SurfelSet& set, std::size_t) {
+    for (const std::uint32_t f : set.default_resolution().flags()) n += (f & kFlagsInserted) != 0 ? 1 : 0;
+  });
+  return n;
+}
+
 } // namespace levelset::surfels

@@ -148,6 +148,15 @@ nlohmann::json to_json(const MapResult& result, const TextureSet& textures) {
   return m;
 }
 
+nlohmann::json to_json(const UpsampleResult& result) {
+  return {{"inserted", result.inserted.size()},
+          {"refined", result.refined},
+          {"texels_per_spacing_before", result.texels_before},
+          {"texels_per_spacing_after", result.texels_after},
+          {"capped", result.capped},
+          {"spacing_scale", result.spacing_scale}};
+}
+
 nlohmann::json to_json(const numerics::EvolveStats& s) {
   nlohmann::json j;
   j["steps"] = s.steps;

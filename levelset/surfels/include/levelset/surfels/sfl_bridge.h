@@ -16,7 +16,8 @@
 ///  - TEXTURE_UV: the mapped (u, v) (v = 0 is the top image row).
 ///  - DIFFUSE_COLOR: the looked-up colour (RGB; an existing colour model is kept).
 ///  - FLAGS bits 28-30: the surfel's texture ID (0-7); bit 31: set when surfeltex mapped the
-///    surfel. Bits 0-27 are kept as they were.
+///    surfel; bit 27: set on a surfel surfeltex inserted (`map --upsample`). Bits 0-27 are kept
+///    as they were by the mapping.
 
 #include "levelset/surfels/cloud.h"
 
@@ -32,6 +33,8 @@ namespace levelset::surfels {
 inline constexpr unsigned kFlagsTextureShift = 28;          ///< FLAGS bits 28-30: texture ID
 inline constexpr std::uint32_t kFlagsTextureMask = 0x7u << kFlagsTextureShift;
 inline constexpr std::uint32_t kFlagsMapped = 1u << 31;    ///< FLAGS bit 31: mapped by surfeltex
+/// FLAGS bit 27: inserted by surfeltex (upsampling); Pointshop3D's own flags end at bit 12.
+inline constexpr std::uint32_t kFlagsInserted = 1u << 27;
 
 /// Number of surfels of the scene (the default resolution of every set).
 [[nodiscard]] std::size_t surfel_count(const sfl::Scene& scene);
@@ -73,5 +76,28 @@ void store_texture_uvs(sfl::Scene& scene, std::span<const Vec2> uvs);
 /// bits (#S each). @throw Error (BadInput) on a size mismatch or a texture ID above 7
 void store_texture_mapping(sfl::Scene& scene, std::span<const std::uint8_t> texture_ids,
                            std::span<const Vec2> uvs, std::span<const Vec3> colours);
+
+/// Surfels to add to a scene, each after the last surfel of the set its parent (an existing
+/// surfel) belongs to, in the given order.
+struct InsertedSurfels {
+  std::vector<std::size_t> parent; ///< #I indices of existing surfels (scene order)
+  SurfelCloud surfels;             ///< #I world positions, unit normals, radii; sRGB colours or none
+  std::vector<Vec3> directions;    ///< #I sphere directions (world orientation), or none
+  std::vector<Vec2> uvs;           ///< #I texture coordinates, or none
+  std::vector<std::uint32_t> flags; ///< #I FLAGS words, or none
+
+  [[nodiscard]] std::size_t size() const { return parent.size(); }
+};
+
+/// Appends the surfels to the default resolutions of their parents' sets. Every property of a
+/// new surfel is its parent's, except those InsertedSurfels gives (positions and normals in
+/// the set's object coordinates, radii scaled back by the set's transform; DIFFUSE_COLOR,
+/// NORMAL_INFO_THETA_PHI, TEXTURE_UV, FLAGS where the set stores them). The existing surfels
+/// keep every stored value, compressed normal codes included.
+/// @throw Error (BadInput) for a parent out of range or arrays of other sizes
+void insert_surfels(sfl::Scene& scene, const InsertedSurfels& inserted);
+
+/// The number of surfels whose FLAGS carry kFlagsInserted.
+[[nodiscard]] std::size_t inserted_surfel_count(const sfl::Scene& scene);
 
 } // namespace levelset::surfels

@@ -8,6 +8,7 @@
 #include "levelset/spheremap/quality.h"
 #include "levelset/texturemap/map.h"
 #include "levelset/texturemap/textures.h"
+#include "levelset/texturemap/upsample.h"
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -22,6 +23,9 @@ namespace levelset::texturemap {
 [[nodiscard]] nlohmann::json to_json(const surfelgraph::SurfaceCheck& check);
 /// Anchors, surfels in anchor triangles and per texture, the texture files.
 [[nodiscard]] nlohmann::json to_json(const MapResult& result, const TextureSet& textures);
+/// Surfels inserted by upsample_surfels, the originals refined, texels per spacing before and
+/// after, whether the budget capped the spacing and by what factor.
+[[nodiscard]] nlohmann::json to_json(const UpsampleResult& result);
 /// Figures of an evolution run (`surfeltex evolve`).
 [[nodiscard]] nlohmann::json to_json(const numerics::EvolveStats& stats);
 
