@@ -8,7 +8,9 @@
 #include "levelset/texturemap/map.h"
 #include "levelset/texturemap/stats_json.h"
 
+#include <iomanip>
 #include <optional>
+#include <sstream>
 
 namespace surfeltex::cli {
 
@@ -90,7 +92,8 @@ void upsample(su::LoadedModel& model, const sm::Parameterization& param, const t
   stats["upsample"] = tx::to_json(result);
   if (result.capped)
     warn("--upsample auto is capped by --max-surfels " + std::to_string(options.max_surfels) +
-         ": the inserted surfels are " + std::to_string(result.spacing_scale) + " texels apart instead of 1");
+         ": the inserted surfels are " + (std::ostringstream() << std::setprecision(3) << result.spacing_scale).str() +
+         " texels apart instead of 1");
 }
 
 void render(const su::LoadedModel& model, const tx::RenderOptions& options, const std::string& path,

@@ -320,7 +320,7 @@ UpsampleResult upsample_surfels(const surfels::SurfelCloud& cloud, const spherem
   std::size_t total = count_at(1.0);
   if (total > room) {
     if (options.factor)
-      throw usage_error("--upsample " + number_text(*options.factor) + " would give " +
+      throw bad_input("--upsample " + number_text(*options.factor) + " would give " +
                         std::to_string(n + total) + " surfels, above the budget of " +
                         std::to_string(options.max_surfels) + " (--max-surfels); lower the factor or raise the budget");
     result.capped = true;

@@ -284,7 +284,7 @@ TEST_F(Upsample, TheBudgetWidensAutoAndRefusesAFactor) {
     (void)upsample({.factor = 8.0, .max_surfels = 3 * n});
     FAIL() << "a factor over the budget was applied";
   } catch (const Error& e) {
-    EXPECT_EQ(e.kind(), ErrorKind::Usage);
+    EXPECT_EQ(e.kind(), ErrorKind::BadInput);
     EXPECT_NE(std::string(e.what()).find("--max-surfels"), std::string::npos) << e.what();
   }
 }

@@ -2,6 +2,7 @@
 // render, batch mode with a failing input, error messages.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sfl/sfl.h>
 
 #include <sys/wait.h>
 
@@ -272,4 +273,64 @@ TEST_F(SurfeltexCli, MapTakesTheTexturesOfAProjectFileUnlessGiven) {
   // Neither gives a texture: a usage error.
   std::ofstream(path("plain.json")) << R"({"anchors": []})";
   EXPECT_EQ(run(common + path("none.sfl") + " --anchors " + path("plain.json")).code, 2);
+}
+
+// --upsample: the originals keep every value `map` gives them, the inserted surfels follow them
+// in the set with FLAGS bit 27 and only standard properties; a model upsampled once is refused.
+TEST_F(SurfeltexCli, UpsampleKeepsTheOriginalsAndFlagsTheInserted) {
+  const std::string common = "map -q " + std::string(SURFELTEX_TEST_DATA_DIR) + "/models-sfl/star.sfl --texture 0=" +
+                             texture("bricks.png") + " -o ";
+  const Result plain = run(common + path("plain.sfl"));
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  const Result up = run(common + path("up.sfl") + " --stats " + path("up.json") + " --upsample");
+  ASSERT_EQ(up.code, 0) << up.err;
+  const sfl::Scene mapped = sfl::read_file(path("plain.sfl")), upsampled = sfl::read_file(path("up.sfl"));
+  ASSERT_EQ(upsampled.sets.size(), 1u);
+  EXPECT_EQ(upsampled.sets[0].properties(), mapped.sets[0].properties());
+  const sfl::Resolution &before = mapped.sets[0].default_resolution(), &after = upsampled.sets[0].default_resolution();
+  const std::size_t n = before.size();
+  const auto stats = nlohmann::json::parse(slurp(path("up.json")))["inputs"][0]["upsample"];
+  const std::size_t inserted = stats["inserted"].get<std::size_t>();
+  EXPECT_GT(inserted, 4 * n); // bricks.png over the whole star: a surfel covers about 6 texels apart
+  ASSERT_EQ(after.size(), n + inserted);
+  EXPECT_FALSE(stats["capped"].get<bool>());
+  for (const sfl::Property p : before.columns())
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t c = 0; c < before.view(p).components; ++c)
+        ASSERT_EQ(before.value(p, i, c), after.value(p, i, c)) << "property " << int(p) << " surfel " << i;
+  const auto flags = after.flags();
+  for (std::size_t i = 0; i < after.size(); ++i)
+    ASSERT_EQ((flags[i] & (1u << 27)) != 0, i >= n) << i;
+  // An upsampled model is not upsampled again (its inserted surfels would be refined twice).
+  const Result again = run("map -q " + path("up.sfl") + " --texture 0=" + texture("bricks.png") + " --upsample 2 -o " +
+                           path("again.sfl"));
+  EXPECT_EQ(again.code, 1);
+  EXPECT_NE(again.err.find("bit 27"), std::string::npos) << again.err;
+  // run upsamples too, before its render.
+  const Result ran = run("run -q " + std::string(SURFELTEX_TEST_DATA_DIR) + "/models-sfl/star.sfl --texture 0=" +
+                         texture("bricks.png") + " --upsample 2 --render --size 100x100 -o " + path("ran.sfl"));
+  ASSERT_EQ(ran.code, 0) << ran.err;
+  EXPECT_GT(sfl::read_file(path("ran.sfl")).total_surfels(), n);
+  EXPECT_TRUE(fs::exists(path("ran.png")));
+}
+
+TEST_F(SurfeltexCli, UpsampleRefusesMalformedFactorsAndBudgets) {
+  const std::string common = "map -q " + std::string(SURFELTEX_TEST_DATA_DIR) + "/models-sfl/star.sfl --texture 0=" +
+                             texture("bricks.png") + " -o " + path("u.sfl") + " --upsample";
+  for (const char* bad : {" 0", " nan", " 1e9", " four", " 4 --max-surfels 0"}) {
+    const Result r = run(common + bad);
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
+    EXPECT_FALSE(fs::exists(path("u.sfl"))) << bad;
+  }
+  // A factor that does not fit the budget on this model is refused, naming the budget; auto is
+  // widened to fit.
+  const Result over = run(common + " 16 --max-surfels 20000");
+  EXPECT_EQ(over.code, 1) << over.err;
+  EXPECT_NE(over.err.find("--max-surfels"), std::string::npos) << over.err;
+  const Result capped = run(common + "=auto --max-surfels 20000 --stats " + path("capped.json"));
+  ASSERT_EQ(capped.code, 0) << capped.err;
+  EXPECT_NE(capped.err.find("warning"), std::string::npos) << capped.err;
+  const auto stats = nlohmann::json::parse(slurp(path("capped.json")))["inputs"][0]["upsample"];
+  EXPECT_TRUE(stats["capped"].get<bool>());
+  EXPECT_LE(sfl::read_file(path("u.sfl")).total_surfels(), 20000u);
 }

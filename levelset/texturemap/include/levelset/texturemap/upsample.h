@@ -73,8 +73,8 @@ struct UpsampleResult {
 /// Surfels to insert (see the file comment) for a mapped cloud; nothing for surfels whose
 /// texture is not loaded.
 /// @param mapping the cloud's mapping (map_textures), in the cloud's order
-/// @throw Error (Usage) for a FACTOR whose result exceeds the budget or arrays of other sizes;
-///        (BadInput) from the texture lookups; Cancelled
+/// @throw Error (BadInput) for a FACTOR whose result on this model exceeds the budget, from the
+///        texture lookups; (Usage) for arrays of other sizes; Cancelled
 [[nodiscard]] UpsampleResult upsample_surfels(const surfels::SurfelCloud& cloud,
                                               const spheremap::Parameterization& param,
                                               const SurfelMapping& mapping, const TextureSet& textures,
