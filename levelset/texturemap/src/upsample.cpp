@@ -155,9 +155,13 @@ Cell make_cell(const Inputs& in, const surfels::NeighborQuery& tree, const std::
   std::vector<double> z;
   std::vector<Vec3> direction_delta;
   std::vector<Vec2> uv_ab, uv_delta;
-  // The fits take the neighbours facing nearly the same way (a smooth surface's); at a crease,
-  // where too few do, those on the same side (the fit then rounds the crease off).
+  // The fits take the neighbours facing nearly the same way (a smooth surface's). At a crease,
+  // where too few do, the interpolations take those on the same side, and the inserted surfels
+  // lie on the surfel's own splat, which is what a render shows there (a fit would round the
+  // crease off below the splats of both sides).
+  bool crease = false;
   for (const double same_side : {kFitSameSide, kSameSide}) {
+    crease = same_side == kSameSide;
     ab.clear(), z.clear(), direction_delta.clear(), uv_ab.clear(), uv_delta.clear();
     for (const std::size_t j : cell.voronoi) {
       if (glm::dot(in.cloud.normals[j], n) < same_side) continue;
@@ -173,8 +177,8 @@ Cell make_cell(const Inputs& in, const surfels::NeighborQuery& tree, const std::
     }
     if (ab.size() >= kMinFitNeighbours) break;
   }
-  // A surfel with too few neighbours on its side (a spike's tip) keeps its own splat alone: its
-  // tangent plane would stand off the surface.
+  // A surfel with too few neighbours on its side (a spike's tip) keeps its own splat alone: there
+  // is nothing to interpolate.
   if (ab.size() < kMinFitNeighbours) return cell;
   // Height: a quadric through the surfel where the neighbours determine one, else a plane.
   std::array<double, 25> m{};
@@ -187,7 +191,9 @@ Cell make_cell(const Inputs& in, const surfels::NeighborQuery& tree, const std::
       rhs[r] += row[r] * z[j];
     }
   }
-  if (ab.size() >= 7 && solve<5>(m, rhs)) {
+  if (crease) {
+    cell.height = {};
+  } else if (ab.size() >= 7 && solve<5>(m, rhs)) {
     cell.height = rhs;
   } else {
     std::array<double, 4> plane{m[0], m[1], m[5], m[6]};
