@@ -25,6 +25,8 @@ constexpr std::size_t kCellNeighbours = 8;      ///< the cell lies within the fa
 constexpr std::size_t kMinFitNeighbours = 4;    ///< fewer on the surfel's side: no fit, no refinement
 constexpr double kRadiusPerSpacing = 0.75;     ///< >= 1/sqrt 2: a disc covers its grid square
 constexpr double kMinRefinement = 1.5;          ///< spacing / s below this: nothing inserted
+constexpr double kHexagonArea = 0.866;          ///< a cell's area per squared spacing (hexagonal cells)
+constexpr double kFarOverBudget = 4.0;          ///< an estimate this many times the budget is not counted
 constexpr double kLiftMargin = 0.01;            ///< clearance above a coplanar splat, per spacing
 constexpr double kFitSameSide = 0.9; ///< cos of the largest normal angle of a neighbour in the fits
 constexpr double kSameSide = 0.5;    ///< ... at a crease, and of a splat in front
@@ -321,14 +323,20 @@ UpsampleResult upsample_surfels(const surfels::SurfelCloud& cloud, const spherem
     for (const std::size_t c : counts) total += c;
     return total;
   };
+  // About as many per cell as grid squares fit in a hexagon of the spacing's width: a count far
+  // over the budget is known without visiting that many grid points (one texel of a huge image).
+  double estimate = 0.0;
+  for (const Cell& c : cells)
+    if (c.refine) estimate += kHexagonArea * (c.spacing / c.step) * (c.spacing / c.step);
   check_interrupt(interrupter, 40.0);
   const std::size_t room = options.max_surfels > n ? options.max_surfels - n : 0;
-  std::size_t total = count_at(1.0);
+  const bool far_over = estimate > kFarOverBudget * double(room);
+  const std::size_t total = far_over ? std::size_t(std::min(estimate, 1e18)) : count_at(1.0);
   if (total > room) {
     if (options.factor)
-      throw bad_input("--upsample " + number_text(*options.factor) + " would give " +
-                        std::to_string(n + total) + " surfels, above the budget of " +
-                        std::to_string(options.max_surfels) + " (--max-surfels); lower the factor or raise the budget");
+      throw bad_input("--upsample " + number_text(*options.factor) + " would give " + (far_over ? "about " : "") +
+                      std::to_string(n + total) + " surfels, above the budget of " +
+                      std::to_string(options.max_surfels) + " (--max-surfels); lower the factor or raise the budget");
     result.capped = true;
     if (room == 0) {
       result.spacing_scale = std::numeric_limits<double>::infinity();

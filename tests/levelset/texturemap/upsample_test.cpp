@@ -5,6 +5,7 @@
 #include "levelset/base/error.h"
 #include "levelset/base/parallel.h"
 #include "levelset/spheremap/quality.h"
+#include "levelset/surfelgraph/fans.h"
 #include "levelset/surfelgraph/surface_check.h"
 #include "levelset/surfels/mesh.h"
 #include "levelset/surfels/neighbor_query.h"
@@ -226,8 +227,13 @@ TEST_F(Upsample, InsertedSurfelsFormOneLayerWithTheOriginals) {
   const surfels::SurfelCloud all = joined(star_->cloud, up.inserted.surfels);
   std::vector<Vec3> directions = star_->param.directions;
   directions.insert(directions.end(), up.inserted.directions.begin(), up.inserted.directions.end());
-  // The map stays one to one: a second layer would fold over the first.
-  const spheremap::QualityReport q = spheremap::measure_quality(all.positions, all.normals, directions);
+  // Still one closed genus-0 surface to the surface check, and the map stays one to one: a
+  // second layer would fold over the first.
+  const surfelgraph::SurfaceFans fans = surfelgraph::build_surface_fans(all.positions, all.normals);
+  const surfelgraph::SurfaceCheck check = surfelgraph::check_surface(fans, all.positions, all.normals);
+  EXPECT_TRUE(check.closed_genus0()) << check.summary();
+  const spheremap::QualityReport q =
+      spheremap::measure_quality(all.positions, all.normals, directions, nullptr, nullptr, &fans);
   EXPECT_EQ(q.folded, 0u) << q.summary();
   EXPECT_EQ(q.coincident, 0u) << q.summary();
   // No inserted surfel sits on another or on an original: each cell is filled once.

@@ -8,19 +8,22 @@
 /// Each original surfel i owns the part of the surface nearer to it than to its neighbours
 /// (its Voronoi cell), so the cells tile the surface once: no gap, no second layer. The
 /// inserted surfels of a cell sit on a square grid of spacing s_i in i's tangent plane, lifted
-/// onto a quadric height fit of i's neighbours (least squares through i, neighbours facing
-/// the same side); their normal is the fit's, their radius 0.75 s_i (a disc of at least
-/// s / sqrt 2 covers its grid square), their sphere direction and texture coordinates are
-/// interpolated linearly over the neighbours (default coordinates follow from the direction,
-/// so the phi seam needs no care), their colour is looked up in the texture with their own
-/// footprint.
+/// onto a quadric height fit of i's neighbours (least squares through i, over the neighbours
+/// whose normals are within about 25 degrees); at a crease, where too few are, they stay on i's
+/// own splat, which is what a render shows there, and on a spike's tip, with too few neighbours
+/// on its side at all, none are inserted. Their normal is the fit's, their radius 0.75 s_i (a
+/// disc of at least s / sqrt 2 covers its grid square), their sphere direction and anchored
+/// texture coordinates are interpolated linearly over the neighbours (default coordinates
+/// follow from the direction, so the phi seam needs no care), their colour is looked up in the
+/// texture with their own footprint.
 ///
 /// The originals keep every value, their large splats included. A depth-tested renderer would
 /// draw those flat splats in front of the finer surfels wherever the surface curves away
 /// below them, so each inserted surfel is moved along its normal just onto the outer envelope
 /// of the original splats it overlaps (on a flat part: a hundredth of its spacing above the
-/// plane). The move is at most the sagitta of an original splat, so the silhouette and the
-/// covered pixels stay those of the original model.
+/// plane). Where that move would exceed a tenth of the originals' spacing (along sharp creases)
+/// the surfel is left out and the original splats show, so the silhouette and the covered
+/// pixels stay those of the original model.
 ///
 /// Spacing: `auto` makes s_i one texel along the coarser texture direction (texels per length
 /// from the surfels' |d(u,v)/dx|, see texture_footprints); a FACTOR makes s_i the surfel
