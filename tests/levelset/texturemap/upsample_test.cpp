@@ -21,7 +21,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <limits>
 #include <unistd.h>
 
 namespace {
@@ -31,8 +30,8 @@ namespace fs = std::filesystem;
 namespace tx = levelset::texturemap;
 
 /// A 1024^2 texture: cells of 32 texels in four colours, black lines every 128 texels: finer
-/// than the star's surfel spacing resolves (about 14 texels apart on the core), coarse enough
-/// for the dense reference (about 5 texels apart).
+/// than the star's surfels resolve (stats: texels_before), coarse enough for the dense
+/// reference, whose samples are three times closer.
 std::string write_fine_texture(const fs::path& dir) {
   tx::RgbImage image;
   image.width = image.height = 1024;
