@@ -12,6 +12,7 @@
 #include "levelset/texturemap/patch_map.h"
 #include "levelset/surfels/model.h"
 #include "levelset/texturemap/textures.h"
+#include "levelset/texturemap/upsample.h"
 
 #include <CLI/CLI.hpp>
 
@@ -79,12 +80,16 @@ struct MapCli {
   std::string alpha = "premultiplied";
   std::vector<double> background{1.0, 1.0, 1.0}; ///< --background R,G,B of --alpha background
   std::string patch_map; ///< --patch-map; "": each texture's from the anchor file, else the library's default
+  std::string upsample; ///< --upsample FACTOR|auto ("" : off)
+  std::size_t max_surfels = levelset::texturemap::kDefaultMaxUpsampledSurfels;
 
   void add_to(CLI::App& app);
   /// Only --texture and --anchors: where the images come from.
   void add_sources_to(CLI::App& app);
   /// Only --wrap, --filter and --max-texels: how the images are looked up.
   void add_lookup_to(CLI::App& app);
+  /// The options of --upsample, none without it. @throw Error (Usage) for a malformed FACTOR
+  [[nodiscard]] std::optional<levelset::texturemap::UpsampleOptions> upsample_options() const;
   [[nodiscard]] levelset::texturemap::TextureOptions texture_options() const;
   /// The images the --anchors file names per ID (its "textures"), none without one.
   [[nodiscard]] std::map<int, std::string> anchor_file_textures() const;

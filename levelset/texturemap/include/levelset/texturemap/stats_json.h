@@ -8,6 +8,7 @@
 #include "levelset/spheremap/quality.h"
 #include "levelset/texturemap/map.h"
 #include "levelset/texturemap/textures.h"
+#include "levelset/texturemap/upsample.h"
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -26,6 +27,9 @@ namespace levelset::texturemap {
 [[nodiscard]] nlohmann::json to_json(const TextureDistortion& distortion);
 /// A patch's map: requested and used mode, why it fell back, both modes' distortion, continuity.
 [[nodiscard]] nlohmann::json to_json(const PatchReport& report);
+/// Surfels inserted by upsample_surfels, the originals refined, texels per spacing before and
+/// after, whether the budget capped the spacing and by what factor.
+[[nodiscard]] nlohmann::json to_json(const UpsampleResult& result);
 /// Figures of an evolution run (`surfeltex evolve`).
 [[nodiscard]] nlohmann::json to_json(const numerics::EvolveStats& stats);
 
