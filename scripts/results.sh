@@ -5,6 +5,7 @@
 #                (EXTRA_TITLE: its heading);
 #   sfl2text.md  scripts/bench-sfl2text.sh (1 M surfels);
 #   viewer.md    scripts/viewer-benchmark.sh (it starts its own virtual X server);
+#   frame.md     scripts/measure-frame.sh (the default frame on igea, FRAME_MODEL; with pictures);
 #   every other scripts/bench-*.sh that writes a page there.
 # Usage: scripts/results.sh [BUILD_DIR]   (a Release build; default build)
 # Env: ONLY="models sfl2text ..." to regenerate some pages only.
@@ -47,6 +48,7 @@ if wanted models; then
   fi
 fi
 if wanted sfl2text; then scripts/bench-sfl2text.sh "$build"; fi
+if wanted frame; then scripts/measure-frame.sh "$build"; fi
 if wanted viewer; then
   scripts/viewer-benchmark.sh "$build/bin/surfeltex-viewer"
 fi

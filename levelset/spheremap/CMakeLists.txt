@@ -1,4 +1,5 @@
 levelset_add_module(spheremap
+  src/automatic_frame.cpp
   src/harmonic_projection.cpp
   src/hierarchical_embedding.cpp
   src/parameterization.cpp

@@ -48,6 +48,9 @@ QString vectorText(const levelset::Vec3& v) {
   return QStringLiteral("%1,%2,%3").arg(v.x, 0, 'g', 17).arg(v.y, 0, 'g', 17).arg(v.z, 0, 'g', 17);
 }
 
+/// Empty for an unset vector (the automatic axis, the centroid).
+QString optionalVectorText(const std::optional<levelset::Vec3>& v) { return v ? vectorText(*v) : QString(); }
+
 QSpinBox* spin(QWidget* parent, const QString& name, int low, int high, int value, const QString& special = {}) {
   auto* box = new QSpinBox(parent);
   box->setObjectName(name);
@@ -92,11 +95,12 @@ OptionsPanel::OptionsPanel(TextureMapModel* model, QWidget* parent) : QWidget(pa
     edit->setPlaceholderText(placeholder);
     return edit;
   };
-  m_pole = vectorEdit(QStringLiteral("poleEdit"), vectorText(o.sphere.pole), QStringLiteral("x,y,z"));
-  m_zero = vectorEdit(QStringLiteral("zeroEdit"), vectorText(o.sphere.zero), QStringLiteral("x,y,z"));
+  // Empty: the automatic pole and phi = 0 direction, the centroid.
+  m_pole = vectorEdit(QStringLiteral("poleEdit"), optionalVectorText(o.sphere.pole), tr("auto (x,y,z)"));
+  m_zero = vectorEdit(QStringLiteral("zeroEdit"), optionalVectorText(o.sphere.zero), tr("auto (x,y,z)"));
   m_center = vectorEdit(QStringLiteral("centerEdit"), QString(), tr("centroid"));
   for (QLineEdit* edit : {m_pole, m_zero, m_center})
-    connect(edit, &QLineEdit::textChanged, this, [this, edit] { setVectorOption(edit, edit == m_center); });
+    connect(edit, &QLineEdit::textChanged, this, [this, edit] { setVectorOption(edit); });
   form->addRow(tr("Pole (theta = 0)"), m_pole);
   form->addRow(tr("phi = 0 direction"), m_zero);
   form->addRow(tr("Centre"), m_center);
@@ -187,9 +191,9 @@ void OptionsPanel::refresh() {
   select(m_wrap, int(m_model->textureOptions().wrap));
   select(m_filter, int(m_model->textureOptions().filter));
   for (QLineEdit* edit : {m_pole, m_zero, m_center}) edit->setStyleSheet(QString());
-  m_pole->setText(vectorText(o.sphere.pole));
-  m_zero->setText(vectorText(o.sphere.zero));
-  m_center->setText(o.sphere.center ? vectorText(*o.sphere.center) : QString());
+  m_pole->setText(optionalVectorText(o.sphere.pole));
+  m_zero->setText(optionalVectorText(o.sphere.zero));
+  m_center->setText(optionalVectorText(o.sphere.center));
   m_poleSurfel->setValue(o.sphere.pole_surfel ? int(*o.sphere.pole_surfel) : -1);
   m_zeroSurfel->setValue(o.sphere.zero_surfel ? int(*o.sphere.zero_surfel) : -1);
   m_resolution->setValue(o.resolution);
@@ -203,16 +207,17 @@ void OptionsPanel::refresh() {
     m_fallbacks[k]->setChecked(std::find(o.fallbacks.begin(), o.fallbacks.end(), fallbacks[k]) != o.fallbacks.end());
 }
 
-void OptionsPanel::setVectorOption(QLineEdit* edit, bool allowEmpty) {
+void OptionsPanel::setVectorOption(QLineEdit* edit) {
   double v[3];
   const bool empty = edit->text().trimmed().isEmpty();
-  const bool ok = (allowEmpty && empty) || parseVector(edit->text(), v);
+  const bool ok = empty || parseVector(edit->text(), v);
   edit->setStyleSheet(ok ? QString() : QStringLiteral("color: #c00000"));
   if (!ok) return;
+  const std::optional<levelset::Vec3> value = empty ? std::nullopt : std::optional<levelset::Vec3>({v[0], v[1], v[2]});
   sm::ParameterizationOptions& sphere = m_model->pipelineOptions().sphere;
-  if (edit == m_pole) sphere.pole = {v[0], v[1], v[2]};
-  if (edit == m_zero) sphere.zero = {v[0], v[1], v[2]};
-  if (edit == m_center) sphere.center = empty ? std::nullopt : std::optional<levelset::Vec3>({v[0], v[1], v[2]});
+  if (edit == m_pole) sphere.pole = value;
+  if (edit == m_zero) sphere.zero = value;
+  if (edit == m_center) sphere.center = value;
 }
 
 } // namespace surfeltex::texturemap

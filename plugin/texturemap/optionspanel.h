@@ -29,7 +29,7 @@ public:
   void refresh();
 
 private:
-  void setVectorOption(QLineEdit* edit, bool allowEmpty);
+  void setVectorOption(QLineEdit* edit); ///< empty text: unset (automatic, the centroid)
 
   TextureMapModel* m_model;
   QComboBox* m_first;

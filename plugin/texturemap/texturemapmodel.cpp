@@ -406,7 +406,7 @@ bool TextureMapModel::startParameterization() {
     // The stored parameterization if the model has one, else the pipeline of `surfeltex parameterize`.
     result.reused = su::has_directions(*scene);
     result.param = result.reused ? sm::parameterization_from_directions(su::stored_directions(*scene),
-                                                                        cloud->positions, options.sphere)
+                                                                        cloud->positions, options.sphere, cloud->radii)
                                  : sm::parameterize_model(*cloud, options, progress).param;
     result.param->layout = options.sphere.layout;
   });

@@ -62,8 +62,8 @@ Runner setup(CLI::App& app) {
       // 1. parameterize: pole +Y (up on screen), phi = 0 towards -Z, so the front view shows longitude 0
       auto model = read_model(input, bar);
       ParameterizeCli pc;
-      pc.pole = {0, 1, 0};
-      pc.zero = {0, 0, -1};
+      pc.pole = "0,1,0";
+      pc.zero = "0,0,-1";
       sm::Parameterization param = parameterize(model, pc, bar, stats);
       param.layout = sm::UvLayout::PhiTheta; // equirectangular earth
       const auto q = measure(model, param, "", bar, stats);

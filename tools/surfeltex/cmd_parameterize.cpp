@@ -24,7 +24,7 @@ Runner setup(CLI::App& app) {
       const auto q = measure(model, param, o->param.mesh, bar, stats);
       write_model(model, out, bar, o->output.save_options());
       stats["output"] = out;
-      say(o->batch.quiet, input + " -> " + out + ": " + q.summary());
+      say(o->batch.quiet, input + " -> " + out + ": " + q.summary() + "; " + frame_summary(param, o->param.options().sphere));
     });
   });
 }

@@ -39,7 +39,7 @@ Runner setup(CLI::App& app) {
     return run_batch("quality", o->batch, [o](const std::string& input, ProgressBar& bar, nlohmann::json& stats) {
       const auto model = read_model(input, bar);
       const auto param = levelset::spheremap::parameterization_from_directions(
-          levelset::surfels::stored_directions(model.scene), model.cloud.positions);
+          levelset::surfels::stored_directions(model.scene), model.cloud.positions, {}, model.cloud.radii);
       const auto q = measure(model, param, o->mesh, bar, stats);
       std::optional<levelset::surfelgraph::SurfaceCheck> surface;
       if (o->strict) {

@@ -47,7 +47,7 @@ Runner setup(CLI::App& app) {
         render(model, ro, outputs[1], bar);
         stats["image"] = outputs[1];
       }
-      say(o->batch.quiet, input + " -> " + out + ": " + q.summary());
+      say(o->batch.quiet, input + " -> " + out + ": " + q.summary() + "; " + frame_summary(param, o->param.options().sphere));
     });
   });
 }

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace surfeltex::cli {
 
@@ -20,6 +21,27 @@ levelset::Vec3 to_vec3(const std::vector<double>& v, const std::string& what) {
   return {v[0], v[1], v[2]};
 }
 
+/// "auto" (nullopt) or x,y,z.
+std::optional<levelset::Vec3> axis_or_auto(const std::string& text, const std::string& what) {
+  if (text == "auto") return std::nullopt;
+  std::vector<double> v;
+  std::size_t begin = 0;
+  for (;;) {
+    const std::size_t end = std::min(text.find(',', begin), text.size());
+    const std::string part = text.substr(begin, end - begin);
+    std::size_t used = 0;
+    try {
+      v.push_back(std::stod(part, &used));
+    } catch (const std::logic_error&) {
+      used = 0;
+    }
+    if (used == 0 || used != part.size()) throw levelset::usage_error(what + ": expected auto or x,y,z, not '" + text + "'");
+    if (end == text.size()) break;
+    begin = end + 1;
+  }
+  return to_vec3(v, what);
+}
+
 void ParameterizeCli::add_to(CLI::App& app) {
   add_enum_option(app, "--first-evolution", first, sm::first_evolution_names(), "First evolution");
   add_enum_option(app, "--projection", projection, sm::projection_names(), "Second evolution to the sphere");
@@ -27,8 +49,14 @@ void ParameterizeCli::add_to(CLI::App& app) {
                  "Harmonic projection: grid cells across the outer sphere's diameter")
       ->check(CLI::Range(8, sm::HarmonicOptions::kMaxResolution))
       ->capture_default_str();
-  app.add_option("--pole", pole, "Pole axis (theta = 0) as x,y,z [default 0,0,1]")->delimiter(',')->expected(3);
-  app.add_option("--zero", zero, "phi = 0 direction as x,y,z [default 1,0,0]")->delimiter(',')->expected(3);
+  app.add_option("--pole", pole,
+                 "Pole axis (theta = 0) as x,y,z, or auto: the model's longest principal axis (+Z for a round "
+                 "model)")
+      ->capture_default_str();
+  app.add_option("--zero", zero,
+                 "phi = 0 direction (the seam) as x,y,z, or auto: towards -Z, the side the front view does not "
+                 "see (+X for a pole near Z)")
+      ->capture_default_str();
   app.add_option("--pole-surfel", pole_surfel, "Pole axis through this surfel (index)");
   app.add_option("--zero-surfel", zero_surfel, "phi = 0 direction through this surfel (index)");
   app.add_option("--center", center, "Sphere centre x,y,z [default: centroid]")->delimiter(',')->expected(3);
@@ -62,8 +90,8 @@ sm::PipelineOptions ParameterizeCli::options() const {
   sm::PipelineOptions o;
   o.first = sm::first_evolution_from_string(first);
   o.sphere.projection = sm::projection_from_string(projection);
-  if (!pole.empty()) o.sphere.pole = to_vec3(pole, "--pole");
-  if (!zero.empty()) o.sphere.zero = to_vec3(zero, "--zero");
+  o.sphere.pole = axis_or_auto(pole, "--pole");
+  o.sphere.zero = axis_or_auto(zero, "--zero");
   if (!center.empty()) o.sphere.center = to_vec3(center, "--center");
   o.sphere.pole_surfel = pole_surfel;
   o.sphere.zero_surfel = zero_surfel;

@@ -42,7 +42,8 @@ CLI::Option* add_enum_option(CLI::App& app, const std::string& name, std::string
 struct ParameterizeCli {
   std::string first = "auto";
   std::string projection = "radial";
-  std::vector<double> pole, zero, center;
+  std::string pole = "auto", zero = "auto"; ///< "auto" or x,y,z
+  std::vector<double> center;
   std::optional<std::size_t> pole_surfel, zero_surfel;
   int resolution = 0; ///< first-evolution grid cells along the longest axis (0: auto, -1: surfel-radius heuristic)
   int harmonic_resolution = levelset::spheremap::HarmonicOptions{}.resolution;

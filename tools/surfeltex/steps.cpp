@@ -8,6 +8,7 @@
 #include "levelset/texturemap/map.h"
 #include "levelset/texturemap/stats_json.h"
 
+#include <cstdio>
 #include <optional>
 
 namespace surfeltex::cli {
@@ -29,7 +30,14 @@ void write_model(const su::LoadedModel& model, const std::string& path, Progress
 
 sm::Parameterization parameterize(su::LoadedModel& model, const ParameterizeCli& cli, ProgressBar& bar,
                                   nlohmann::json& stats) {
-  const sm::PipelineOptions options = cli.options();
+  const sm::PipelineOptions given = cli.options();
+  sm::PipelineOptions options = given;
+  if (given.sphere.pole_automatic()) {
+    // The axis of the model as its SFL output stores it (floats, in its sets' coordinates), which
+    // is what mapping the written file again finds: the texture lands where it did.
+    const su::SurfelCloud stored = su::cloud_from_scene(model.scene);
+    options.sphere.pole = sm::automatic_pole(stored.positions, stored.radii);
+  }
   sm::ModelParameterization r;
   {
     const levelset::StageScope stage(&bar, "parameterize");
@@ -37,7 +45,27 @@ sm::Parameterization parameterize(su::LoadedModel& model, const ParameterizeCli&
   }
   su::store_directions(model.scene, r.param.directions);
   stats["parameterization"] = tx::to_json(r, model.cloud.size(), options.repair_folds);
+  report_frame(r.param, given.sphere, stats);
   return r.param;
+}
+
+void report_frame(const sm::Parameterization& param, const sm::ParameterizationOptions& options,
+                  nlohmann::json& stats) {
+  nlohmann::json& p = stats["parameterization"];
+  p["pole"] = {param.frame.pole.x, param.frame.pole.y, param.frame.pole.z};
+  p["zero"] = {param.frame.zero.x, param.frame.zero.y, param.frame.zero.z};
+  p["pole_automatic"] = options.pole_automatic();
+  p["zero_automatic"] = options.zero_automatic();
+}
+
+std::string frame_summary(const sm::Parameterization& param, const sm::ParameterizationOptions& options) {
+  auto axis = [](const levelset::Vec3& v, bool automatic) {
+    char text[80];
+    std::snprintf(text, sizeof text, "%.3f,%.3f,%.3f", v.x, v.y, v.z);
+    return std::string(text) + (automatic ? " (auto)" : "");
+  };
+  return "pole " + axis(param.frame.pole, options.pole_automatic()) + ", phi = 0 " +
+         axis(param.frame.zero, options.zero_automatic());
 }
 
 sm::Parameterization stored_or_new_parameterization(su::LoadedModel& model, const ParameterizeCli& cli,
@@ -47,7 +75,10 @@ sm::Parameterization stored_or_new_parameterization(su::LoadedModel& model, cons
     sm::ParameterizationOptions frame = cli.options().sphere;
     frame.layout = layout;
     stats["parameterization"]["reused"] = true;
-    return sm::parameterization_from_directions(su::stored_directions(model.scene), model.cloud.positions, frame);
+    sm::Parameterization p = sm::parameterization_from_directions(su::stored_directions(model.scene),
+                                                                  model.cloud.positions, frame, model.cloud.radii);
+    report_frame(p, frame, stats);
+    return p;
   }
   if (!quiet && !bar.drawing()) say(false, "note: the model has no stored parameterization; computing one");
   sm::Parameterization p = parameterize(model, cli, bar, stats);

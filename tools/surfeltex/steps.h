@@ -29,6 +29,14 @@ void write_model(const levelset::surfels::LoadedModel& model, const std::string&
 levelset::spheremap::Parameterization parameterize(levelset::surfels::LoadedModel& model, const ParameterizeCli& cli,
                                                    ProgressBar& bar, nlohmann::json& stats);
 
+/// The frame in stats["parameterization"]: "pole", "zero" and whether each was chosen
+/// automatically ("pole_automatic", "zero_automatic").
+void report_frame(const levelset::spheremap::Parameterization& param,
+                  const levelset::spheremap::ParameterizationOptions& options, nlohmann::json& stats);
+/// "pole x,y,z (auto), phi = 0 x,y,z (auto)", "(auto)" where chosen automatically.
+[[nodiscard]] std::string frame_summary(const levelset::spheremap::Parameterization& param,
+                                        const levelset::spheremap::ParameterizationOptions& options);
+
 /// The stored parameterization in the frame of the options, or (with a note) a new one if
 /// the model has none.
 levelset::spheremap::Parameterization stored_or_new_parameterization(levelset::surfels::LoadedModel& model,

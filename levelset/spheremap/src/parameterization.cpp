@@ -9,6 +9,7 @@
 #include <glm/geometric.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <stdexcept>
 
@@ -33,6 +34,30 @@ Vec3 ray_cast_direction(const Vec3& x, const Vec3& n, const Vec3& c, double radi
   if (cc > 0.0 || disc < 0.0) return glm::normalize(o); // outside the sphere: radial
   const double t = -b + std::sqrt(disc);
   return glm::normalize(o + t * n);
+}
+
+std::string vec3_text(const Vec3& v) {
+  char text[96];
+  std::snprintf(text, sizeof text, "(%.6g, %.6g, %.6g)", v.x, v.y, v.z);
+  return text;
+}
+
+/// The frame's axes as `options` set them: a surfel's direction (`surfel_direction(index, what)`),
+/// else the axis given, else the automatic one of `positions` weighted by `radii`.
+template <typename SurfelDirection>
+SphereFrame frame_of(const ParameterizationOptions& options, const Vec3& center, double radius,
+                     SurfelDirection surfel_direction, std::span<const Vec3> positions,
+                     std::span<const double> radii) {
+  const Vec3 pole = options.pole_surfel ? surfel_direction(*options.pole_surfel, "pole")
+                    : options.pole      ? *options.pole
+                                        : automatic_pole(positions, radii);
+  const Vec3 zero = options.zero_surfel ? surfel_direction(*options.zero_surfel, "phi = 0")
+                    : options.zero      ? *options.zero
+                                        : automatic_zero(pole);
+  if (options.pole_automatic() && glm::length(glm::cross(glm::normalize(pole), glm::normalize(zero))) < 1e-9)
+    throw usage_error("the automatic pole axis " + vec3_text(pole) +
+                      " is parallel to the phi = 0 direction; give the pole axis too");
+  return SphereFrame::from_axes(center, pole, zero, radius);
 }
 
 } // namespace
@@ -109,7 +134,7 @@ double star_shaped_fraction(const TrackedSurface& surface, const Vec3& center) {
 }
 
 Parameterization parameterization_from_directions(std::vector<Vec3> directions, const std::vector<Vec3>& positions,
-                                                 const ParameterizationOptions& options) {
+                                                 const ParameterizationOptions& options, std::span<const double> radii) {
   if (directions.size() != positions.size())
     throw bad_input(std::to_string(directions.size()) + " directions for " + std::to_string(positions.size()) +
                     " surfels");
@@ -118,16 +143,14 @@ Parameterization parameterization_from_directions(std::vector<Vec3> directions, 
   p.layout = options.layout;
   p.directions = std::move(directions);
   const Vec3 c = options.center.value_or(centroid(positions));
-  auto axis = [&](std::optional<std::size_t> surfel, const Vec3& fallback, const char* what) {
-    if (!surfel) return fallback;
-    if (*surfel >= p.directions.size())
-      throw bad_input(std::string(what) + " surfel " + std::to_string(*surfel) + " out of range");
-    return p.directions[*surfel];
+  auto surfel_direction = [&](std::size_t surfel, const char* what) {
+    if (surfel >= p.directions.size())
+      throw bad_input(std::string(what) + " surfel " + std::to_string(surfel) + " out of range");
+    return p.directions[surfel];
   };
   double radius = 0.0;
   for (const Vec3& x : positions) radius = std::max(radius, glm::length(x - c));
-  p.frame = SphereFrame::from_axes(c, axis(options.pole_surfel, options.pole, "pole"),
-                                   axis(options.zero_surfel, options.zero, "phi = 0"), radius);
+  p.frame = frame_of(options, c, radius, surfel_direction, positions, radii);
   return p;
 }
 
@@ -142,15 +165,13 @@ SphereFrame sphere_frame(const TrackedSurface& surface, const ParameterizationOp
   for (const Vec3& p : surface.positions) radius = std::max(radius, glm::length(p - c));
   radius *= 1.0 + 1e-6;
 
-  auto surfel_direction = [&](std::optional<std::size_t> index, const Vec3& fallback, const char* what) {
-    if (!index) return fallback;
-    if (*index >= n)
-      throw usage_error(std::string(what) + " surfel " + std::to_string(*index) + " out of range (" +
-                                  std::to_string(n) + " surfels)");
-    return surface.positions[*index] - c;
+  auto surfel_direction = [&](std::size_t index, const char* what) {
+    if (index >= n)
+      throw usage_error(std::string(what) + " surfel " + std::to_string(index) + " out of range (" +
+                        std::to_string(n) + " surfels)");
+    return surface.positions[index] - c;
   };
-  return SphereFrame::from_axes(c, surfel_direction(options.pole_surfel, options.pole, "pole"),
-                                surfel_direction(options.zero_surfel, options.zero, "phi = 0"), radius);
+  return frame_of(options, c, radius, surfel_direction, surface.positions, surface.radii);
 }
 
 } // namespace

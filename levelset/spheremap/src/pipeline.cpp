@@ -242,7 +242,7 @@ void validate_inputs(const surfels::SurfelCloud& model, const PipelineOptions& o
     if (glm::any(glm::lessThan(*c, lower)) || glm::any(glm::greaterThan(*c, upper)))
       throw usage_error("sphere centre lies outside the model's bounding box");
   }
-  if (!finite(options.sphere.pole) || !finite(options.sphere.zero))
+  if ((options.sphere.pole && !finite(*options.sphere.pole)) || (options.sphere.zero && !finite(*options.sphere.zero)))
     throw usage_error("pole axis or phi = 0 direction is not finite");
   if (options.max_steps < 1) throw usage_error("max steps must be at least 1");
   if (options.resolution < -1) throw usage_error("resolution must be -1, 0 or a grid size");
@@ -266,9 +266,28 @@ void check_orientation(const surfels::SurfelCloud& model) {
     throw bad_input("the normals point inward (the surface they orient encloses no positive volume); flip them");
 }
 
-ModelParameterization parameterize_model(const surfels::SurfelCloud& model, const PipelineOptions& options,
+namespace {
+
+/// `given` with an automatic pole fixed to the input model's axis, never an evolved state's: the
+/// same for every method and for every later run from the stored directions
+/// (parameterization_from_directions() with the model's positions and radii).
+/// @throw Error (Usage) if a phi = 0 direction given is parallel to it
+PipelineOptions with_input_frame(const surfels::SurfelCloud& model, const PipelineOptions& given) {
+  PipelineOptions options = given;
+  if (!given.sphere.pole_automatic()) return options;
+  const Vec3 pole = automatic_pole(model.positions, model.radii);
+  if (given.sphere.zero && glm::length(glm::cross(pole, glm::normalize(*given.sphere.zero))) < 1e-9)
+    throw usage_error("the automatic pole axis is parallel to the phi = 0 direction given; give the pole axis too");
+  options.sphere.pole = pole;
+  return options;
+}
+
+} // namespace
+
+ModelParameterization parameterize_model(const surfels::SurfelCloud& model, const PipelineOptions& given,
                                          Interrupter* interrupter) {
-  validate_inputs(model, options);
+  validate_inputs(model, given);
+  const PipelineOptions options = with_input_frame(model, given);
   if (options.threads > 0) set_thread_count(options.threads);
   ModelParameterization out;
   Surface surface(model, options, interrupter);

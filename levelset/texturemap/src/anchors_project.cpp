@@ -8,6 +8,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <optional>
 
 namespace levelset::texturemap::detail {
 namespace {
@@ -27,6 +28,13 @@ Vec3 vector_value(const json& j, const std::string& where) {
     v[k] = j[k].get<double>();
   }
   return {v[0], v[1], v[2]};
+}
+
+/// [x, y, z], or "auto" for the automatic axis (nullopt).
+std::optional<Vec3> axis_value(const json& j, const std::string& where) {
+  if (j.is_string() && j.get<std::string>() == "auto") return std::nullopt;
+  if (!j.is_array()) throw bad_input(where + ": expected [x, y, z] or \"auto\"");
+  return vector_value(j, where);
 }
 
 long long integer_value(const json& j, const std::string& where, long long low, long long high) {
@@ -73,8 +81,8 @@ ProjectOptions read_options(const json& j, const std::string& source) {
     else if (key == "layout") o.sphere.layout = choice_value(value, where, sm::uv_layout_from_string);
     else if (key == "wrap") out.texture.wrap = choice_value(value, where, texture_wrap_from_string);
     else if (key == "filter") out.texture.filter = choice_value(value, where, texture_filter_from_string);
-    else if (key == "pole") o.sphere.pole = vector_value(value, where);
-    else if (key == "zero") o.sphere.zero = vector_value(value, where);
+    else if (key == "pole") o.sphere.pole = axis_value(value, where);
+    else if (key == "zero") o.sphere.zero = axis_value(value, where);
     else if (key == "center") o.sphere.center = vector_value(value, where);
     else if (key == "pole-surfel")
       o.sphere.pole_surfel = std::size_t(integer_value(value, where, 0, std::numeric_limits<long long>::max()));
@@ -103,8 +111,9 @@ json write_options(const ProjectOptions& options) {
   json j;
   j["first-evolution"] = sm::to_string(o.first);
   j["projection"] = sm::to_string(o.sphere.projection);
-  j["pole"] = vector(o.sphere.pole);
-  j["zero"] = vector(o.sphere.zero);
+  auto axis = [&vector](const std::optional<Vec3>& v) { return v ? vector(*v) : json("auto"); };
+  j["pole"] = axis(o.sphere.pole);
+  j["zero"] = axis(o.sphere.zero);
   if (o.sphere.center) j["center"] = vector(*o.sphere.center);
   if (o.sphere.pole_surfel) j["pole-surfel"] = *o.sphere.pole_surfel;
   if (o.sphere.zero_surfel) j["zero-surfel"] = *o.sphere.zero_surfel;

@@ -218,6 +218,7 @@ TEST(AnchorProject, TexturesAndOptionsRoundTripRelativeToTheFile) {
   EXPECT_NE(text.find("\"0\": \"images/stone.png\""), std::string::npos) << text;
   EXPECT_NE(text.find("\"projection\": \"harmonic\""), std::string::npos) << text;
   EXPECT_NE(text.find("\"no-hierarchical-fallback\": true"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"zero\": \"auto\""), std::string::npos) << text;
 
   const AnchorSet back = read_anchors(file.string());
   ASSERT_EQ(back.anchors.size(), 1u);
@@ -229,7 +230,7 @@ TEST(AnchorProject, TexturesAndOptionsRoundTripRelativeToTheFile) {
   EXPECT_EQ(p.first, spheremap::FirstEvolution::StarShaped);
   EXPECT_EQ(p.sphere.projection, spheremap::SphereProjection::Harmonic);
   EXPECT_EQ(p.sphere.pole, Vec3(0.0, 1.0, 0.0));
-  EXPECT_EQ(p.sphere.zero, Vec3(1.0, 0.0, 0.0));
+  EXPECT_FALSE(p.sphere.zero.has_value()); // automatic: written and read back as "auto"
   EXPECT_EQ(*p.sphere.center, Vec3(0.5, -0.25, 2.0));
   EXPECT_FALSE(p.sphere.pole_surfel.has_value());
   EXPECT_EQ(p.sphere.zero_surfel, 42u);
@@ -265,6 +266,7 @@ TEST(AnchorProject, BadProjectKeysNameTheKey) {
   expect_error(R"({"anchors": [], "textures": {"1": 5}})", "\"textures\".\"1\": expected an image path");
   expect_error(R"({"anchors": [], "textures": ["a.png"]})", "\"textures\" must be an object");
   expect_error(R"({"anchors": [], "options": {"projection": "conformal"}})", "\"options\".\"projection\"");
+  expect_error(R"({"anchors": [], "options": {"zero": "automatic"}})", "\"options\".\"zero\": expected [x, y, z] or \"auto\"");
   expect_error(R"({"anchors": [], "options": {"pole": [0, 1]}})", "\"options\".\"pole\": expected [x, y, z]");
   expect_error(R"({"anchors": [], "options": {"resolution": 99999}})", "\"options\".\"resolution\": 99999 outside");
   expect_error(R"({"anchors": [], "options": {"no-repair": 1}})", "expected true or false");

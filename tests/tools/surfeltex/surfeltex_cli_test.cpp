@@ -5,9 +5,11 @@
 
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <string>
 
@@ -272,4 +274,48 @@ TEST_F(SurfeltexCli, MapTakesTheTexturesOfAProjectFileUnlessGiven) {
   // Neither gives a texture: a usage error.
   std::ofstream(path("plain.json")) << R"({"anchors": []})";
   EXPECT_EQ(run(common + path("none.sfl") + " --anchors " + path("plain.json")).code, 2);
+}
+
+// The automatic frame is reported, and a file written with it maps again to the same bytes:
+// the frame is found from the model again, as the run that wrote the file found it.
+TEST_F(SurfeltexCli, MappingAgainKeepsTheAutomaticFrame) {
+  // An ellipsoid with semi-axes (1.5, 0.6, 0.5) turned 30 degrees about Z: its long axis lies
+  // in the XY plane, off the coordinate axes.
+  {
+    std::ofstream out(path("ellipsoid.xyzn"));
+    const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0)), c = std::cos(0.5236), s = std::sin(0.5236);
+    const int n = 1500;
+    for (int i = 0; i < n; ++i) {
+      const double z = 1.0 - 2.0 * (i + 0.5) / n, r = std::sqrt(1.0 - z * z);
+      const double x = r * std::cos(golden * i), y = r * std::sin(golden * i);
+      const double px = 1.5 * x, py = 0.6 * y, pz = 0.5 * z; // the surface, and its normal below
+      double nx = x / 1.5, ny = y / 0.6, nz = z / 0.5;
+      const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+      nx /= len, ny /= len, nz /= len;
+      out << c * px - s * py << ' ' << s * px + c * py << ' ' << pz << ' ' << c * nx - s * ny << ' '
+          << s * nx + c * ny << ' ' << nz << " 0.06\n";
+    }
+  }
+  const std::string grid = " --texture 0=" + texture("uv_grid_numbered.png");
+  const Result first = run("run " + path("ellipsoid.xyzn") + grid + " -o " + path("first.sfl") + " --stats " +
+                           path("first.json"));
+  ASSERT_EQ(first.code, 0) << first.err;
+  EXPECT_NE(first.out.find("pole 0.866,0.500,0.000 (auto), phi = 0 0.000,0.000,-1.000 (auto)"), std::string::npos)
+      << first.out;
+  const auto stats = nlohmann::json::parse(slurp(dir_ / "first.json"))["inputs"][0]["parameterization"];
+  EXPECT_TRUE(stats["pole_automatic"].get<bool>());
+  EXPECT_TRUE(stats["zero_automatic"].get<bool>());
+  EXPECT_NEAR(stats["pole"][0].get<double>(), std::cos(0.5236), 1e-3);
+  const Result again = run("map -q " + path("first.sfl") + grid + " -o " + path("again.sfl"));
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_TRUE(slurp(path("first.sfl")) == slurp(path("again.sfl"))) << "mapping the file again changed it";
+  // A pole given wins and is reported as given.
+  const Result given = run("run " + path("ellipsoid.xyzn") + grid + " --pole 0,0,1 --zero auto -o " +
+                           path("given.sfl"));
+  ASSERT_EQ(given.code, 0) << given.err;
+  EXPECT_NE(given.out.find("pole 0.000,0.000,1.000, phi = 0 1.000,0.000,0.000 (auto)"), std::string::npos)
+      << given.out;
+  EXPECT_FALSE(slurp(path("given.sfl")) == slurp(path("first.sfl")));
+  EXPECT_EQ(run("run " + path("ellipsoid.xyzn") + grid + " --pole 0,1 -o " + path("bad.sfl")).code, 2);
+  EXPECT_EQ(run("run " + path("ellipsoid.xyzn") + grid + " --zero automatic -o " + path("bad.sfl")).code, 2);
 }

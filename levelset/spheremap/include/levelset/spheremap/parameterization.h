@@ -20,6 +20,7 @@
 #include "levelset/base/enum_names.h"
 #include "levelset/base/vec.h"
 #include "levelset/base/interrupter.h"
+#include "levelset/spheremap/automatic_frame.h"
 #include "levelset/spheremap/harmonic_projection.h"
 #include "levelset/spheremap/hierarchical_embedding.h"
 #include "levelset/spheremap/tutte_embedding.h"
@@ -91,14 +92,20 @@ struct SphereFrame {
 struct ParameterizationOptions {
   SphereProjection projection = SphereProjection::Radial;
   std::optional<Vec3> center;          ///< sphere centre; default: centroid of the tracked positions
-  Vec3 pole{0, 0, 1};                  ///< theta = 0 axis
-  Vec3 zero{1, 0, 0};                  ///< phi = 0 direction
+  /// theta = 0 axis; unset: automatic_pole() of the model (automatic_frame.h)
+  std::optional<Vec3> pole;
+  /// phi = 0 direction; unset: automatic_zero() of the pole axis
+  std::optional<Vec3> zero;
   /// If set, pole = direction (from the centre) of surfel `pole_surfel`, and likewise zero
-  /// ("by two surfels"); indices into the tracked surface.
+  /// ("by two surfels"); indices into the tracked surface. They win over `pole` and `zero`.
   std::optional<std::size_t> pole_surfel;
   std::optional<std::size_t> zero_surfel;
   UvLayout layout = UvLayout::ThetaPhi;
   HarmonicOptions harmonic; ///< grid and solver of SphereProjection::Harmonic
+
+  /// Neither an axis nor a surfel sets the pole / the phi = 0 direction: it is chosen automatically.
+  [[nodiscard]] bool pole_automatic() const { return !pole && !pole_surfel; }
+  [[nodiscard]] bool zero_automatic() const { return !zero && !zero_surfel; }
 };
 
 /// The parameterization of one model: a frame and one unit direction per surfel.
@@ -127,6 +134,8 @@ struct ProjectionStats {
 
 /// Second evolution + coordinates: maps the tracked surface onto the unit sphere.
 /// @param surface  #S tracked positions and normals (the first evolution's output)
+///                 (an automatic pole is that of these positions and radii; parameterize_model()
+///                 sets it from the input model)
 /// @throw Error (Usage) on empty input, mismatched sizes, bad frame or surfel index
 /// @throw levelset::Cancelled if `interrupter` asks to stop
 /// @param stats  figures of the harmonic and Tutte projections (may be null)
@@ -141,11 +150,13 @@ struct ProjectionStats {
 
 /// The parameterization given by directions computed earlier (e.g. read back from a file:
 /// surfels::stored_directions()), in the frame of `options`: centre (default: the centroid of
-/// `positions`), pole and phi = 0 direction (a pole or zero surfel names its direction), layout.
+/// `positions`), pole and phi = 0 direction (a pole or zero surfel names its direction; an
+/// automatic pole is that of `positions` and `radii`, as parameterize_model() chose it), layout.
 /// @throw Error (BadInput) if the sizes differ or a surfel index is out of range
 [[nodiscard]] Parameterization parameterization_from_directions(std::vector<Vec3> directions,
                                                                 const std::vector<Vec3>& positions,
-                                                                const ParameterizationOptions& options = {});
+                                                                const ParameterizationOptions& options = {},
+                                                                std::span<const double> radii = {});
 
 /// Star-shapedness of a surface about c: the fraction of surfels with n . (x - c) > 0.
 /// 1.0 means radial projection is one-to-one (for a closed surface).

@@ -44,7 +44,7 @@ enum class FirstEvolution {
 
 struct PipelineOptions {
   FirstEvolution first = FirstEvolution::Auto;
-  ParameterizationOptions sphere;  ///< second evolution and frame (default: radial, +Z pole, +X zero)
+  ParameterizationOptions sphere;  ///< second evolution and frame (default: radial, automatic pole and zero)
   /// Grid cells along the longest axis; 0: first_evolution_resolution() of the model;
   /// -1: the evolution's heuristic from the surfel radii (much finer and slower).
   int resolution = 0;
