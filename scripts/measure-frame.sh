@@ -6,14 +6,15 @@
 # from the seam (the phi = 0 half meridian), beside the same figures in the fixed frame of old
 # (pole +Z, phi = 0 along +X).
 # Usage: scripts/measure-frame.sh [BUILD_DIR]   (a Release build; default build)
-# Env: FRAME_MODEL (default ../shared/data/models-sfl/igea.sfl from the repository root; used
-# for measuring only), PYTHON (an interpreter with numpy, the one the module was built for;
+# Env: FRAME_MODEL, the head's SFL file (igea.sfl of the shared reference models; measuring
+# only: without it the page is not regenerated), PYTHON (an interpreter with numpy, the one the module was built for;
 # default /usr/bin/python3).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
 surfeltex=$build/tools/surfeltex/surfeltex
-model=${FRAME_MODEL:-../shared/data/models-sfl/igea.sfl}
+model=${FRAME_MODEL:-}
+[[ -n $model ]] || { echo "measure-frame: FRAME_MODEL not set (igea.sfl); skipped" >&2; exit 0; }
 [[ -x $surfeltex ]] || { echo "measure-frame: $surfeltex not found (build first)" >&2; exit 1; }
 [[ -f $model ]] || { echo "measure-frame: $model not found (set FRAME_MODEL); skipped" >&2; exit 0; }
 name=$(basename "$model" .sfl)

@@ -5,7 +5,8 @@
 #                (EXTRA_TITLE: its heading);
 #   sfl2text.md  scripts/bench-sfl2text.sh (1 M surfels);
 #   viewer.md    scripts/viewer-benchmark.sh (it starts its own virtual X server);
-#   frame.md     scripts/measure-frame.sh (the default frame on igea, FRAME_MODEL; with pictures);
+#   frame.md     scripts/measure-frame.sh (the default frame on the head FRAME_MODEL names, igea;
+#                with pictures; skipped if unset);
 #   every other scripts/bench-*.sh that writes a page there.
 # Usage: scripts/results.sh [BUILD_DIR]   (a Release build; default build)
 # Env: ONLY="models sfl2text ..." to regenerate some pages only.
