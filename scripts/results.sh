@@ -5,6 +5,8 @@
 #                (EXTRA_TITLE: its heading);
 #   sfl2text.md  scripts/bench-sfl2text.sh (1 M surfels);
 #   viewer.md    scripts/viewer-benchmark.sh (it starts its own virtual X server);
+#   frame.md     scripts/measure-frame.sh (the default frame on the head FRAME_MODEL names, igea;
+#                with pictures; skipped if unset);
 #   every other scripts/bench-*.sh that writes a page there (bench-patches.sh: patches.md and
 #                the eye pictures, when PATCH_MODELS and PATCH_TEXTURES name the models and
 #                textures the project does not ship).
@@ -49,6 +51,7 @@ if wanted models; then
   fi
 fi
 if wanted sfl2text; then scripts/bench-sfl2text.sh "$build"; fi
+if wanted frame; then scripts/measure-frame.sh "$build"; fi
 if wanted viewer; then
   scripts/viewer-benchmark.sh "$build/bin/surfeltex-viewer"
 fi
