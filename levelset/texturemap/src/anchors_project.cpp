@@ -133,6 +133,13 @@ void rebase(AnchorSet& set, const std::function<std::filesystem::path(const std:
   for (auto& [id, path] : set.textures) path = change(std::filesystem::path(path)).generic_string();
 }
 
+/// The texture ID an object key of the project file names ("0" to "7"). @throw Error (BadInput)
+int texture_id_key(const std::string& key, const std::string& where) {
+  if (key.size() != 1 || key[0] < '0' || key[0] >= char('0' + kMaxTextures))
+    throw bad_input(where + ": texture ID outside 0-7");
+  return key[0] - '0';
+}
+
 } // namespace
 
 void read_project_keys(const json& doc, const std::string& source, AnchorSet& set) {
@@ -141,10 +148,9 @@ void read_project_keys(const json& doc, const std::string& source, AnchorSet& se
     if (!t.is_object()) throw bad_input(source + ": \"textures\" must be an object of ID: image");
     for (const auto& [key, value] : t.items()) {
       const std::string where = source + ": \"textures\".\"" + key + "\"";
-      if (key.size() != 1 || key[0] < '0' || key[0] >= char('0' + kMaxTextures))
-        throw bad_input(where + ": texture ID outside 0-7");
+      const int id = texture_id_key(key, where);
       if (!value.is_string() || value.get<std::string>().empty()) throw bad_input(where + ": expected an image path");
-      set.textures[key[0] - '0'] = value.get<std::string>();
+      set.textures[id] = value.get<std::string>();
     }
   }
   if (doc.contains("options")) set.options = read_options(doc.at("options"), source);
@@ -153,9 +159,7 @@ void read_project_keys(const json& doc, const std::string& source, AnchorSet& se
     if (!m.is_object()) throw bad_input(source + ": \"patch_map\" must be an object of ID: mode");
     for (const auto& [key, value] : m.items()) {
       const std::string where = source + ": \"patch_map\".\"" + key + "\"";
-      if (key.size() != 1 || key[0] < '0' || key[0] >= char('0' + kMaxTextures))
-        throw bad_input(where + ": texture ID outside 0-7");
-      set.patch_maps[key[0] - '0'] = choice_value(value, where, patch_map_from_string);
+      set.patch_maps[texture_id_key(key, where)] = choice_value(value, where, patch_map_from_string);
     }
   }
 }
